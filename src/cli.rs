@@ -1,0 +1,285 @@
+//! The command line: Gmsh-compatible flags (`-2`, `-o`, `-setnumber`, `-clmax`, ...)
+//! for running scripts, plus subcommands for what Gmsh lacks.
+
+use std::path::{Path, PathBuf};
+
+use clap::{Args, Parser, Subcommand};
+
+use crate::diag::{Error, Result};
+use crate::geo::{EvalSettings, Evaluator};
+use crate::io::{self, Format};
+use crate::{log, pipeline};
+
+const AFTER_HELP: &str = "\
+Examples:
+  harmesh skull.geo -2 -o skull.msh            remesh the surfaces of a script
+  harmesh skull.geo -3                         ... and fill the volumes (writes skull.msh)
+  harmesh study.geo -2 -setnumber lc 0.01      set a script parameter (DefineConstant)
+  harmesh femur.stl -2 -clmax 2 -format vtk    a bare STL works like Merge \"femur.stl\";
+  harmesh stats out.msh --json                 mesh statistics and quality
+
+Gmsh's single-dash long flags are accepted (-setnumber, -clmax, -format, -nt);
+so are the double-dash forms. Command-line sizes (-clmax, -clmin, -clscale)
+override the script's Mesh.MeshSize* options.";
+
+#[derive(Parser, Debug)]
+#[command(name = "harmesh", version, about = "Quality meshes from medical-image STL triangulations, driven by Gmsh-style .geo scripts", after_help = AFTER_HELP, args_conflicts_with_subcommands = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+#[derive(Args, Debug, Default)]
+pub struct RunArgs {
+    /// A .geo script, or an .stl file (treated as `Merge "file";`)
+    pub file: Option<PathBuf>,
+    /// Mesh up to this dimension (-1 curves, -2 surfaces, -3 volumes); -0 only runs the script
+    #[arg(long = "dim", value_name = "N", value_parser = clap::value_parser!(u8).range(0..=3))]
+    pub dim: Option<u8>,
+    /// Output file (default: the input name with .msh, next to the input)
+    #[arg(short = 'o', value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Output format: msh41 (default), msh22, stl, vtk (default from the -o extension)
+    #[arg(long = "format", value_name = "FORMAT")]
+    pub format: Option<String>,
+    /// Set a script variable before the script runs (overrides DefineConstant), e.g. -setnumber lc 0.01
+    #[arg(long = "setnumber", num_args = 2, value_names = ["NAME", "VALUE"], action = clap::ArgAction::Append, allow_negative_numbers = true)]
+    pub setnumber: Vec<String>,
+    /// Set a string variable before the script runs, e.g. -setstring patient p01
+    #[arg(long = "setstring", num_args = 2, value_names = ["NAME", "VALUE"], action = clap::ArgAction::Append)]
+    pub setstring: Vec<String>,
+    /// Maximum mesh size (Mesh.MeshSizeMax)
+    #[arg(long = "clmax", value_name = "X")]
+    pub clmax: Option<f64>,
+    /// Minimum mesh size (Mesh.MeshSizeMin)
+    #[arg(long = "clmin", value_name = "X")]
+    pub clmin: Option<f64>,
+    /// Factor applied to all mesh sizes (Mesh.MeshSizeFactor)
+    #[arg(long = "clscale", value_name = "X")]
+    pub clscale: Option<f64>,
+    /// Verbosity: 0 silent, 1 errors, 2 warnings, 4 information, 5 normal, 99 debug
+    #[arg(short = 'v', value_name = "N")]
+    pub verbosity: Option<u32>,
+    /// Number of threads (0: all cores)
+    #[arg(long = "nt", value_name = "N")]
+    pub threads: Option<usize>,
+    /// List the options harmesh knows (Mesh.*, Geometry.*, General.*) and exit
+    #[arg(long = "list-options")]
+    pub list_options: bool,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Statistics of a mesh file (.stl, .msh): counts, topology, quality
+    Stats(crate::cli_stats::StatsArgs),
+}
+
+/// Rewrite Gmsh's single-dash flags into the forms clap parses.
+fn normalise_args(args: Vec<String>) -> Vec<String> {
+    // flag name -> how many values follow it (those are never rewritten)
+    const LONG: &[(&str, usize)] = &[
+        ("setnumber", 2),
+        ("setstring", 2),
+        ("clmax", 1),
+        ("clmin", 1),
+        ("clscale", 1),
+        ("format", 1),
+        ("nt", 1),
+    ];
+    let mut out = Vec::with_capacity(args.len());
+    let mut skip = 0usize;
+    for (i, a) in args.into_iter().enumerate() {
+        if i == 0 || skip > 0 {
+            skip = skip.saturating_sub(1);
+            out.push(a);
+            continue;
+        }
+        let name = a
+            .strip_prefix("--")
+            .or_else(|| a.strip_prefix('-'))
+            .unwrap_or("");
+        if let Some((_, n)) = LONG.iter().find(|(f, _)| *f == name) {
+            skip = *n;
+            out.push(format!("--{name}"));
+        } else if matches!(a.as_str(), "-0" | "-1" | "-2" | "-3") {
+            out.push(format!("--dim={}", &a[1..]));
+        } else {
+            if matches!(a.as_str(), "-o" | "-v") {
+                skip = 1;
+            }
+            out.push(a);
+        }
+    }
+    out
+}
+
+/// Run the command line; returns the process exit code.
+pub fn run(args: Vec<String>) -> i32 {
+    let cli = match Cli::try_parse_from(normalise_args(args)) {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { 2 } else { 0 };
+        }
+    };
+    let result = match cli.command {
+        Some(Command::Stats(a)) => crate::cli_stats::run(&a),
+        None => run_script(&cli.run),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("Error   : {e}");
+            1
+        }
+    }
+}
+
+fn run_script(a: &RunArgs) -> Result<()> {
+    if let Some(v) = a.verbosity {
+        log::set_verbosity(v);
+    }
+    if a.list_options {
+        print!("{}", crate::options::Options::describe_all());
+        return Ok(());
+    }
+    let file = a.file.as_ref().ok_or_else(|| {
+        Error::other("no input file").with_hint(
+            "give a .geo script or an .stl file, e.g. `harmesh skull.geo -2`; see --help",
+        )
+    })?;
+    let mut settings = EvalSettings::default();
+    for pair in a.setnumber.chunks(2) {
+        let v: f64 = pair[1].parse().map_err(|_| {
+            Error::other(format!(
+                "-setnumber {} {}: '{}' is not a number",
+                pair[0], pair[1], pair[1]
+            ))
+        })?;
+        settings.numbers.push((pair[0].clone(), v));
+    }
+    for pair in a.setstring.chunks(2) {
+        settings.strings.push((pair[0].clone(), pair[1].clone()));
+    }
+    for (flag, opt, v) in [
+        ("-clmax", "Mesh.MeshSizeMax", a.clmax),
+        ("-clmin", "Mesh.MeshSizeMin", a.clmin),
+        ("-clscale", "Mesh.MeshSizeFactor", a.clscale),
+    ] {
+        if let Some(x) = v {
+            let allowed = x.is_finite() && (x > 0.0 || (opt == "Mesh.MeshSizeMin" && x == 0.0));
+            if !allowed {
+                return Err(Error::other(format!(
+                    "{flag} {x}: a mesh size must be a positive number"
+                )));
+            }
+            settings.option_overrides.push((opt.to_string(), x));
+        }
+    }
+    if let Some(n) = a.threads {
+        settings
+            .option_overrides
+            .push(("General.NumThreads".into(), n as f64));
+    }
+    let format = match &a.format {
+        Some(f) => Some(Format::from_name(f).ok_or_else(|| {
+            Error::other(format!("unknown format '{f}'"))
+                .with_hint("formats: msh41, msh22, stl, vtk")
+        })?),
+        None => None,
+    };
+
+    let started = std::time::Instant::now();
+    let mut ev = Evaluator::new(&settings);
+    let is_stl = file
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("stl"));
+    if is_stl {
+        ev.merge_file(file)?;
+    } else {
+        ev.run_file(file)?;
+    }
+
+    let dim = match a.dim {
+        Some(0) | None => {
+            if ev.saved.is_empty() && a.dim.is_none() {
+                log::info("nothing meshed: give -1, -2 or -3 to mesh and write the result");
+            }
+            return Ok(());
+        }
+        Some(d) => d,
+    };
+    let mesh = pipeline::mesh_model(&ev.model, dim)?;
+    let out = a.output.clone().unwrap_or_else(|| default_output(file));
+    let format = match format {
+        Some(f) => f,
+        None => Format::from_path(&out, ev.model.options.num("Mesh.MshFileVersion"))
+            .unwrap_or(Format::Msh41),
+    };
+    if same_file(&out, file) {
+        return Err(Error::other(format!(
+            "the output {} would overwrite the input",
+            out.display()
+        ))
+        .with_hint("choose another name with -o"));
+    }
+    io::write_mesh(&mesh, &out, format)?;
+    log::info(&format!(
+        "Wrote '{}': {} nodes, {} triangles, {} tetrahedra ({:.2} s)",
+        out.display(),
+        mesh.nodes.len(),
+        mesh.count(crate::femesh::ElementType::Triangle3),
+        mesh.count(crate::femesh::ElementType::Tetrahedron4),
+        started.elapsed().as_secs_f64()
+    ));
+    Ok(())
+}
+
+/// Gmsh's default output name: the input with the extension `.msh`, in the same directory.
+fn default_output(input: &Path) -> PathBuf {
+    input.with_extension("msh")
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gmsh_flags_are_normalised() {
+        let v = normalise_args(
+            [
+                "harmesh",
+                "a.geo",
+                "-2",
+                "-setnumber",
+                "lc",
+                "-1",
+                "-clmax",
+                "3",
+                "-o",
+                "x.msh",
+            ]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+        );
+        assert_eq!(v[2], "--dim=2");
+        assert_eq!(v[3], "--setnumber");
+        assert_eq!(v[5], "-1");
+        assert_eq!(v[6], "--clmax");
+        let cli = Cli::try_parse_from(v).unwrap();
+        assert_eq!(cli.run.dim, Some(2));
+        assert_eq!(cli.run.setnumber, vec!["lc", "-1"]);
+        assert_eq!(cli.run.clmax, Some(3.0));
+    }
+}

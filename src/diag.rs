@@ -1,0 +1,189 @@
+//! Errors that point at the user's input: a file, a line, a column, the
+//! offending source line with a caret, and what to do about it.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// A source file kept in memory so that errors can quote it.
+#[derive(Debug)]
+pub struct SourceFile {
+    pub path: PathBuf,
+    pub text: String,
+}
+
+/// Byte range inside one source file.
+#[derive(Debug, Clone)]
+pub struct Span {
+    pub file: Arc<SourceFile>,
+    pub start: usize,
+    pub end: usize,
+}
+
+impl Span {
+    /// 1-based line and column of the start of the span (column counted in characters).
+    pub fn line_col(&self) -> (usize, usize) {
+        line_col(&self.file.text, self.start)
+    }
+}
+
+pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map(|i| i + 1).unwrap_or(0);
+    let col = text[line_start..offset].chars().count() + 1;
+    (line, col)
+}
+
+/// Every error harmesh reports. `Display` gives the full user-facing text.
+#[derive(Debug)]
+pub enum Error {
+    /// An error located in a .geo script.
+    Script {
+        span: Span,
+        message: String,
+        hint: Option<String>,
+    },
+    /// An error in an input file that is not a script (STL, MSH), with a location in words
+    /// (e.g. "byte 84" or "line 12").
+    Input {
+        path: PathBuf,
+        location: Option<String>,
+        message: String,
+    },
+    /// Writing an output failed.
+    Output { path: PathBuf, message: String },
+    /// Any other failure, with an optional hint.
+    Other {
+        message: String,
+        hint: Option<String>,
+    },
+}
+
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    pub fn script(span: &Span, message: impl Into<String>) -> Self {
+        Error::Script {
+            span: span.clone(),
+            message: message.into(),
+            hint: None,
+        }
+    }
+
+    pub fn input(path: &Path, location: Option<String>, message: impl Into<String>) -> Self {
+        Error::Input {
+            path: path.to_path_buf(),
+            location,
+            message: message.into(),
+        }
+    }
+
+    pub fn other(message: impl Into<String>) -> Self {
+        Error::Other {
+            message: message.into(),
+            hint: None,
+        }
+    }
+
+    /// Attach (or replace) a hint telling the user what to do.
+    pub fn with_hint(self, h: impl Into<String>) -> Self {
+        match self {
+            Error::Script { span, message, .. } => Error::Script {
+                span,
+                message,
+                hint: Some(h.into()),
+            },
+            Error::Other { message, .. } => Error::Other {
+                message,
+                hint: Some(h.into()),
+            },
+            e => e,
+        }
+    }
+
+    /// Give a located position to an error raised without one (e.g. by the STL
+    /// reader called from a `Merge` statement): the script location is added as context.
+    pub fn within_statement(self, span: &Span) -> Self {
+        match self {
+            Error::Script { .. } => self,
+            other => Error::Script {
+                span: span.clone(),
+                message: other.to_string(),
+                hint: None,
+            },
+        }
+    }
+
+    /// The bare message without location (for tests and JSON).
+    pub fn message(&self) -> &str {
+        match self {
+            Error::Script { message, .. }
+            | Error::Input { message, .. }
+            | Error::Output { message, .. }
+            | Error::Other { message, .. } => message,
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::Script {
+                span,
+                message,
+                hint,
+            } => {
+                let (line, col) = span.line_col();
+                writeln!(
+                    f,
+                    "{}:{}:{}: {}",
+                    span.file.path.display(),
+                    line,
+                    col,
+                    message
+                )?;
+                let src_line = span.file.text.lines().nth(line - 1).unwrap_or("");
+                let gutter = format!("{line}");
+                writeln!(f, "{} |", " ".repeat(gutter.len()))?;
+                writeln!(f, "{gutter} | {src_line}")?;
+                let width = span
+                    .end
+                    .saturating_sub(span.start)
+                    .clamp(1, src_line.chars().count().saturating_sub(col - 1).max(1));
+                write!(
+                    f,
+                    "{} | {}{}",
+                    " ".repeat(gutter.len()),
+                    " ".repeat(col - 1),
+                    "^".repeat(width)
+                )?;
+                if let Some(h) = hint {
+                    write!(f, "\n  = help: {h}")?;
+                }
+                Ok(())
+            }
+            Error::Input {
+                path,
+                location,
+                message,
+            } => match location {
+                Some(loc) => write!(f, "{}: {}: {}", path.display(), loc, message),
+                None => write!(f, "{}: {}", path.display(), message),
+            },
+            Error::Output { path, message } => {
+                write!(f, "cannot write {}: {}", path.display(), message)
+            }
+            Error::Other { message, hint } => {
+                write!(f, "{message}")?;
+                if let Some(h) = hint {
+                    write!(f, "\n  = help: {h}")?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+impl std::error::Error for Error {}

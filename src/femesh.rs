@@ -1,0 +1,123 @@
+//! The finite-element mesh that the pipeline produces and the writers save:
+//! nodes, element blocks per elementary entity, entity boundaries and physical groups.
+
+use crate::model::{PhysicalGroup, Point, Tag};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ElementType {
+    Line2,
+    Triangle3,
+    Tetrahedron4,
+}
+
+impl ElementType {
+    pub fn nodes(self) -> usize {
+        match self {
+            ElementType::Line2 => 2,
+            ElementType::Triangle3 => 3,
+            ElementType::Tetrahedron4 => 4,
+        }
+    }
+    pub fn dim(self) -> u8 {
+        match self {
+            ElementType::Line2 => 1,
+            ElementType::Triangle3 => 2,
+            ElementType::Tetrahedron4 => 3,
+        }
+    }
+    /// Gmsh's element type number in MSH files.
+    pub fn msh_code(self) -> u32 {
+        match self {
+            ElementType::Line2 => 1,
+            ElementType::Triangle3 => 2,
+            ElementType::Tetrahedron4 => 4,
+        }
+    }
+}
+
+/// The elements of one elementary entity.
+#[derive(Debug, Clone)]
+pub struct ElementBlock {
+    pub dim: u8,
+    pub tag: Tag,
+    pub etype: ElementType,
+    /// Node indices (0-based into `FeMesh::nodes`), `etype.nodes()` per element.
+    pub conn: Vec<u32>,
+}
+
+impl ElementBlock {
+    pub fn len(&self) -> usize {
+        self.conn.len() / self.etype.nodes()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.conn.is_empty()
+    }
+    pub fn elements(&self) -> impl Iterator<Item = &[u32]> {
+        self.conn.chunks_exact(self.etype.nodes())
+    }
+}
+
+/// An elementary entity with the (signed) tags of the entities that bound it.
+#[derive(Debug, Clone)]
+pub struct EntityInfo {
+    pub dim: u8,
+    pub tag: Tag,
+    pub boundary: Vec<Tag>,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct FeMesh {
+    pub nodes: Vec<Point>,
+    pub entities: Vec<EntityInfo>,
+    pub blocks: Vec<ElementBlock>,
+    pub physicals: Vec<PhysicalGroup>,
+    /// Write every element, not only those in physical groups (`Mesh.SaveAll`).
+    pub save_all: bool,
+}
+
+impl FeMesh {
+    /// The blocks that a file should contain: all of them when there are no physical
+    /// groups or `save_all` is set, otherwise only those of entities in a group (Gmsh's rule).
+    pub fn saved_blocks(&self) -> Vec<&ElementBlock> {
+        self.blocks
+            .iter()
+            .filter(|b| {
+                self.save_all
+                    || self.physicals.is_empty()
+                    || !self.physical_tags(b.dim, b.tag).is_empty()
+            })
+            .collect()
+    }
+
+    /// Physical tags of an elementary entity.
+    pub fn physical_tags(&self, dim: u8, tag: Tag) -> Vec<Tag> {
+        self.physicals
+            .iter()
+            .filter(|p| p.dim == dim && p.entities.iter().any(|e| e.abs() == tag))
+            .map(|p| p.tag)
+            .collect()
+    }
+
+    pub fn count(&self, etype: ElementType) -> usize {
+        self.blocks
+            .iter()
+            .filter(|b| b.etype == etype)
+            .map(|b| b.len())
+            .sum()
+    }
+
+    /// All triangles of all blocks (for quality statistics and STL output).
+    pub fn triangles(&self) -> impl Iterator<Item = [u32; 3]> + '_ {
+        self.blocks
+            .iter()
+            .filter(|b| b.etype == ElementType::Triangle3)
+            .flat_map(|b| b.elements().map(|e| [e[0], e[1], e[2]]))
+    }
+
+    pub fn tetrahedra(&self) -> impl Iterator<Item = [u32; 4]> + '_ {
+        self.blocks
+            .iter()
+            .filter(|b| b.etype == ElementType::Tetrahedron4)
+            .flat_map(|b| b.elements().map(|e| [e[0], e[1], e[2], e[3]]))
+    }
+}

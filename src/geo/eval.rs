@@ -1,0 +1,1325 @@
+//! The interpreter: walks the syntax tree, keeps variables, builds the model
+//! graph, and runs `Mesh N;` / `Save` through the pipeline.
+
+use std::collections::{HashMap, HashSet};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use super::ast::*;
+use super::parser;
+use super::printf;
+use crate::diag::{Error, Result, SourceFile, Span};
+use crate::femesh::FeMesh;
+use crate::io::{self, Format};
+use crate::log;
+use crate::mesh::{topology, weld};
+use crate::model::*;
+use crate::options::{self, Effect, OptValue, OptionError};
+use crate::pipeline;
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Num(f64),
+    List(Vec<f64>),
+    Str(String),
+}
+
+impl Value {
+    fn type_name(&self) -> &'static str {
+        match self {
+            Value::Num(_) => "a number",
+            Value::List(_) => "a list",
+            Value::Str(_) => "a string",
+        }
+    }
+}
+
+/// Settings that come from the command line.
+#[derive(Debug, Clone, Default)]
+pub struct EvalSettings {
+    /// `-setnumber NAME VALUE`
+    pub numbers: Vec<(String, f64)>,
+    /// `-setstring NAME VALUE`
+    pub strings: Vec<(String, String)>,
+    /// Options applied after every assignment in the script (`-clmax` etc.):
+    /// the command line wins over the script.
+    pub option_overrides: Vec<(String, f64)>,
+}
+
+/// Interpreter state.
+pub struct Evaluator {
+    pub model: Model,
+    vars: HashMap<String, Value>,
+    cli_numbers: HashMap<String, f64>,
+    overrides: Vec<(String, f64)>,
+    warned: HashSet<String>,
+    /// The last mesh computed by `Mesh N;` (or implicitly by `Save`).
+    pub mesh: Option<(u8, FeMesh)>,
+    /// Files written by `Save` (so the CLI does not overwrite them silently).
+    pub saved: Vec<PathBuf>,
+    dir_stack: Vec<PathBuf>,
+    include_depth: usize,
+    exited: bool,
+    /// Gmsh options set by the script that harmesh accepts but ignores (reported once).
+    ignored_options: Vec<String>,
+}
+
+const MAX_LOOP_ITERATIONS: usize = 10_000_000;
+
+impl Evaluator {
+    pub fn new(settings: &EvalSettings) -> Self {
+        let mut vars = HashMap::new();
+        for (n, v) in &settings.numbers {
+            vars.insert(n.clone(), Value::Num(*v));
+        }
+        for (n, v) in &settings.strings {
+            vars.insert(n.clone(), Value::Str(v.clone()));
+        }
+        let mut ev = Evaluator {
+            model: Model::new(),
+            vars,
+            cli_numbers: settings.numbers.iter().cloned().collect(),
+            overrides: settings.option_overrides.clone(),
+            warned: HashSet::new(),
+            mesh: None,
+            saved: Vec::new(),
+            dir_stack: Vec::new(),
+            include_depth: 0,
+            exited: false,
+            ignored_options: Vec::new(),
+        };
+        ev.apply_overrides();
+        ev
+    }
+
+    fn apply_overrides(&mut self) {
+        for (name, v) in self.overrides.clone() {
+            self.model
+                .options
+                .set(&name, OptValue::Num(v))
+                .expect("override options are known");
+        }
+    }
+
+    /// Run a script file.
+    pub fn run_file(&mut self, path: &Path) -> Result<()> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::input(path, None, format!("cannot read the script: {e}")))?;
+        self.run_source(path, text)
+    }
+
+    /// Run script text as if read from `path` (relative paths resolve against its directory).
+    pub fn run_source(&mut self, path: &Path, text: String) -> Result<()> {
+        let file = Arc::new(SourceFile {
+            path: path.to_path_buf(),
+            text,
+        });
+        let stmts = parser::parse_script(file)?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        self.dir_stack.push(dir);
+        let r = self.block(&stmts);
+        self.dir_stack.pop();
+        if self.dir_stack.is_empty() && !self.ignored_options.is_empty() {
+            log::warn(&format!(
+                "accepted for Gmsh compatibility, no effect in harmesh: {}",
+                self.ignored_options.join(", ")
+            ));
+            self.ignored_options.clear();
+        }
+        r
+    }
+
+    /// Treat a bare STL file given on the command line as `Merge "file";`.
+    pub fn merge_file(&mut self, path: &Path) -> Result<()> {
+        self.merge_stl(path)
+    }
+
+    fn dir(&self) -> PathBuf {
+        self.dir_stack.last().cloned().unwrap_or_default()
+    }
+
+    fn resolve(&self, p: &str) -> PathBuf {
+        let path = Path::new(p);
+        if path.is_absolute() {
+            path.to_path_buf()
+        } else {
+            self.dir().join(path)
+        }
+    }
+
+    fn warn_once(&mut self, key: &str, msg: &str) {
+        if self.warned.insert(key.to_string()) {
+            log::warn(msg);
+        }
+    }
+
+    fn block(&mut self, stmts: &[Stmt]) -> Result<()> {
+        for s in stmts {
+            if self.exited {
+                return Ok(());
+            }
+            self.stmt(s)?;
+        }
+        Ok(())
+    }
+
+    // ---- statements --------------------------------------------------------
+
+    fn stmt(&mut self, s: &Stmt) -> Result<()> {
+        let sp = &s.span;
+        match &s.kind {
+            StmtKind::Merge(e) => {
+                let name = self.string(e)?;
+                let path = self.resolve(&name);
+                self.merge_stl(&path).map_err(|err| err.within_statement(sp))?;
+            }
+            StmtKind::Include(e) => {
+                let name = self.string(e)?;
+                let path = self.resolve(&name);
+                if self.include_depth > 64 {
+                    return Err(Error::script(sp, "Include nested more than 64 levels (recursive Include?)"));
+                }
+                self.include_depth += 1;
+                let r = self.run_file(&path).map_err(|err| match err {
+                    Error::Input { .. } => err.within_statement(sp),
+                    other => other,
+                });
+                self.include_depth -= 1;
+                r?;
+            }
+            StmtKind::Compound { kind, tag, members } => self.compound(sp, *kind, tag.as_ref(), members)?,
+            StmtKind::SurfaceLoop { tag, surfaces } => {
+                let t = self.tag(tag)?;
+                let list = self.tags(surfaces)?;
+                for &s in &list {
+                    if !self.model.has_entity(2, s.abs()) {
+                        return Err(Error::script(&surfaces.span, format!("Surface {} does not exist", s.abs()))
+                            .with_hint(self.existing_hint(2)));
+                    }
+                }
+                self.model.surface_loops.insert(t, list);
+            }
+            StmtKind::Volume { tag, loops } => {
+                let t = self.tag(tag)?;
+                let list = self.tags(loops)?;
+                for &l in &list {
+                    if !self.model.surface_loops.contains_key(&l.abs()) {
+                        return Err(Error::script(&loops.span, format!("Surface Loop {} does not exist", l.abs())));
+                    }
+                }
+                self.model.volumes.insert(t, list);
+            }
+            StmtKind::Physical { kind, id, id2, op, entities } => {
+                self.physical(*kind, id, id2.as_ref(), *op, entities)?
+            }
+            StmtKind::CreateTopology => self.create_topology(),
+            StmtKind::ClassifySurfaces(args) => {
+                let vals = args.iter().map(|a| self.num(a)).collect::<Result<Vec<_>>>()?;
+                self.warn_once(
+                    "classify",
+                    "ClassifySurfaces: feature-angle splitting is not implemented yet; each discrete surface is remeshed whole",
+                );
+                self.model.classify = Some(vals);
+            }
+            StmtKind::CreateGeometry => {
+                if self.model.curves.is_empty() {
+                    self.create_topology();
+                }
+                let free: Vec<Tag> = self
+                    .model
+                    .surfaces
+                    .keys()
+                    .copied()
+                    .filter(|t| self.model.compound_of(*t).is_none())
+                    .collect();
+                for t in free {
+                    self.model.compounds.insert(
+                        t,
+                        Compound {
+                            tag: t,
+                            members: vec![t],
+                            style: CompoundStyle::InPlace,
+                        },
+                    );
+                }
+            }
+            StmtKind::CoherenceMesh => self.coherence(),
+            StmtKind::FieldDefine { id, field_type } => {
+                let t = self.tag(id)?;
+                if field_type != "MathEval" {
+                    return Err(Error::script(sp, format!("not supported: Field type '{field_type}'"))
+                        .with_hint("harmesh supports MathEval size fields, e.g. Field[1] = MathEval; Field[1].F = \"0.1 + 0.01*x\";"));
+                }
+                self.model.fields.insert(
+                    t,
+                    Field {
+                        tag: t,
+                        kind: field_type.clone(),
+                        options: Default::default(),
+                    },
+                );
+            }
+            StmtKind::FieldOption { id, option, value } => {
+                let t = self.tag(id)?;
+                if !self.model.fields.contains_key(&t) {
+                    return Err(Error::script(&id.span, format!("Field[{t}] is not defined"))
+                        .with_hint(format!("define it first: Field[{t}] = MathEval;")));
+                }
+                let v = match (option.as_str(), self.eval(value)?) {
+                    ("F", Value::Str(f)) => {
+                        check_math_eval(&f, value)?;
+                        FieldValue::Str(f)
+                    }
+                    ("F", other) => {
+                        return Err(Error::script(
+                            &value.span,
+                            format!("Field option F must be a string expression, got {}", other.type_name()),
+                        ))
+                    }
+                    (_, Value::Num(x)) => FieldValue::Num(x),
+                    (_, Value::List(l)) => FieldValue::List(l),
+                    (_, Value::Str(s)) => FieldValue::Str(s),
+                };
+                if option != "F" {
+                    return Err(Error::script(sp, format!("unknown option '{option}' of a MathEval field"))
+                        .with_hint("a MathEval field has one option, F"));
+                }
+                self.model.fields.get_mut(&t).unwrap().options.insert(option.clone(), v);
+            }
+            StmtKind::BackgroundField(e) => {
+                let t = self.tag(e)?;
+                if !self.model.fields.contains_key(&t) {
+                    return Err(Error::script(&e.span, format!("Field[{t}] is not defined")));
+                }
+                self.model.background_field = Some(t);
+            }
+            StmtKind::OptionAssign { name, op, value } => self.option_assign(sp, name, *op, value)?,
+            StmtKind::Mesh(e) => {
+                let d = self.num(e)?;
+                if !(d == 1.0 || d == 2.0 || d == 3.0) {
+                    return Err(Error::script(&e.span, format!("Mesh {d}: the dimension must be 1, 2 or 3")));
+                }
+                let mesh = pipeline::mesh_model(&self.model, d as u8).map_err(|err| err.within_statement(sp))?;
+                self.mesh = Some((d as u8, mesh));
+            }
+            StmtKind::Save(e) => {
+                let name = self.string(e)?;
+                let path = self.resolve(&name);
+                let fmt = Format::from_path(&path, self.model.options.num("Mesh.MshFileVersion")).ok_or_else(|| {
+                    Error::script(&e.span, format!("cannot tell the format of '{name}'"))
+                        .with_hint("use a .msh, .stl or .vtk file name")
+                })?;
+                if self.mesh.is_none() {
+                    log::info("Save without a mesh: meshing in 2-D first");
+                    let mesh = pipeline::mesh_model(&self.model, 2).map_err(|err| err.within_statement(sp))?;
+                    self.mesh = Some((2, mesh));
+                }
+                let (_, mesh) = self.mesh.as_ref().unwrap();
+                io::write_mesh(mesh, &path, fmt).map_err(|err| err.within_statement(sp))?;
+                log::info(&format!("Wrote '{}'", path.display()));
+                self.saved.push(path);
+            }
+            StmtKind::Printf { args, redirect } => {
+                let text = self.sprintf(sp, args)?;
+                match redirect {
+                    None => println!("{text}"),
+                    Some((append, target)) => {
+                        let name = self.string(target)?;
+                        let path = self.resolve(&name);
+                        let mut f = std::fs::OpenOptions::new()
+                            .create(true)
+                            .write(true)
+                            .append(*append)
+                            .truncate(!*append)
+                            .open(&path)
+                            .map_err(|e| Error::script(&target.span, format!("cannot open '{}': {e}", path.display())))?;
+                        writeln!(f, "{text}")
+                            .map_err(|e| Error::script(&target.span, format!("cannot write '{}': {e}", path.display())))?;
+                    }
+                }
+            }
+            StmtKind::Exit => self.exited = true,
+            StmtKind::DefineConstant(items) => {
+                for (name, default) in items {
+                    if let Some(v) = self.cli_numbers.get(name) {
+                        self.vars.insert(name.clone(), Value::Num(*v));
+                    } else if !self.vars.contains_key(name) {
+                        let v = self.eval(default)?;
+                        self.vars.insert(name.clone(), v);
+                    }
+                }
+            }
+            StmtKind::Assign { name, target, op, value } => self.assign(sp, name, target, *op, value)?,
+            StmtKind::Increment { name, delta } => match self.vars.get_mut(name) {
+                Some(Value::Num(x)) => *x += delta,
+                _ => return Err(Error::script(sp, format!("'{name}' is not a numeric variable"))),
+            },
+            StmtKind::ForRange { start, end, step, body } => {
+                let (a, b) = (self.num(start)?, self.num(end)?);
+                let s = match step {
+                    Some(e) => self.num(e)?,
+                    None => 1.0,
+                };
+                for v in range_values(a, b, s).map_err(|m| Error::script(sp, m))? {
+                    let _ = v;
+                    self.block(body)?;
+                    if self.exited {
+                        break;
+                    }
+                }
+            }
+            StmtKind::ForIn { var, list, body } => {
+                let values = self.list(list)?;
+                for v in values {
+                    self.vars.insert(var.clone(), Value::Num(v));
+                    self.block(body)?;
+                    if self.exited {
+                        break;
+                    }
+                }
+            }
+            StmtKind::If { branches, otherwise } => {
+                let mut done = false;
+                for (cond, body) in branches {
+                    if self.num(cond)? != 0.0 {
+                        self.block(body)?;
+                        done = true;
+                        break;
+                    }
+                }
+                if !done {
+                    if let Some(body) = otherwise {
+                        self.block(body)?;
+                    }
+                }
+            }
+            StmtKind::Unsupported(kw) => {
+                return Err(Error::script(sp, format!("not supported: {kw}")).with_hint(
+                    "harmesh meshes discrete geometry (Merge of STL files, Compound Surface, Surface Loop, Volume); \
+                     Gmsh's CAD constructions are not available",
+                ))
+            }
+        }
+        Ok(())
+    }
+
+    fn existing_hint(&self, dim: u8) -> String {
+        let tags = self.model.entity_tags(dim);
+        if tags.is_empty() {
+            "no entity of this dimension exists yet (Merge an STL file first)".into()
+        } else {
+            format!(
+                "existing tags: {}",
+                tags.iter()
+                    .map(|t| t.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        }
+    }
+
+    fn compound(
+        &mut self,
+        sp: &Span,
+        kind: EntityKind,
+        tag: Option<&Expr>,
+        members: &Expr,
+    ) -> Result<()> {
+        let list = self.tags(members)?;
+        match kind {
+            EntityKind::Surface => {
+                for &m in &list {
+                    if !self.model.surfaces.contains_key(&m) {
+                        return Err(Error::script(
+                            &members.span,
+                            format!("Surface {m} does not exist (a compound's members are merged discrete surfaces)"),
+                        )
+                        .with_hint(self.existing_hint(2)));
+                    }
+                    if let Some(c) = self.model.compound_of(m) {
+                        if c.style == CompoundStyle::NewEntity {
+                            return Err(Error::script(
+                                &members.span,
+                                format!("Surface {m} is already in Compound Surface {}", c.tag),
+                            ));
+                        }
+                    }
+                }
+                if list.is_empty() {
+                    return Err(Error::script(
+                        &members.span,
+                        "a Compound Surface needs at least one surface",
+                    ));
+                }
+                let (t, style) = match tag {
+                    Some(e) => {
+                        let t = self.tag(e)?;
+                        if self.model.surfaces.contains_key(&t) {
+                            return Err(Error::script(
+                                &e.span,
+                                format!("Surface {t} already exists"),
+                            ));
+                        }
+                        (t, CompoundStyle::NewEntity)
+                    }
+                    None => (list[0], CompoundStyle::InPlace),
+                };
+                // a surface given to a newer compound leaves any in-place one
+                for m in &list {
+                    self.model.compounds.retain(|_, c| {
+                        !(c.style == CompoundStyle::InPlace && c.members.contains(m))
+                    });
+                }
+                self.model.compounds.insert(
+                    t,
+                    Compound {
+                        tag: t,
+                        members: list,
+                        style,
+                    },
+                );
+            }
+            EntityKind::Curve => {
+                for &m in &list {
+                    if !self.model.curves.contains_key(&m) {
+                        return Err(Error::script(&members.span, format!("Curve {m} does not exist")).with_hint(
+                            if self.model.curves.is_empty() {
+                                "the curves of a discrete surface are its boundary loops, created by CreateTopology;".to_string()
+                            } else {
+                                self.existing_hint(1)
+                            },
+                        ));
+                    }
+                }
+                let t = match tag {
+                    Some(e) => self.tag(e)?,
+                    None => list[0],
+                };
+                self.model.compound_curves.insert(t, list);
+            }
+            _ => return Err(Error::script(sp, "not supported: Compound of this kind")),
+        }
+        Ok(())
+    }
+
+    fn physical(
+        &mut self,
+        kind: EntityKind,
+        id: &Expr,
+        id2: Option<&Expr>,
+        op: PhysicalOp,
+        entities: &Expr,
+    ) -> Result<()> {
+        let dim = kind.dim();
+        let (name, tag) = match (self.eval(id)?, id2) {
+            (Value::Str(s), Some(e2)) => (Some(s), Some(self.tag(e2)?)),
+            (Value::Str(s), None) => (Some(s), None),
+            (Value::Num(x), None) => (None, Some(to_tag(x, &id.span)?)),
+            (v, _) => {
+                return Err(Error::script(
+                    &id.span,
+                    format!(
+                        "a physical group is named by a number or a string, got {}",
+                        v.type_name()
+                    ),
+                ))
+            }
+        };
+        let list = self.tags(entities)?;
+        for &e in &list {
+            if !self.model.has_entity(dim, e.abs()) {
+                self.warn_once(
+                    &format!("phys{dim}:{e}"),
+                    &format!(
+                        "Physical {}: {} {} does not exist",
+                        kind.name(),
+                        kind.name(),
+                        e.abs()
+                    ),
+                );
+            }
+        }
+        let existing = self.model.physicals.iter().position(|p| {
+            p.dim == dim
+                && match (&name, tag) {
+                    (Some(n), None) => p.name.as_deref() == Some(n.as_str()),
+                    (_, Some(t)) => p.tag == t,
+                    (None, None) => false,
+                }
+        });
+        match (existing, op) {
+            (Some(i), PhysicalOp::Add) => {
+                let g = &mut self.model.physicals[i];
+                for e in list {
+                    if !g.entities.contains(&e) {
+                        g.entities.push(e);
+                    }
+                }
+            }
+            (Some(i), PhysicalOp::Remove) => self.model.physicals[i]
+                .entities
+                .retain(|e| !list.contains(e)),
+            (Some(i), PhysicalOp::Set) => {
+                let g = &mut self.model.physicals[i];
+                g.entities = list;
+                if name.is_some() {
+                    g.name = name;
+                }
+            }
+            (None, PhysicalOp::Remove) => {}
+            (None, _) => {
+                let tag = tag.unwrap_or_else(|| self.model.next_physical_tag());
+                self.model.physicals.push(PhysicalGroup {
+                    dim,
+                    tag,
+                    name,
+                    entities: list,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn option_assign(&mut self, sp: &Span, name: &str, op: AssignOp, value: &Expr) -> Result<()> {
+        let v = self.eval(value)?;
+        let new = match (op, v) {
+            (AssignOp::Set, Value::Num(x)) => OptValue::Num(x),
+            (AssignOp::Set, Value::Str(s)) => OptValue::Str(s),
+            (_, Value::List(_)) => {
+                return Err(Error::script(
+                    &value.span,
+                    format!("option {name} takes a number or a string, not a list"),
+                ))
+            }
+            (op, Value::Num(x)) => match self.model.options.get(name) {
+                Some(OptValue::Num(old)) => OptValue::Num(apply_op(op, *old, x)),
+                _ => return Err(Error::script(sp, format!("option {name} is not numeric"))),
+            },
+            (_, Value::Str(_)) => {
+                return Err(Error::script(sp, "only '=' can assign a string option"))
+            }
+        };
+        match self.model.options.set(name, new) {
+            Ok(Effect::Used) => {}
+            Ok(Effect::Ignored) => {
+                if !self.ignored_options.iter().any(|n| n == name) {
+                    self.ignored_options.push(name.to_string());
+                }
+            }
+            Err(OptionError::Unknown) => {
+                let sugg = options::suggestions(name);
+                let e = Error::script(sp, format!("unknown option '{name}'"));
+                return Err(if sugg.is_empty() {
+                    e.with_hint("`harmesh --list-options` lists the options harmesh knows")
+                } else {
+                    e.with_hint(format!("did you mean {}?", sugg.join(" or ")))
+                });
+            }
+            Err(OptionError::WrongType { expected }) => {
+                return Err(Error::script(
+                    &value.span,
+                    format!("option {name} takes {expected}"),
+                ))
+            }
+        }
+        if name == "General.Verbosity" {
+            if let Some(OptValue::Num(v)) = self.model.options.get(name) {
+                log::set_verbosity(*v as u32);
+            }
+        }
+        self.apply_overrides();
+        Ok(())
+    }
+
+    fn assign(
+        &mut self,
+        sp: &Span,
+        name: &str,
+        target: &AssignTarget,
+        op: AssignOp,
+        value: &Expr,
+    ) -> Result<()> {
+        // `x = DefineNumber[...]` keeps a value given with -setnumber
+        if let (ExprKind::DefineNumber(_), Some(v)) = (&value.kind, self.cli_numbers.get(name)) {
+            self.vars.insert(name.to_string(), Value::Num(*v));
+            return Ok(());
+        }
+        let v = self.eval(value)?;
+        match target {
+            AssignTarget::Plain | AssignTarget::WholeList => {
+                let whole_list = matches!(target, AssignTarget::WholeList);
+                let new = match (op, self.vars.get(name), v) {
+                    (AssignOp::Set, _, Value::Num(x)) if whole_list => Value::List(vec![x]),
+                    (AssignOp::Set, _, v) => v,
+                    (op, Some(Value::Num(old)), Value::Num(x)) => Value::Num(apply_op(op, *old, x)),
+                    (AssignOp::Add, Some(Value::List(old)), v) => {
+                        let mut l = old.clone();
+                        l.extend(self.value_to_list(&v, &value.span)?);
+                        Value::List(l)
+                    }
+                    (AssignOp::Sub, Some(Value::List(old)), v) => {
+                        let rm = self.value_to_list(&v, &value.span)?;
+                        Value::List(old.iter().copied().filter(|x| !rm.contains(x)).collect())
+                    }
+                    (AssignOp::Add, None, v) if whole_list => {
+                        Value::List(self.value_to_list(&v, &value.span)?)
+                    }
+                    (_, None, _) => {
+                        return Err(Error::script(sp, format!("unknown variable '{name}'")))
+                    }
+                    (_, Some(old), v) => {
+                        return Err(Error::script(
+                            sp,
+                            format!("cannot combine {} with {}", old.type_name(), v.type_name()),
+                        ))
+                    }
+                };
+                self.vars.insert(name.to_string(), new);
+            }
+            AssignTarget::Element(idx) => {
+                let i = self.num(idx)?;
+                let x = match v {
+                    Value::Num(x) => x,
+                    other => {
+                        return Err(Error::script(
+                            &value.span,
+                            format!("a list element must be a number, got {}", other.type_name()),
+                        ))
+                    }
+                };
+                let list = match self
+                    .vars
+                    .entry(name.to_string())
+                    .or_insert_with(|| Value::List(Vec::new()))
+                {
+                    Value::List(l) => l,
+                    _ => return Err(Error::script(sp, format!("'{name}' is not a list"))),
+                };
+                if i < 0.0 || i.fract() != 0.0 || i as usize > list.len() {
+                    return Err(Error::script(
+                        &idx.span,
+                        format!(
+                            "index {i} out of range for list '{name}' of length {}",
+                            list.len()
+                        ),
+                    ));
+                }
+                let i = i as usize;
+                if i == list.len() {
+                    list.push(x);
+                } else {
+                    list[i] = apply_op(op, list[i], x);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    // ---- model operations --------------------------------------------------
+
+    fn merge_stl(&mut self, path: &Path) -> Result<()> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        if ext != "stl" {
+            return Err(Error::other(format!(
+                "not supported: Merge of '{}' (harmesh merges STL files)",
+                path.display()
+            )));
+        }
+        let (solids, _format) = io::stl::read_stl(path)?;
+        let corners: Vec<Point> = solids
+            .iter()
+            .flat_map(|s| s.triangles.iter().flatten().copied())
+            .collect();
+        let diag = weld::bbox_diagonal(corners.iter());
+        let tol = self.model.options.num("Geometry.Tolerance") * diag;
+        let welded = weld::weld(&corners, tol);
+        let base = self.model.nodes.len() as u32;
+        self.model.nodes.extend_from_slice(&welded.nodes);
+        let mut corner = 0usize;
+        let mut created = Vec::new();
+        for solid in solids {
+            let mut tris = Vec::with_capacity(solid.triangles.len());
+            for _ in 0..solid.triangles.len() {
+                let t = [0, 1, 2].map(|k| base + welded.corner_to_node[corner + k]);
+                corner += 3;
+                tris.push(t);
+            }
+            if tris.is_empty() {
+                log::warn(&format!(
+                    "{}: solid '{}' has no triangles; skipped",
+                    path.display(),
+                    solid.name
+                ));
+                continue;
+            }
+            let tag = self.model.next_surface_tag();
+            created.push((tag, tris.len()));
+            self.model.surfaces.insert(
+                tag,
+                DiscreteSurface {
+                    tag,
+                    triangles: tris,
+                    source: path.to_path_buf(),
+                    solid_name: solid.name,
+                },
+            );
+        }
+        log::info(&format!(
+            "Merged '{}': {} triangles, {} corners welded into {} nodes, surface(s) {}",
+            path.display(),
+            corners.len() / 3,
+            corners.len(),
+            welded.nodes.len(),
+            created
+                .iter()
+                .map(|(t, _)| t.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+        Ok(())
+    }
+
+    /// Boundary loops of the discrete surfaces become discrete curves 1..N
+    /// (a loop shared by two surfaces becomes one curve).
+    fn create_topology(&mut self) {
+        let mut seen: HashMap<Vec<u32>, Tag> = HashMap::new();
+        let surfaces: Vec<(Tag, Vec<[u32; 3]>)> = self
+            .model
+            .surfaces
+            .values()
+            .map(|s| (s.tag, s.triangles.clone()))
+            .collect();
+        for (stag, tris) in surfaces {
+            let topo = topology::EdgeTopology::build(&tris);
+            for lp in topology::boundary_loops(&tris, &topo) {
+                let mut key = lp.clone();
+                key.sort_unstable();
+                if let Some(&c) = seen.get(&key) {
+                    self.model.curves.get_mut(&c).unwrap().surfaces.push(stag);
+                    continue;
+                }
+                let tag = self.model.next_curve_tag();
+                seen.insert(key, tag);
+                self.model.curves.insert(
+                    tag,
+                    DiscreteCurve {
+                        tag,
+                        nodes: lp,
+                        closed: true,
+                        surfaces: vec![stag],
+                    },
+                );
+            }
+        }
+        log::info(&format!(
+            "CreateTopology: {} discrete curve(s)",
+            self.model.curves.len()
+        ));
+    }
+
+    /// `Coherence Mesh;`: merge nodes that coincide (within Geometry.Tolerance of the model size).
+    fn coherence(&mut self) {
+        let diag = weld::bbox_diagonal(self.model.nodes.iter());
+        let tol = self.model.options.num("Geometry.Tolerance") * diag;
+        let w = weld::weld(&self.model.nodes, tol);
+        let removed = self.model.nodes.len() - w.nodes.len();
+        let map = w.corner_to_node;
+        for s in self.model.surfaces.values_mut() {
+            for t in s.triangles.iter_mut() {
+                *t = t.map(|n| map[n as usize]);
+            }
+        }
+        for c in self.model.curves.values_mut() {
+            for n in c.nodes.iter_mut() {
+                *n = map[*n as usize];
+            }
+        }
+        self.model.nodes = w.nodes;
+        log::info(&format!(
+            "Coherence Mesh: {removed} duplicate node(s) merged"
+        ));
+    }
+
+    // ---- expressions -------------------------------------------------------
+
+    pub fn eval(&mut self, e: &Expr) -> Result<Value> {
+        let sp = &e.span;
+        Ok(match &e.kind {
+            ExprKind::Num(x) => Value::Num(*x),
+            ExprKind::Str(s) => Value::Str(s.clone()),
+            ExprKind::List(items) => {
+                let mut out = Vec::new();
+                for item in items {
+                    match item {
+                        ListItem::Single(x) => {
+                            let v = self.eval(x)?;
+                            out.extend(self.value_to_list(&v, &x.span)?);
+                        }
+                        ListItem::Range(a, b, s) => {
+                            let (a, b) = (self.num(a)?, self.num(b)?);
+                            let s = match s {
+                                Some(s) => self.num(s)?,
+                                None => 1.0,
+                            };
+                            out.extend(range_values(a, b, s).map_err(|m| Error::script(sp, m))?);
+                        }
+                    }
+                }
+                Value::List(out)
+            }
+            ExprKind::Var(name) => self.variable(name, sp)?,
+            ExprKind::Apply { name, args } => self.apply(name, args, sp)?,
+            ExprKind::ListLen(name) => match self.vars.get(name) {
+                Some(Value::List(l)) => Value::Num(l.len() as f64),
+                Some(Value::Num(_)) => Value::Num(1.0),
+                Some(Value::Str(_)) => {
+                    return Err(Error::script(
+                        sp,
+                        format!("'{name}' is a string, not a list"),
+                    ))
+                }
+                None => return Err(self.unknown_var(name, sp)),
+            },
+            ExprKind::OptionRef(name) => match self.model.options.get(name) {
+                Some(OptValue::Num(x)) => Value::Num(*x),
+                Some(OptValue::Str(s)) => Value::Str(s.clone()),
+                None => return Err(Error::script(sp, format!("unknown option '{name}'"))),
+            },
+            ExprKind::Selector(kind, sel) => match sel {
+                None => Value::List(
+                    self.model
+                        .entity_tags(kind.dim())
+                        .into_iter()
+                        .map(|t| t as f64)
+                        .collect(),
+                ),
+                Some(list) => {
+                    let mut out = Vec::new();
+                    for x in list {
+                        let v = self.eval(x)?;
+                        out.extend(self.value_to_list(&v, &x.span)?);
+                    }
+                    Value::List(out)
+                }
+            },
+            ExprKind::DefineNumber(default) => self.eval(default)?,
+            ExprKind::Unary(op, x) => {
+                let v = self.num(x)?;
+                Value::Num(match op {
+                    UnOp::Neg => -v,
+                    UnOp::Pos => v,
+                    UnOp::Not => f64::from(v == 0.0),
+                })
+            }
+            ExprKind::Binary(op, a, b) => {
+                // lists and strings only compare for equality
+                if matches!(op, BinOp::Eq | BinOp::Ne) {
+                    let (va, vb) = (self.eval(a)?, self.eval(b)?);
+                    if !matches!((&va, &vb), (Value::Num(_), Value::Num(_))) {
+                        let eq = va == vb;
+                        return Ok(Value::Num(f64::from(if *op == BinOp::Eq {
+                            eq
+                        } else {
+                            !eq
+                        })));
+                    }
+                }
+                let (x, y) = (self.num(a)?, self.num(b)?);
+                Value::Num(match op {
+                    BinOp::Or => f64::from(x != 0.0 || y != 0.0),
+                    BinOp::And => f64::from(x != 0.0 && y != 0.0),
+                    BinOp::Eq => f64::from(x == y),
+                    BinOp::Ne => f64::from(x != y),
+                    BinOp::Lt => f64::from(x < y),
+                    BinOp::Le => f64::from(x <= y),
+                    BinOp::Gt => f64::from(x > y),
+                    BinOp::Ge => f64::from(x >= y),
+                    BinOp::Add => x + y,
+                    BinOp::Sub => x - y,
+                    BinOp::Mul => x * y,
+                    BinOp::Div => {
+                        if y == 0.0 {
+                            return Err(Error::script(sp, "division by zero"));
+                        }
+                        x / y
+                    }
+                    BinOp::Mod => {
+                        if y == 0.0 {
+                            return Err(Error::script(sp, "modulo by zero"));
+                        }
+                        x % y
+                    }
+                    BinOp::Pow => x.powf(y),
+                })
+            }
+            ExprKind::Ternary(c, a, b) => {
+                if self.num(c)? != 0.0 {
+                    self.eval(a)?
+                } else {
+                    self.eval(b)?
+                }
+            }
+        })
+    }
+
+    fn unknown_var(&self, name: &str, sp: &Span) -> Error {
+        let e = Error::script(sp, format!("unknown variable '{name}'"));
+        let mut close: Vec<&String> = self
+            .vars
+            .keys()
+            .filter(|k| {
+                k.eq_ignore_ascii_case(name) || (k.len() > 2 && name.starts_with(k.as_str()))
+            })
+            .collect();
+        close.sort();
+        if let Some(c) = close.first() {
+            e.with_hint(format!("did you mean '{c}'?"))
+        } else {
+            e.with_hint(format!(
+                "define it first (e.g. {name} = 1;) or pass -setnumber {name} VALUE"
+            ))
+        }
+    }
+
+    fn variable(&self, name: &str, sp: &Span) -> Result<Value> {
+        if let Some(v) = self.vars.get(name) {
+            return Ok(v.clone());
+        }
+        Ok(match name {
+            "Pi" => Value::Num(std::f64::consts::PI),
+            "MPI_Rank" => Value::Num(0.0),
+            "MPI_Size" => Value::Num(1.0),
+            "GMSH_MAJOR_VERSION" => Value::Num(4.0),
+            "GMSH_MINOR_VERSION" => Value::Num(15.0),
+            "GMSH_PATCH_VERSION" => Value::Num(0.0),
+            "news" | "newreg" => Value::Num(
+                self.model
+                    .next_surface_tag()
+                    .max(self.model.next_curve_tag()) as f64,
+            ),
+            "newl" | "newc" => Value::Num(self.model.next_curve_tag() as f64),
+            "newsl" => {
+                Value::Num((self.model.surface_loops.keys().copied().max().unwrap_or(0) + 1) as f64)
+            }
+            "newv" => {
+                Value::Num((self.model.volumes.keys().copied().max().unwrap_or(0) + 1) as f64)
+            }
+            "newf" => Value::Num((self.model.fields.keys().copied().max().unwrap_or(0) + 1) as f64),
+            "CurrentDirectory" | "CurrentDir" => {
+                let mut d = self.dir().display().to_string();
+                if !d.is_empty() && !d.ends_with('/') {
+                    d.push('/');
+                }
+                Value::Str(d)
+            }
+            _ => return Err(self.unknown_var(name, sp)),
+        })
+    }
+
+    fn apply(&mut self, name: &str, args: &[Expr], sp: &Span) -> Result<Value> {
+        if let Some(v) = self.builtin(name, args, sp)? {
+            return Ok(v);
+        }
+        // a list access
+        let list = match self.vars.get(name) {
+            Some(Value::List(l)) => l.clone(),
+            Some(Value::Num(x)) => vec![*x],
+            Some(Value::Str(_)) => return Err(Error::script(sp, format!("'{name}' is a string, not a list"))),
+            None => {
+                return Err(Error::script(sp, format!("unknown function or list '{name}'"))
+                    .with_hint("functions: Sqrt, Sin, Cos, Tan, Exp, Log, Fabs, Floor, Ceil, Round, Min, Max, Fmod, Hypot, Atan2, StrCat, Sprintf, ..."))
+            }
+        };
+        if args.is_empty() {
+            return Ok(Value::List(list));
+        }
+        let mut out = Vec::new();
+        for a in args {
+            let v = self.eval(a)?;
+            for i in self.value_to_list(&v, &a.span)? {
+                if i < 0.0 || i.fract() != 0.0 || i as usize >= list.len() {
+                    return Err(Error::script(
+                        &a.span,
+                        format!("index {i} out of range for list '{name}' of length {} (indices start at 0)", list.len()),
+                    ));
+                }
+                out.push(list[i as usize]);
+            }
+        }
+        Ok(if out.len() == 1 {
+            Value::Num(out[0])
+        } else {
+            Value::List(out)
+        })
+    }
+
+    /// Built-in functions; `None` when `name` is not one.
+    fn builtin(&mut self, name: &str, args: &[Expr], sp: &Span) -> Result<Option<Value>> {
+        let unary: Option<fn(f64) -> f64> = match name {
+            "Sqrt" => Some(f64::sqrt),
+            "Exp" => Some(f64::exp),
+            "Log" => Some(f64::ln),
+            "Log10" => Some(f64::log10),
+            "Sin" => Some(f64::sin),
+            "Cos" => Some(f64::cos),
+            "Tan" => Some(f64::tan),
+            "Asin" | "ArcSin" => Some(f64::asin),
+            "Acos" | "ArcCos" => Some(f64::acos),
+            "Atan" | "ArcTan" => Some(f64::atan),
+            "Sinh" => Some(f64::sinh),
+            "Cosh" => Some(f64::cosh),
+            "Tanh" => Some(f64::tanh),
+            "Fabs" | "Abs" => Some(f64::abs),
+            "Floor" => Some(f64::floor),
+            "Ceil" => Some(f64::ceil),
+            "Round" => Some(f64::round),
+            _ => None,
+        };
+        let arity = |n: usize| -> Result<()> {
+            if args.len() != n {
+                Err(Error::script(
+                    sp,
+                    format!("{name} takes {n} argument(s), got {}", args.len()),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        if let Some(f) = unary {
+            arity(1)?;
+            return Ok(Some(Value::Num(f(self.num(&args[0])?))));
+        }
+        let binary: Option<fn(f64, f64) -> f64> = match name {
+            "Atan2" | "ArcTan2" => Some(f64::atan2),
+            "Fmod" => Some(|a, b| a % b),
+            "Modulo" => Some(|a, b| a % b),
+            "Hypot" => Some(f64::hypot),
+            _ => None,
+        };
+        if let Some(f) = binary {
+            arity(2)?;
+            let (a, b) = (self.num(&args[0])?, self.num(&args[1])?);
+            return Ok(Some(Value::Num(f(a, b))));
+        }
+        Ok(Some(match name {
+            "Min" | "Max" => {
+                let mut vals = Vec::new();
+                for a in args {
+                    let v = self.eval(a)?;
+                    vals.extend(self.value_to_list(&v, &a.span)?);
+                }
+                if vals.is_empty() {
+                    return Err(Error::script(
+                        sp,
+                        format!("{name} needs at least one argument"),
+                    ));
+                }
+                let f = if name == "Min" { f64::min } else { f64::max };
+                Value::Num(vals.into_iter().reduce(f).unwrap())
+            }
+            "Rand" => {
+                arity(1)?;
+                // deterministic pseudo-random numbers, as scripts are rerun for studies
+                let scale = self.num(&args[0])?;
+                let state = self
+                    .vars
+                    .entry("__rand_state".into())
+                    .or_insert(Value::Num(12345.0));
+                let s = match state {
+                    Value::Num(s) => s,
+                    _ => unreachable!(),
+                };
+                *s = (*s * 1103515245.0 + 12345.0) % 2147483648.0;
+                Value::Num(scale * *s / 2147483648.0)
+            }
+            "Exists" => {
+                arity(1)?;
+                let exists = match &args[0].kind {
+                    ExprKind::Var(n) | ExprKind::Apply { name: n, .. } => self.vars.contains_key(n),
+                    _ => return Err(Error::script(&args[0].span, "Exists takes a variable name")),
+                };
+                Value::Num(f64::from(exists))
+            }
+            "StrCat" => {
+                let mut s = String::new();
+                for a in args {
+                    s.push_str(&self.string(a)?);
+                }
+                Value::Str(s)
+            }
+            "Sprintf" => Value::Str(self.sprintf(sp, args)?),
+            "GetEnv" => {
+                arity(1)?;
+                Value::Str(std::env::var(self.string(&args[0])?).unwrap_or_default())
+            }
+            "StrPrefix" => {
+                arity(1)?;
+                let s = self.string(&args[0])?;
+                Value::Str(match s.rfind('.') {
+                    Some(i) if !s[i..].contains('/') => s[..i].to_string(),
+                    _ => s,
+                })
+            }
+            "StrRelative" => {
+                arity(1)?;
+                let s = self.string(&args[0])?;
+                Value::Str(s.rsplit('/').next().unwrap_or("").to_string())
+            }
+            "StrLen" => {
+                arity(1)?;
+                Value::Num(self.string(&args[0])?.chars().count() as f64)
+            }
+            _ => return Ok(None),
+        }))
+    }
+
+    fn sprintf(&mut self, sp: &Span, args: &[Expr]) -> Result<String> {
+        let fmt = match args.first() {
+            Some(f) => self.string(f)?,
+            None => return Err(Error::script(sp, "Printf needs a format string")),
+        };
+        let mut values = Vec::new();
+        for a in &args[1..] {
+            match self.eval(a)? {
+                Value::List(l) => values.extend(l.into_iter().map(Value::Num)),
+                v => values.push(v),
+            }
+        }
+        let fargs: Vec<printf::Arg<'_>> = values
+            .iter()
+            .map(|v| match v {
+                Value::Num(x) => printf::Arg::Num(*x),
+                Value::Str(s) => printf::Arg::Str(s),
+                Value::List(_) => unreachable!(),
+            })
+            .collect();
+        printf::format(&fmt, &fargs).map_err(|m| Error::script(&args[0].span, m))
+    }
+
+    fn value_to_list(&self, v: &Value, sp: &Span) -> Result<Vec<f64>> {
+        match v {
+            Value::Num(x) => Ok(vec![*x]),
+            Value::List(l) => Ok(l.clone()),
+            Value::Str(_) => Err(Error::script(
+                sp,
+                "expected a number or a list, got a string",
+            )),
+        }
+    }
+
+    pub fn num(&mut self, e: &Expr) -> Result<f64> {
+        match self.eval(e)? {
+            Value::Num(x) => Ok(x),
+            Value::List(l) if l.len() == 1 => Ok(l[0]),
+            v => Err(Error::script(
+                &e.span,
+                format!("expected a number, got {}", v.type_name()),
+            )),
+        }
+    }
+
+    fn list(&mut self, e: &Expr) -> Result<Vec<f64>> {
+        let v = self.eval(e)?;
+        self.value_to_list(&v, &e.span)
+    }
+
+    fn string(&mut self, e: &Expr) -> Result<String> {
+        match self.eval(e)? {
+            Value::Str(s) => Ok(s),
+            v => Err(Error::script(
+                &e.span,
+                format!("expected a string, got {}", v.type_name()),
+            )),
+        }
+    }
+
+    fn tag(&mut self, e: &Expr) -> Result<Tag> {
+        let x = self.num(e)?;
+        to_tag(x, &e.span)
+    }
+
+    fn tags(&mut self, e: &Expr) -> Result<Vec<Tag>> {
+        let l = self.list(e)?;
+        l.into_iter().map(|x| to_tag(x, &e.span)).collect()
+    }
+
+    /// A variable's value (for tests and the CLI).
+    pub fn var(&self, name: &str) -> Option<&Value> {
+        self.vars.get(name)
+    }
+}
+
+fn to_tag(x: f64, sp: &Span) -> Result<Tag> {
+    if x.fract() != 0.0 || x.abs() > i32::MAX as f64 || x == 0.0 {
+        return Err(Error::script(
+            sp,
+            format!("{x} is not a valid tag (tags are non-zero integers)"),
+        ));
+    }
+    Ok(x as Tag)
+}
+
+fn apply_op(op: AssignOp, old: f64, x: f64) -> f64 {
+    match op {
+        AssignOp::Set => x,
+        AssignOp::Add => old + x,
+        AssignOp::Sub => old - x,
+        AssignOp::Mul => old * x,
+        AssignOp::Div => old / x,
+    }
+}
+
+/// `a:b:s` inclusive of `b` (with a little tolerance for floating-point steps).
+fn range_values(a: f64, b: f64, s: f64) -> std::result::Result<Vec<f64>, String> {
+    if s == 0.0 || !s.is_finite() {
+        return Err("a range step must be non-zero".into());
+    }
+    let n = ((b - a) / s + 1e-10).floor();
+    if n < 0.0 {
+        return Ok(Vec::new());
+    }
+    if n >= MAX_LOOP_ITERATIONS as f64 {
+        return Err(format!(
+            "range {a}:{b}:{s} has more than {MAX_LOOP_ITERATIONS} values"
+        ));
+    }
+    Ok((0..=n as usize).map(|i| a + i as f64 * s).collect())
+}
+
+/// Check a MathEval expression now, so that its errors point at the script.
+fn check_math_eval(f: &str, value: &Expr) -> Result<()> {
+    let file = Arc::new(SourceFile {
+        path: value.span.file.path.clone(),
+        text: f.to_string(),
+    });
+    let relocate = |err: Error| match err {
+        Error::Script {
+            span,
+            message,
+            hint,
+        } => {
+            // point inside the string literal when the value is a literal
+            let offset = if matches!(value.kind, ExprKind::Str(_)) {
+                value.span.start + 1
+            } else {
+                value.span.start
+            };
+            Error::Script {
+                span: Span {
+                    file: value.span.file.clone(),
+                    start: offset + span.start.min(f.len()),
+                    end: offset + span.end.min(f.len()),
+                },
+                message: format!("in MathEval expression: {message}"),
+                hint,
+            }
+        }
+        other => other,
+    };
+    parser::parse_math_expr(file).map(|_| ()).map_err(relocate)
+}

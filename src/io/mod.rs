@@ -1,0 +1,142 @@
+//! Input and output of mesh files. Every output goes to a temporary file in the
+//! destination directory and is renamed into place, so a failure never leaves a
+//! half-written file; inputs are only ever opened for reading.
+
+pub mod msh;
+pub mod msh_read;
+pub mod stl;
+pub mod vtk;
+
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use crate::diag::{Error, Result};
+use crate::femesh::FeMesh;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    Msh41,
+    Msh22,
+    Stl,
+    Vtk,
+}
+
+impl Format {
+    /// Parse a `-format` value (Gmsh's names).
+    pub fn from_name(s: &str) -> Option<Format> {
+        Some(match s.to_ascii_lowercase().as_str() {
+            "msh" | "msh4" | "msh41" => Format::Msh41,
+            "msh2" | "msh22" => Format::Msh22,
+            "stl" => Format::Stl,
+            "vtk" => Format::Vtk,
+            _ => return None,
+        })
+    }
+
+    /// The format implied by a file name, with `msh_version` (Mesh.MshFileVersion) for .msh.
+    pub fn from_path(path: &Path, msh_version: f64) -> Option<Format> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        Some(match ext.as_str() {
+            "msh" => {
+                if msh_version < 3.0 {
+                    Format::Msh22
+                } else {
+                    Format::Msh41
+                }
+            }
+            "stl" => Format::Stl,
+            "vtk" => Format::Vtk,
+            _ => return None,
+        })
+    }
+}
+
+/// Write `path` through a temporary sibling file, renamed into place on success.
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<()> {
+    let out_err = |e: std::io::Error| Error::Output {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path.file_name().ok_or_else(|| Error::Output {
+        path: path.to_path_buf(),
+        message: "not a file name".into(),
+    })?;
+    let tmp = dir.join(format!(
+        ".{}.harmesh-{}.tmp",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let file = std::fs::File::create(&tmp)?;
+        let mut w = BufWriter::new(file);
+        write(&mut w)?;
+        w.flush()?;
+        w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(out_err)
+}
+
+/// Write a mesh in the given format.
+pub fn write_mesh(mesh: &FeMesh, path: &Path, format: Format) -> Result<()> {
+    match format {
+        Format::Msh41 => write_atomic(path, |w| msh::write_msh41(w, mesh)),
+        Format::Msh22 => write_atomic(path, |w| msh::write_msh22(w, mesh)),
+        Format::Vtk => write_atomic(path, |w| vtk::write_vtk(w, mesh)),
+        Format::Stl => {
+            let tris: Vec<[u32; 3]> = mesh
+                .saved_blocks()
+                .iter()
+                .filter(|b| b.dim == 2)
+                .flat_map(|b| b.elements().map(|e| [e[0], e[1], e[2]]))
+                .collect();
+            write_atomic(path, |w| {
+                stl::write_binary_stl(w, &mesh.nodes, tris.into_iter())
+            })
+        }
+    }
+}
+
+/// Read a mesh file for statistics: STL (welded like `Merge`, with the default
+/// tolerance) or ASCII MSH.
+pub fn read_mesh(path: &Path) -> Result<msh_read::ReadMesh> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    match ext.as_str() {
+        "stl" => {
+            let (solids, _) = stl::read_stl(path)?;
+            let corners: Vec<crate::model::Point> = solids
+                .iter()
+                .flat_map(|s| s.triangles.iter().flatten().copied())
+                .collect();
+            let tol = 1e-8 * crate::mesh::weld::bbox_diagonal(corners.iter());
+            let w = crate::mesh::weld::weld(&corners, tol);
+            let triangles = w
+                .corner_to_node
+                .chunks_exact(3)
+                .map(|c| [c[0], c[1], c[2]])
+                .collect();
+            Ok(msh_read::ReadMesh {
+                nodes: w.nodes,
+                triangles,
+                tetrahedra: Vec::new(),
+            })
+        }
+        "msh" => msh_read::read_msh(path),
+        _ => Err(Error::input(path, None, "unknown mesh format")
+            .with_hint("harmesh reads .stl and .msh files")),
+    }
+}

@@ -1,0 +1,73 @@
+//! Legacy ASCII VTK writer (unstructured grid) with the elementary entity tag
+//! and the physical tag of each cell as cell data.
+
+use std::io::{self, Write};
+
+use crate::femesh::{ElementType, FeMesh};
+
+pub fn write_vtk(w: &mut dyn Write, mesh: &FeMesh) -> io::Result<()> {
+    let blocks = mesh.saved_blocks();
+    let mut number = vec![u32::MAX; mesh.nodes.len()];
+    let mut used = Vec::new();
+    for b in &blocks {
+        for &n in &b.conn {
+            if number[n as usize] == u32::MAX {
+                number[n as usize] = used.len() as u32;
+                used.push(n);
+            }
+        }
+    }
+    writeln!(
+        w,
+        "# vtk DataFile Version 3.0\nwritten by harmesh\nASCII\nDATASET UNSTRUCTURED_GRID"
+    )?;
+    writeln!(w, "POINTS {} double", used.len())?;
+    for &n in &used {
+        let p = mesh.nodes[n as usize];
+        writeln!(w, "{:?} {:?} {:?}", p[0], p[1], p[2])?;
+    }
+    let ncells: usize = blocks.iter().map(|b| b.len()).sum();
+    let size: usize = blocks.iter().map(|b| b.len() * (b.etype.nodes() + 1)).sum();
+    writeln!(w, "CELLS {ncells} {size}")?;
+    for b in &blocks {
+        for e in b.elements() {
+            write!(w, "{}", e.len())?;
+            for &n in e {
+                write!(w, " {}", number[n as usize])?;
+            }
+            writeln!(w)?;
+        }
+    }
+    writeln!(w, "CELL_TYPES {ncells}")?;
+    for b in &blocks {
+        let code = match b.etype {
+            ElementType::Line2 => 3,
+            ElementType::Triangle3 => 5,
+            ElementType::Tetrahedron4 => 10,
+        };
+        for _ in 0..b.len() {
+            writeln!(w, "{code}")?;
+        }
+    }
+    writeln!(
+        w,
+        "CELL_DATA {ncells}\nSCALARS entity int 1\nLOOKUP_TABLE default"
+    )?;
+    for b in &blocks {
+        for _ in 0..b.len() {
+            writeln!(w, "{}", b.tag)?;
+        }
+    }
+    writeln!(w, "SCALARS physical int 1\nLOOKUP_TABLE default")?;
+    for b in &blocks {
+        let p = mesh
+            .physical_tags(b.dim, b.tag)
+            .first()
+            .copied()
+            .unwrap_or(0);
+        for _ in 0..b.len() {
+            writeln!(w, "{p}")?;
+        }
+    }
+    Ok(())
+}

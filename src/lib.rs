@@ -1,0 +1,20 @@
+//! harmesh: quality surface and tetrahedral meshes from the STL triangulations of
+//! medical-image segmentation, driven by Gmsh-style `.geo` scripts.
+//!
+//! The pipeline, in module order: [`geo`] (language) → [`model`] (model graph)
+//! → [`pipeline`] / [`remesh`] (surface remeshing) → [`volume`] (TetGen) →
+//! [`io`] (MSH, VTK, STL). See ARCHITECTURE.md.
+
+pub mod cli;
+pub mod cli_stats;
+pub mod diag;
+pub mod femesh;
+pub mod geo;
+pub mod io;
+pub mod log;
+pub mod mesh;
+pub mod model;
+pub mod options;
+pub mod pipeline;
+pub mod remesh;
+pub mod volume;

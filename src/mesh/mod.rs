@@ -1,0 +1,6 @@
+//! The triangle-mesh core: welding, adjacency and topology, quality measures.
+
+pub mod quality;
+pub mod stats;
+pub mod topology;
+pub mod weld;

@@ -1,0 +1,160 @@
+//! Whole-mesh statistics: counts, topology per component, manifoldness and
+//! quality, as printed by `harmesh stats` and written to JSON reports.
+
+use serde_json::{json, Value};
+
+use super::quality::{self, QualityStats};
+use super::topology::{self, EdgeTopology};
+use crate::model::Point;
+
+#[derive(Debug, Clone)]
+pub struct MeshStats {
+    pub vertices: usize,
+    pub triangles: usize,
+    pub tetrahedra: usize,
+    pub components: Vec<topology::ComponentTopology>,
+    pub boundary_loops: usize,
+    pub non_manifold_edges: usize,
+    pub duplicate_triangles: usize,
+    pub degenerate_triangles: usize,
+    pub kappa: Option<QualityStats>,
+    pub gamma: Option<QualityStats>,
+    pub inverted_tets: usize,
+    pub min_dihedral_deg: Option<f64>,
+}
+
+impl MeshStats {
+    pub fn compute(nodes: &[Point], tris: &[[u32; 3]], tets: &[[u32; 4]]) -> Self {
+        let used: std::collections::HashSet<u32> = tris
+            .iter()
+            .flatten()
+            .chain(tets.iter().flatten())
+            .copied()
+            .collect();
+        let topo = EdgeTopology::build(tris);
+        let components = topology::component_topology(tris, &topo);
+        let mut sorted: Vec<[u32; 3]> = tris
+            .iter()
+            .map(|t| {
+                let mut s = *t;
+                s.sort_unstable();
+                s
+            })
+            .collect();
+        sorted.sort_unstable();
+        let duplicate_triangles = sorted.windows(2).filter(|w| w[0] == w[1]).count();
+        let p = |i: u32| nodes[i as usize];
+        let kappas: Vec<f64> = tris
+            .iter()
+            .map(|t| quality::kappa(p(t[0]), p(t[1]), p(t[2])))
+            .collect();
+        let degenerate_triangles = tris
+            .iter()
+            .filter(|t| quality::triangle_area(p(t[0]), p(t[1]), p(t[2])) == 0.0)
+            .count();
+        let gammas: Vec<f64> = tets
+            .iter()
+            .map(|t| quality::gamma(p(t[0]), p(t[1]), p(t[2]), p(t[3])))
+            .collect();
+        let min_dihedral_deg = tets
+            .iter()
+            .map(|t| quality::min_dihedral(t.map(p)))
+            .reduce(f64::min);
+        MeshStats {
+            vertices: used.len(),
+            triangles: tris.len(),
+            tetrahedra: tets.len(),
+            boundary_loops: components.iter().map(|c| c.boundary_loops).sum(),
+            components,
+            non_manifold_edges: topo.non_manifold_edges().count(),
+            duplicate_triangles,
+            degenerate_triangles,
+            kappa: QualityStats::of(&kappas),
+            inverted_tets: gammas.iter().filter(|g| **g <= 0.0).count(),
+            gamma: QualityStats::of(&gammas),
+            min_dihedral_deg,
+        }
+    }
+
+    pub fn genus(&self) -> f64 {
+        self.components.iter().map(|c| c.genus).sum()
+    }
+
+    pub fn to_json(&self) -> Value {
+        let q = |s: &Option<QualityStats>| match s {
+            None => Value::Null,
+            Some(s) => {
+                json!({"min": s.min, "p1": s.p1, "p5": s.p5, "mean": s.mean, "max": s.max, "histogram": s.histogram})
+            }
+        };
+        json!({
+            "vertices": self.vertices,
+            "triangles": self.triangles,
+            "tetrahedra": self.tetrahedra,
+            "components": self.components.len(),
+            "genus": self.genus(),
+            "boundary_loops": self.boundary_loops,
+            "edge_manifold": self.non_manifold_edges == 0,
+            "non_manifold_edges": self.non_manifold_edges,
+            "duplicate_triangles": self.duplicate_triangles,
+            "degenerate_triangles": self.degenerate_triangles,
+            "per_component": self.components.iter().map(|c| json!({
+                "triangles": c.triangles, "vertices": c.vertices, "edges": c.edges,
+                "boundary_loops": c.boundary_loops, "euler": c.euler, "genus": c.genus})).collect::<Vec<_>>(),
+            "kappa": q(&self.kappa),
+            "gamma": q(&self.gamma),
+            "inverted_tets": self.inverted_tets,
+            "min_dihedral_deg": self.min_dihedral_deg,
+        })
+    }
+
+    /// A human-readable table.
+    pub fn to_text(&self) -> String {
+        let mut s = String::new();
+        s += &format!("vertices            {}\n", self.vertices);
+        s += &format!("triangles           {}\n", self.triangles);
+        if self.tetrahedra > 0 {
+            s += &format!("tetrahedra          {}\n", self.tetrahedra);
+        }
+        s += &format!("components          {}\n", self.components.len());
+        let genera: Vec<String> = self
+            .components
+            .iter()
+            .map(|c| format!("{}", c.genus))
+            .collect();
+        s += &format!(
+            "genus               {} (per component: {})\n",
+            self.genus(),
+            genera.join(", ")
+        );
+        s += &format!("boundary loops      {}\n", self.boundary_loops);
+        s += &format!(
+            "edge-manifold       {}\n",
+            if self.non_manifold_edges == 0 {
+                "yes".to_string()
+            } else {
+                format!("no ({} non-manifold edges)", self.non_manifold_edges)
+            }
+        );
+        s += &format!("duplicate triangles {}\n", self.duplicate_triangles);
+        s += &format!("zero-area triangles {}\n", self.degenerate_triangles);
+        let q = |name: &str, st: &Option<QualityStats>| {
+            match st {
+            None => String::new(),
+            Some(st) => format!(
+                "{name:<20}min {:.4}  p1 {:.4}  p5 {:.4}  mean {:.4}  max {:.4}\n{:<20}histogram {:?}\n",
+                st.min, st.p1, st.p5, st.mean, st.max, "", st.histogram
+            ),
+        }
+        };
+        s += &q("kappa", &self.kappa);
+        s += &q("gamma", &self.gamma);
+        if self.tetrahedra > 0 {
+            s += &format!("inverted tets       {}\n", self.inverted_tets);
+            if let Some(d) = self.min_dihedral_deg {
+                s += &format!("min dihedral        {d:.2} deg\n");
+            }
+        }
+        s
+    }
+}

@@ -1,0 +1,212 @@
+//! Edge adjacency, boundary loops, connected components and genus of a
+//! triangle mesh.
+//!
+//! Input: triangles as vertex indices. Output: an `EdgeTopology` built in
+//! O(n log n) by sorting half-edges, from which boundary loops (ordered vertex
+//! cycles), edge-connected components and G = (2 − V + E − F − N_B)/2 per
+//! component follow.
+
+/// Undirected edges of a triangle mesh and the triangles around each.
+#[derive(Debug, Clone)]
+pub struct EdgeTopology {
+    /// Edge endpoints, smaller index first.
+    pub edges: Vec<[u32; 2]>,
+    /// CSR: triangles of edge `e` are `edge_tris[edge_offsets[e]..edge_offsets[e+1]]`.
+    pub edge_offsets: Vec<u32>,
+    pub edge_tris: Vec<u32>,
+    /// `tri_edges[t][k]` is the edge from corner k to corner k+1 of triangle t.
+    pub tri_edges: Vec<[u32; 3]>,
+}
+
+impl EdgeTopology {
+    pub fn build(tris: &[[u32; 3]]) -> Self {
+        let mut half: Vec<(u32, u32, u32)> = Vec::with_capacity(tris.len() * 3);
+        for (t, tri) in tris.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                half.push((a.min(b), a.max(b), (t as u32) * 3 + k as u32));
+            }
+        }
+        half.sort_unstable();
+        let mut edges = Vec::with_capacity(tris.len() * 3 / 2 + 1);
+        let mut edge_offsets = Vec::with_capacity(edges.capacity() + 1);
+        let mut edge_tris = Vec::with_capacity(half.len());
+        let mut tri_edges = vec![[u32::MAX; 3]; tris.len()];
+        let mut i = 0;
+        while i < half.len() {
+            let (a, b, _) = half[i];
+            let e = edges.len() as u32;
+            edges.push([a, b]);
+            edge_offsets.push(edge_tris.len() as u32);
+            while i < half.len() && half[i].0 == a && half[i].1 == b {
+                let (t, k) = (half[i].2 / 3, half[i].2 % 3);
+                tri_edges[t as usize][k as usize] = e;
+                let start = *edge_offsets.last().unwrap() as usize;
+                if !edge_tris[start..].contains(&t) {
+                    edge_tris.push(t);
+                }
+                i += 1;
+            }
+        }
+        edge_offsets.push(edge_tris.len() as u32);
+        EdgeTopology {
+            edges,
+            edge_offsets,
+            edge_tris,
+            tri_edges,
+        }
+    }
+
+    pub fn tris_of(&self, e: usize) -> &[u32] {
+        &self.edge_tris[self.edge_offsets[e] as usize..self.edge_offsets[e + 1] as usize]
+    }
+
+    pub fn valence(&self, e: usize) -> usize {
+        (self.edge_offsets[e + 1] - self.edge_offsets[e]) as usize
+    }
+
+    pub fn boundary_edges(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.edges.len()).filter(|&e| self.valence(e) == 1)
+    }
+
+    pub fn non_manifold_edges(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.edges.len()).filter(|&e| self.valence(e) > 2)
+    }
+}
+
+/// Boundary loops as ordered vertex cycles, each following the orientation of
+/// its triangles where they agree. Deterministic: loops start at their
+/// lowest-numbered boundary edge, in edge order.
+pub fn boundary_loops(tris: &[[u32; 3]], topo: &EdgeTopology) -> Vec<Vec<u32>> {
+    // directed boundary half-edges a -> b as they appear in their triangle
+    let mut out_edges: std::collections::HashMap<u32, Vec<(u32, usize)>> = Default::default();
+    let mut directed = Vec::new();
+    for e in topo.boundary_edges() {
+        let t = topo.tris_of(e)[0] as usize;
+        let k = topo.tri_edges[t]
+            .iter()
+            .position(|&x| x as usize == e)
+            .unwrap();
+        let (a, b) = (tris[t][k], tris[t][(k + 1) % 3]);
+        directed.push((e, a, b));
+        out_edges.entry(a).or_default().push((b, e));
+        out_edges.entry(b).or_default().push((a, e)); // reverse direction, used if orientation disagrees
+    }
+    let mut used = std::collections::HashSet::new();
+    let mut loops = Vec::new();
+    for &(e0, a0, b0) in &directed {
+        if used.contains(&e0) {
+            continue;
+        }
+        used.insert(e0);
+        let mut cycle = vec![a0];
+        let mut cur = b0;
+        let mut guard = 0usize;
+        while cur != a0 && guard <= directed.len() {
+            guard += 1;
+            cycle.push(cur);
+            // prefer an unused edge leaving `cur` in the triangle orientation
+            let next = out_edges
+                .get(&cur)
+                .and_then(|c| c.iter().find(|(_, e)| !used.contains(e)).copied());
+            match next {
+                Some((n, e)) => {
+                    used.insert(e);
+                    cur = n;
+                }
+                None => break, // an open chain (non-manifold boundary): keep what we have
+            }
+        }
+        loops.push(cycle);
+    }
+    loops
+}
+
+/// Edge-connected components: a component id per triangle (ids in order of first triangle).
+pub fn components(n_tris: usize, topo: &EdgeTopology) -> (Vec<u32>, usize) {
+    let mut parent: Vec<u32> = (0..n_tris as u32).collect();
+    fn find(p: &mut [u32], mut x: u32) -> u32 {
+        while p[x as usize] != x {
+            p[x as usize] = p[p[x as usize] as usize];
+            x = p[x as usize];
+        }
+        x
+    }
+    for e in 0..topo.edges.len() {
+        let ts = topo.tris_of(e);
+        for w in ts.windows(2) {
+            let (a, b) = (find(&mut parent, w[0]), find(&mut parent, w[1]));
+            if a != b {
+                parent[a.max(b) as usize] = a.min(b);
+            }
+        }
+    }
+    let mut label = std::collections::HashMap::new();
+    let id: Vec<u32> = (0..n_tris as u32)
+        .map(|t| {
+            let r = find(&mut parent, t);
+            let n = label.len() as u32;
+            *label.entry(r).or_insert(n)
+        })
+        .collect();
+    (id, label.len())
+}
+
+/// Topological summary of one edge-connected component.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComponentTopology {
+    pub triangles: usize,
+    pub vertices: usize,
+    pub edges: usize,
+    pub boundary_loops: usize,
+    /// Euler characteristic V − E + F.
+    pub euler: i64,
+    /// (2 − χ − N_B)/2; not an integer for non-manifold components.
+    pub genus: f64,
+}
+
+/// Per-component V, E, F, boundary loops and genus.
+pub fn component_topology(tris: &[[u32; 3]], topo: &EdgeTopology) -> Vec<ComponentTopology> {
+    let (comp, n) = components(tris.len(), topo);
+    let mut f = vec![0usize; n];
+    for &c in &comp {
+        f[c as usize] += 1;
+    }
+    let mut e = vec![0usize; n];
+    for ei in 0..topo.edges.len() {
+        e[comp[topo.tris_of(ei)[0] as usize] as usize] += 1;
+    }
+    let mut v = vec![0usize; n];
+    let mut seen = std::collections::HashSet::new();
+    for (t, tri) in tris.iter().enumerate() {
+        for &x in tri {
+            if seen.insert((comp[t], x)) {
+                v[comp[t] as usize] += 1;
+            }
+        }
+    }
+    let mut b = vec![0usize; n];
+    let mut vert_comp = std::collections::HashMap::new();
+    for ei in topo.boundary_edges() {
+        let c = comp[topo.tris_of(ei)[0] as usize];
+        vert_comp.insert(topo.edges[ei][0], c);
+    }
+    for lp in boundary_loops(tris, topo) {
+        if let Some(&c) = vert_comp.get(&lp[0]) {
+            b[c as usize] += 1;
+        }
+    }
+    (0..n)
+        .map(|c| {
+            let euler = v[c] as i64 - e[c] as i64 + f[c] as i64;
+            ComponentTopology {
+                triangles: f[c],
+                vertices: v[c],
+                edges: e[c],
+                boundary_loops: b[c],
+                euler,
+                genus: (2 - euler - b[c] as i64) as f64 / 2.0,
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,167 @@
+//! Vertex welding of a triangle soup: corners closer than an absolute tolerance
+//! become one node. Deterministic (the first corner seen is the representative)
+//! and O(n) with a hash grid.
+
+use std::collections::HashMap;
+
+use crate::model::Point;
+
+/// Result of welding: the unique nodes and, for every input corner, its node index.
+pub struct Welded {
+    pub nodes: Vec<Point>,
+    pub corner_to_node: Vec<u32>,
+}
+
+/// Bounding-box diagonal of a point set (0 for fewer than two distinct points).
+pub fn bbox_diagonal<'a>(points: impl Iterator<Item = &'a Point>) -> f64 {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut any = false;
+    for p in points {
+        any = true;
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    if !any {
+        return 0.0;
+    }
+    ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2)).sqrt()
+}
+
+/// Weld `corners` within distance `tol` (absolute). `tol == 0` merges only equal
+/// coordinates (with -0.0 equal to 0.0).
+pub fn weld(corners: &[Point], tol: f64) -> Welded {
+    let mut nodes: Vec<Point> = Vec::new();
+    let mut corner_to_node = Vec::with_capacity(corners.len());
+    if tol <= 0.0 || !tol.is_finite() {
+        let mut exact: HashMap<[u64; 3], u32> = HashMap::with_capacity(corners.len());
+        for p in corners {
+            let key = p.map(|x| (x + 0.0).to_bits()); // + 0.0 turns -0.0 into 0.0
+            let id = *exact.entry(key).or_insert_with(|| {
+                nodes.push(*p);
+                (nodes.len() - 1) as u32
+            });
+            corner_to_node.push(id);
+        }
+        return Welded {
+            nodes,
+            corner_to_node,
+        };
+    }
+    // Cells much larger than the tolerance: a point needs to look into a
+    // neighbouring cell only along the axes where it lies within `tol` of a cell face.
+    let cell = 64.0 * tol;
+    let tol2 = tol * tol;
+    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::with_capacity(corners.len());
+    for p in corners {
+        let f = p.map(|x| x / cell);
+        let key = f.map(|x| x.floor() as i64);
+        let mut lo = [0i64; 3];
+        let mut hi = [0i64; 3];
+        for k in 0..3 {
+            let frac = (f[k] - f[k].floor()) * cell;
+            if frac <= tol {
+                lo[k] = -1;
+            }
+            if cell - frac <= tol {
+                hi[k] = 1;
+            }
+        }
+        let mut found = None;
+        'search: for dx in lo[0]..=hi[0] {
+            for dy in lo[1]..=hi[1] {
+                for dz in lo[2]..=hi[2] {
+                    if let Some(list) = grid.get(&[key[0] + dx, key[1] + dy, key[2] + dz]) {
+                        for &id in list {
+                            let q = nodes[id as usize];
+                            let d2 = (p[0] - q[0]).powi(2)
+                                + (p[1] - q[1]).powi(2)
+                                + (p[2] - q[2]).powi(2);
+                            if d2 <= tol2 {
+                                found = Some(id);
+                                break 'search;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let id = match found {
+            Some(id) => id,
+            None => {
+                nodes.push(p.map(|x| x + 0.0));
+                let id = (nodes.len() - 1) as u32;
+                grid.entry(key).or_default().push(id);
+                id
+            }
+        };
+        corner_to_node.push(id);
+    }
+    Welded {
+        nodes,
+        corner_to_node,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn jitter_below_tolerance_welds_above_does_not() {
+        let pts = vec![
+            [0.0, 0.0, 0.0],
+            [1e-9, -1e-9, 0.0],
+            [1.0, 1.0, 1.0],
+            [1.0 + 1e-6, 1.0, 1.0],
+        ];
+        let w = weld(&pts, 1e-8);
+        assert_eq!(w.nodes.len(), 3);
+        assert_eq!(w.corner_to_node, vec![0, 0, 1, 2]);
+    }
+
+    #[test]
+    fn negative_zero_equals_zero() {
+        let pts = vec![[0.0, -0.0, 0.0], [-0.0, 0.0, -0.0]];
+        assert_eq!(weld(&pts, 0.0).nodes.len(), 1);
+        assert_eq!(weld(&pts, 1e-8).nodes.len(), 1);
+    }
+
+    #[test]
+    fn welding_across_cell_faces() {
+        // two points straddling a grid cell face (cell = 64 * tol)
+        let tol = 1e-3;
+        let x = 64.0 * tol;
+        let pts = vec![[x - 1e-4, 0.5, 0.5], [x + 1e-4, 0.5, 0.5]];
+        assert_eq!(weld(&pts, tol).nodes.len(), 1);
+    }
+
+    #[test]
+    fn jittered_soup_of_a_grid() {
+        // a 10x10 grid of quads as a soup, every corner jittered by < tol/2
+        let n = 10;
+        let mut corners = Vec::new();
+        let mut k = 0u64;
+        let mut jitter = || {
+            k = k
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((k >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 1e-9
+        };
+        for i in 0..n {
+            for j in 0..n {
+                for (a, b) in [(0, 0), (1, 0), (1, 1), (0, 0), (1, 1), (0, 1)] {
+                    corners.push([
+                        (i + a) as f64 + jitter(),
+                        (j + b) as f64 + jitter(),
+                        jitter(),
+                    ]);
+                }
+            }
+        }
+        let w = weld(&corners, 1e-8 * bbox_diagonal(corners.iter()));
+        assert_eq!(w.nodes.len(), (n + 1) * (n + 1));
+    }
+}

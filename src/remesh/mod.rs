@@ -1,0 +1,36 @@
+//! Compound-surface remeshing (the paper's method): atlas of disk-like charts,
+//! harmonic maps, conforming line meshes, parametric meshing, mapping back,
+//! optimisation.
+//!
+//! Status: the stages are being built (issues "Atlas" and "Compound Surface
+//! remeshing"); until they land, a compound's input triangulation is passed
+//! through unchanged, which keeps the rest of the pipeline complete.
+
+use crate::diag::Result;
+use crate::log;
+use crate::model::{Compound, CompoundStyle, Model, Point, Tag};
+
+/// The triangles of each output entity of a compound. Triangles index into
+/// `nodes`, which starts as the model's node pool; new nodes are appended.
+pub fn remesh_compound(
+    model: &Model,
+    compound: &Compound,
+    _nodes: &mut Vec<Point>,
+) -> Result<Vec<(Tag, Vec<[u32; 3]>)>> {
+    log::warn(&format!(
+        "Compound Surface {}: remeshing is not implemented yet; its input triangulation is passed through unchanged",
+        compound.tag
+    ));
+    let member_tris = |t: &Tag| model.surfaces[t].triangles.clone();
+    Ok(match compound.style {
+        CompoundStyle::NewEntity => vec![(
+            compound.tag,
+            compound.members.iter().flat_map(member_tris).collect(),
+        )],
+        CompoundStyle::InPlace => compound
+            .members
+            .iter()
+            .map(|t| (*t, member_tris(t)))
+            .collect(),
+    })
+}
