@@ -51,13 +51,13 @@ pub struct RunArgs {
     #[arg(long = "setstring", num_args = 2, value_names = ["NAME", "VALUE"], action = clap::ArgAction::Append)]
     pub setstring: Vec<String>,
     /// Maximum mesh size (Mesh.MeshSizeMax)
-    #[arg(long = "clmax", value_name = "X")]
+    #[arg(long = "clmax", value_name = "X", allow_negative_numbers = true)]
     pub clmax: Option<f64>,
     /// Minimum mesh size (Mesh.MeshSizeMin)
-    #[arg(long = "clmin", value_name = "X")]
+    #[arg(long = "clmin", value_name = "X", allow_negative_numbers = true)]
     pub clmin: Option<f64>,
     /// Factor applied to all mesh sizes (Mesh.MeshSizeFactor)
-    #[arg(long = "clscale", value_name = "X")]
+    #[arg(long = "clscale", value_name = "X", allow_negative_numbers = true)]
     pub clscale: Option<f64>,
     /// Verbosity: 0 silent, 1 errors, 2 warnings, 4 information, 5 normal, 99 debug
     #[arg(short = 'v', value_name = "N")]

@@ -48,6 +48,7 @@ pub struct EvalSettings {
 }
 
 /// Interpreter state.
+#[derive(Debug)]
 pub struct Evaluator {
     pub model: Model,
     vars: HashMap<String, Value>,

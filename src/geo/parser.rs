@@ -43,7 +43,6 @@ fn rule_name(r: &Rule) -> String {
     use Rule::*;
     let s = match r {
         EOI => "end of file",
-        semi => "';'",
         expr | or_expr => "an expression",
         ident | variable => "a name",
         number => "a number",
@@ -58,6 +57,7 @@ fn rule_name(r: &Rule) -> String {
         physical_kind | entity_kind => "Point, Curve, Surface or Volume",
         kw_endfor => "EndFor",
         kw_endif => "EndIf",
+        semi => "';'",
         kw_else => "Else",
         kw_elseif => "ElseIf",
         ternary => "'?'",
@@ -68,21 +68,37 @@ fn rule_name(r: &Rule) -> String {
 
 fn syntax_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Error {
     use pest::error::{ErrorVariant, InputLocation};
-    let (start, end) = match e.location {
+    let (mut start, mut end) = match e.location {
         InputLocation::Pos(p) => (p, p + 1),
         InputLocation::Span((a, b)) => (a, b.max(a + 1)),
     };
-    let statement_rules = [
-        Rule::merge,
-        Rule::assign,
-        Rule::option_assign,
-        Rule::for_range,
-        Rule::if_block,
-        Rule::physical,
-    ];
+    let found_at = start;
+    // A missing ';' is best shown right after the previous token, not on the next line.
+    if let ErrorVariant::ParsingError { positives, .. } = &e.variant {
+        if positives.contains(&Rule::semi) {
+            let before = file.text[..start.min(file.text.len())].trim_end();
+            if before.len() < start {
+                start = before.len();
+                end = start + 1;
+            }
+        }
+    }
+    let block_end = |r: &Rule| {
+        matches!(
+            r,
+            Rule::kw_endfor | Rule::kw_endif | Rule::kw_else | Rule::kw_elseif
+        )
+    };
+    let starts_statement = |r: &Rule| {
+        (is_keyword(*r) && !block_end(r))
+            || matches!(
+                r,
+                Rule::unsupported_kw | Rule::option_cat | Rule::field_define | Rule::field_option
+            )
+    };
     let message = match &e.variant {
         ErrorVariant::ParsingError { positives, .. } => {
-            let found = file.text[start.min(file.text.len())..]
+            let found = file.text[found_at.min(file.text.len())..]
                 .chars()
                 .take_while(|c| !c.is_whitespace())
                 .take(20)
@@ -92,15 +108,22 @@ fn syntax_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Error {
             } else {
                 format!("'{found}'")
             };
-            let mut names: Vec<String> = if positives.iter().any(|r| statement_rules.contains(r)) {
-                vec!["a statement".to_string()]
-            } else {
-                positives.iter().map(rule_name).collect()
-            };
-            names.dedup();
-            if positives.contains(&Rule::EOI) && !names.contains(&"a statement".to_string()) {
-                names.retain(|n| n != "end of file");
+            let mut names: Vec<String> = positives
+                .iter()
+                .filter(|r| !starts_statement(r) && **r != Rule::EOI && **r != Rule::ident)
+                .map(rule_name)
+                .collect();
+            if positives
+                .iter()
+                .any(|r| starts_statement(r) || *r == Rule::EOI)
+            {
                 names.push("a statement".to_string());
+            } else if positives.contains(&Rule::ident) {
+                names.push("a name".to_string());
+            }
+            names.dedup();
+            if names.iter().any(|n| n == "';'") {
+                names.retain(|n| n != "'?'" && n != "an operator");
             }
             format!(
                 "syntax error: expected {}, found {found}",
@@ -146,9 +169,10 @@ fn is_keyword(r: Rule) -> bool {
     format!("{r:?}").starts_with("kw_")
 }
 
-/// Children of a pair, without the keyword tokens.
+/// Children of a pair, without the keyword and ';' tokens.
 fn inner(p: Pair<'_, Rule>) -> impl Iterator<Item = Pair<'_, Rule>> {
-    p.into_inner().filter(|c| !is_keyword(c.as_rule()))
+    p.into_inner()
+        .filter(|c| !is_keyword(c.as_rule()) && c.as_rule() != Rule::semi)
 }
 
 impl Converter {

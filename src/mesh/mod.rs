@@ -1,6 +1,7 @@
 //! The triangle-mesh core: welding, adjacency and topology, quality measures.
 
 pub mod quality;
+pub mod shapes;
 pub mod stats;
 pub mod topology;
 pub mod weld;

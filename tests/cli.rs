@@ -1,0 +1,248 @@
+//! The command line end to end: exit codes, messages, outputs, bad inputs.
+
+mod common;
+
+use common::*;
+use harmesh::io::msh_read::parse_msh;
+
+const SEED: &str = "Merge \"sphere.stl\";\nCompound Surface(100) = {1};\nSurface Loop(2) = {100};\nVolume(3) = {2};\n";
+
+#[test]
+fn seed_script_meshes_in_2d_and_writes_msh41() {
+    let dir = fixture_dir();
+    std::fs::write(dir.path().join("seed.geo"), SEED).unwrap();
+    let o = run_cli(&["seed.geo", "-2"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Gmsh's default output name: the script's with .msh
+    let text = std::fs::read_to_string(dir.path().join("seed.msh")).unwrap();
+    assert!(text.starts_with("$MeshFormat\n4.1 0 8\n"));
+    let m = parse_msh(&text).unwrap();
+    assert_eq!(m.triangles.len(), 2 * 20 * 9);
+}
+
+#[test]
+fn seed_script_in_3d_stops_clearly_at_the_volume_stage() {
+    let dir = fixture_dir();
+    std::fs::write(dir.path().join("seed.geo"), SEED).unwrap();
+    let o = run_cli(&["seed.geo", "-3", "-o", "out.msh"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("volume meshing not available yet"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains("panicked"));
+    assert!(!dir.path().join("out.msh").exists());
+}
+
+#[test]
+fn syntax_error_prints_location_and_caret_and_writes_nothing() {
+    let dir = fixture_dir();
+    std::fs::write(
+        dir.path().join("bad.geo"),
+        "Merge \"sphere.stl\";\nCompound Surface(100) = {1;\n",
+    )
+    .unwrap();
+    let o = run_cli(&["bad.geo", "-2", "-o", "out.msh"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("bad.geo:2:27"), "{err}");
+    assert!(err.contains("Compound Surface(100) = {1;"), "{err}");
+    assert!(err.contains('^'), "{err}");
+    assert!(!dir.path().join("out.msh").exists());
+    // no temporary file left behind either
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("harmesh"))
+        .collect();
+    assert!(leftovers.is_empty());
+}
+
+#[test]
+fn bare_stl_argument_acts_as_merge_and_formats_follow_extension() {
+    let dir = fixture_dir();
+    for (out, magic) in [("t.vtk", "# vtk DataFile"), ("t.msh", "$MeshFormat")] {
+        let o = run_cli(&["torus.stl", "-2", "-o", out], dir.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(std::fs::read_to_string(dir.path().join(out))
+            .unwrap()
+            .starts_with(magic));
+    }
+    let o = run_cli(
+        &["torus.stl", "-2", "-o", "t2.msh", "-format", "msh22"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(dir.path().join("t2.msh"))
+        .unwrap()
+        .starts_with("$MeshFormat\n2.2 0 8"));
+    let o = run_cli(&["torus.stl", "-2", "-o", "t3.stl"], dir.path());
+    assert!(o.status.success());
+    assert_eq!(
+        std::fs::metadata(dir.path().join("t3.stl")).unwrap().len(),
+        84 + 50 * 2 * 24 * 10
+    );
+}
+
+#[test]
+fn output_never_overwrites_the_input() {
+    let dir = fixture_dir();
+    let before = std::fs::read(dir.path().join("torus.stl")).unwrap();
+    let o = run_cli(&["torus.stl", "-2", "-o", "torus.stl"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("would overwrite the input"));
+    assert_eq!(std::fs::read(dir.path().join("torus.stl")).unwrap(), before);
+}
+
+#[test]
+fn setnumber_overrides_define_constant() {
+    let dir = fixture_dir();
+    std::fs::write(
+        dir.path().join("p.geo"),
+        "DefineConstant[ n = {1, Name \"P/n\"} ];\nPrintf(\"n=%g\", n);\n",
+    )
+    .unwrap();
+    let o = run_cli(&["p.geo", "-setnumber", "n", "-3"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o).trim(), "n=-3");
+    let o = run_cli(&["p.geo"], dir.path());
+    assert_eq!(stdout(&o).trim(), "n=1");
+    let o = run_cli(&["p.geo", "-setnumber", "n", "abc"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("'abc' is not a number"));
+}
+
+#[test]
+fn command_line_sizes_override_the_script() {
+    let dir = fixture_dir();
+    std::fs::write(
+        dir.path().join("s.geo"),
+        "Mesh.CharacteristicLengthFactor = 0.1;\nPrintf(\"f=%g max=%g\", Mesh.MeshSizeFactor, Mesh.MeshSizeMax);\n",
+    )
+    .unwrap();
+    let o = run_cli(&["s.geo", "-clscale", "0.5", "-clmax", "2"], dir.path());
+    assert_eq!(stdout(&o).trim(), "f=0.5 max=2");
+    let o = run_cli(&["s.geo", "-clmax", "-1"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+}
+
+#[test]
+fn parametric_example_loops_over_sizes() {
+    let out = tempfile::tempdir().unwrap();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let outdir = format!("{}/", out.path().display());
+    let o = run_cli(
+        &[
+            "examples/parametric/sizes.geo",
+            "-setnumber",
+            "nsizes",
+            "2",
+            "-setstring",
+            "outdir",
+            &outdir,
+        ],
+        root,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("run 0: factor 0.2 (coarse)"));
+    assert!(stdout(&o).contains("run 1: factor 0.1 (medium)"));
+    let csv = std::fs::read_to_string(out.path().join("study.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 3, "{csv}");
+    for f in ["phantom_f0.2.msh", "phantom_f0.1.msh"] {
+        let m = parse_msh(&std::fs::read_to_string(out.path().join(f)).unwrap()).unwrap();
+        assert!(!m.triangles.is_empty());
+    }
+    // the If/Exit guard
+    let o = run_cli(
+        &["examples/parametric/sizes.geo", "-setnumber", "nsizes", "9"],
+        root,
+    );
+    assert!(stdout(&o).contains("nsizes = 9 is more than the 5 factors defined"));
+}
+
+#[test]
+fn bad_stl_inputs_give_clear_errors_and_exit_1() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let cases = [
+        ("truncated_binary.stl", "header says 10 triangles"),
+        ("count_mismatch.stl", "header says 3 triangles"),
+        ("nan.stl", "triangle 2 vertex 2 has a non-finite coordinate"),
+        ("empty.stl", "empty file"),
+        ("random_bytes.stl", "header says"),
+        (
+            "missing_endloop.stl",
+            "line 7: expected 'endloop', found 'endfacet'",
+        ),
+        ("huge_count.stl", "header says 40000000 triangles"),
+        ("inf_ascii.stl", "line 5: non-finite vertex coordinate"),
+    ];
+    let out = tempfile::tempdir().unwrap();
+    for (file, msg) in cases {
+        let path = root.join("tests/data/bad").join(file);
+        let before = std::fs::read(&path).unwrap();
+        let target = out.path().join("x.msh");
+        let o = harmesh()
+            .arg(&path)
+            .arg("-2")
+            .arg("-o")
+            .arg(&target)
+            .output()
+            .unwrap();
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{file}: {err}");
+        assert!(err.contains(msg) && err.contains(file), "{file}: {err}");
+        assert!(!err.contains("panicked"), "{file}: {err}");
+        assert!(!target.exists(), "{file}");
+        assert_eq!(std::fs::read(&path).unwrap(), before, "input modified");
+        // stats reports the same error
+        let o = harmesh().arg("stats").arg(&path).output().unwrap();
+        assert_eq!(o.status.code(), Some(1), "{file}");
+        assert!(stderr(&o).contains(msg), "{file}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn bad_arguments() {
+    let dir = fixture_dir();
+    let o = run_cli(&[], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("no input file"));
+    let o = run_cli(&["missing.geo", "-2"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("missing.geo") && stderr(&o).contains("cannot read"));
+    let o = run_cli(&["torus.stl", "-2", "-format", "obj"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("unknown format 'obj'"));
+    let o = run_cli(&["--nonsense"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn help_documents_flags_with_examples() {
+    let o = harmesh().arg("--help").output().unwrap();
+    let out = stdout(&o);
+    for flag in [
+        "-setnumber",
+        "-clmax",
+        "-clscale",
+        "-format",
+        "Examples:",
+        "harmesh skull.geo -2 -o skull.msh",
+    ] {
+        assert!(out.contains(flag), "{flag} missing from --help");
+    }
+}
+
+#[test]
+fn stats_json_on_a_torus() {
+    let dir = fixture_dir();
+    let o = run_cli(&["stats", "torus.stl", "--json"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["genus"], 1.0);
+    assert_eq!(v["components"], 1);
+    assert_eq!(v["boundary_loops"], 0);
+    assert_eq!(v["triangles"], 480);
+    assert_eq!(v["vertices"], 240);
+}

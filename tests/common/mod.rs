@@ -1,0 +1,72 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use harmesh::geo::{EvalSettings, Evaluator};
+use harmesh::mesh::shapes;
+
+/// Run `source` as a script named `name` inside `dir`.
+pub fn run_in(
+    dir: &Path,
+    source: &str,
+    settings: &EvalSettings,
+) -> Result<Evaluator, harmesh::diag::Error> {
+    let mut ev = Evaluator::new(settings);
+    ev.run_source(&dir.join("test.geo"), source.to_string())?;
+    Ok(ev)
+}
+
+pub fn run(source: &str) -> Result<Evaluator, harmesh::diag::Error> {
+    let dir = tempfile::tempdir().unwrap();
+    run_in(dir.path(), source, &EvalSettings::default())
+}
+
+/// Write a generated shape as a binary STL file.
+pub fn write_shape(path: &Path, s: &shapes::Shape) {
+    std::fs::write(path, shapes::to_stl_bytes(s)).unwrap();
+}
+
+/// A temp directory holding sphere.stl (closed), tube.stl (open, 2 loops), torus.stl.
+pub fn fixture_dir() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    write_shape(
+        &dir.path().join("sphere.stl"),
+        &shapes::uv_sphere(1.0, 10, 20),
+    );
+    write_shape(
+        &dir.path().join("tube.stl"),
+        &shapes::open_cylinder(1.0, 4.0, 16, 8),
+    );
+    write_shape(
+        &dir.path().join("torus.stl"),
+        &shapes::torus(2.0, 0.5, 24, 10),
+    );
+    dir
+}
+
+pub fn harmesh() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_harmesh"))
+}
+
+pub fn run_cli(args: &[&str], cwd: &Path) -> Output {
+    harmesh()
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run harmesh")
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// `../shared` next to the repository (read-only inputs), if present.
+pub fn shared_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared")
+}

@@ -1,0 +1,133 @@
+//! Golden test: every Gmsh script of `../shared/peer/gmsh/` (Gmsh 2.5, 2.16 and
+//! 4.15 dialects) runs unmodified through harmesh.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::*;
+use harmesh::io::msh_read::parse_msh;
+
+fn peer() -> PathBuf {
+    let p = shared_dir().join("peer/gmsh");
+    assert!(p.is_dir(), "../shared/peer/gmsh is missing: these tests need the shared material next to the repository");
+    p
+}
+
+fn geo_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            geo_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "geo") {
+            out.push(p);
+        }
+    }
+}
+
+/// Expected outcome of `harmesh SCRIPT -2`: (relative path, triangles written, physical names/tags present)
+const EXPECTED: &[(&str, Option<usize>)] = &[
+    ("2.16/stl/skull.geo", Some(4634)),
+    ("2.16/stl/pelvis.geo", Some(4334)),
+    ("2.16/stl/artery.geo", Some(11594)),
+    ("2.16/stl/implant.geo", Some(1582)),
+    ("2.16/stl/BifurcationRemeshCurvature.geo", Some(16448)),
+    ("2.16/stl/multi_solid.geo", Some(376)),
+    ("2.16/stl/sp2tmp01.geo", Some(353)),
+    ("2.5/stl/skull.geo", Some(34746)),
+    ("2.5/stl/pelvis.geo", Some(4334)),
+    ("2.5/stl/artery.geo", Some(11594)),
+    ("4.15/tutorials/t13.geo", None),
+    ("4.15/extrude/aorta.geo", Some(12455)),
+    // everything is commented out: nothing to mesh, nothing written
+    ("4.15/extrude/sphere_discrete.geo", Some(0)),
+];
+
+#[test]
+fn every_peer_script_runs_with_2() {
+    let root = peer();
+    let mut files = Vec::new();
+    geo_files(&root, &mut files);
+    files.sort();
+    assert!(files.len() >= EXPECTED.len(), "{files:?}");
+    let out = tempfile::tempdir().unwrap();
+    for f in &files {
+        let rel = f.strip_prefix(&root).unwrap().to_string_lossy().to_string();
+        let expected = EXPECTED.iter().find(|(p, _)| *p == rel);
+        let expected =
+            expected.unwrap_or_else(|| panic!("new peer script {rel}: add it to EXPECTED"));
+        let target = out.path().join("out.msh");
+        let _ = std::fs::remove_file(&target);
+        let o = harmesh()
+            .arg(f)
+            .arg("-2")
+            .arg("-o")
+            .arg(&target)
+            .arg("-v")
+            .arg("2")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{rel}: {}", stderr(&o));
+        let m = parse_msh(&std::fs::read_to_string(&target).unwrap()).unwrap();
+        if let Some(n) = expected.1 {
+            assert_eq!(m.triangles.len(), n, "{rel}");
+        }
+        assert!(!stderr(&o).contains("panicked"));
+    }
+}
+
+#[test]
+fn skull_216_keeps_entity_200_and_physical_501() {
+    let out = tempfile::tempdir().unwrap();
+    let target = out.path().join("s.msh");
+    let o = harmesh()
+        .arg(peer().join("2.16/stl/skull.geo"))
+        .args(["-2", "-o"])
+        .arg(&target)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&target).unwrap();
+    let entities = text.split("$Entities\n").nth(1).unwrap();
+    // 0 points, 0 curves, 1 surface (tag 200, in physical 501)
+    assert!(entities.starts_with("0 0 1 0\n200 "), "{entities}");
+    assert!(
+        entities.lines().nth(1).unwrap().ends_with(" 1 501 0"),
+        "{entities}"
+    );
+}
+
+#[test]
+fn named_physical_and_volume_scripts() {
+    // pelvis builds a volume: -3 reaches the volume stage
+    let out = tempfile::tempdir().unwrap();
+    let o = harmesh()
+        .arg(peer().join("2.16/stl/pelvis.geo"))
+        .args(["-3", "-o"])
+        .arg(out.path().join("p.msh"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("volume meshing not available yet"));
+}
+
+#[test]
+fn uncommented_cad_lines_of_a_peer_script_are_not_supported() {
+    // aorta.geo's commented-out part uses CAD constructions harmesh does not have
+    let src = std::fs::read_to_string(peer().join("4.15/extrude/aorta.geo")).unwrap();
+    let src = src.replace("//Line Loop(60)", "Line Loop(60)");
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        peer().join("4.15/extrude/aorta2.stl"),
+        dir.path().join("aorta2.stl"),
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("aorta.geo"), src).unwrap();
+    let o = run_cli(&["aorta.geo", "-2"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(
+        err.contains("aorta.geo:4:1: not supported: Line Loop"),
+        "{err}"
+    );
+}
