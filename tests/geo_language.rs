@@ -382,7 +382,8 @@ fn coherence_mesh_merges_shared_nodes() {
         &EvalSettings::default(),
     )
     .unwrap();
-    assert_eq!(ev.model.nodes.len(), 10 * 20 - 20 + 2 - 0 - 0);
+    // a 10-ring, 20-sector UV sphere has 9 rings of 20 nodes and 2 poles
+    assert_eq!(ev.model.nodes.len(), 9 * 20 + 2);
     assert_eq!(
         ev.model.surfaces[&1].triangles,
         ev.model.surfaces[&2].triangles
