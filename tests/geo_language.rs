@@ -369,6 +369,11 @@ fn size_fields() {
         e.contains("in MathEval expression") && e.contains("test.geo:2:"),
         "{e}"
     );
+    let e = err("Field[1] = MathEval; Field[1].F = \"w + 1\";");
+    assert!(
+        e.contains("unknown variable 'w'") && e.contains("test.geo:1:35"),
+        "{e}"
+    );
     assert!(err("Field[1] = Threshold;").contains("not supported: Field type 'Threshold'"));
     assert!(err("Background Field = 3;").contains("Field[3] is not defined"));
 }

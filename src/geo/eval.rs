@@ -1294,10 +1294,6 @@ fn range_values(a: f64, b: f64, s: f64) -> std::result::Result<Vec<f64>, String>
 
 /// Check a MathEval expression now, so that its errors point at the script.
 fn check_math_eval(f: &str, value: &Expr) -> Result<()> {
-    let file = Arc::new(SourceFile {
-        path: value.span.file.path.clone(),
-        text: f.to_string(),
-    });
     let relocate = |err: Error| match err {
         Error::Script {
             span,
@@ -1322,5 +1318,7 @@ fn check_math_eval(f: &str, value: &Expr) -> Result<()> {
         }
         other => other,
     };
-    parser::parse_math_expr(file).map(|_| ()).map_err(relocate)
+    super::matheval::MathEval::compile(f)
+        .map(|_| ())
+        .map_err(relocate)
 }
