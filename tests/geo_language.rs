@@ -371,7 +371,7 @@ fn size_fields() {
     );
     let e = err("Field[1] = MathEval; Field[1].F = \"w + 1\";");
     assert!(
-        e.contains("unknown variable 'w'") && e.contains("test.geo:1:35"),
+        e.contains("unknown variable 'w'") && e.contains("test.geo:1:36"),
         "{e}"
     );
     assert!(err("Field[1] = Threshold;").contains("not supported: Field type 'Threshold'"));
