@@ -199,6 +199,10 @@ fn run_script(a: &RunArgs) -> Result<()> {
         .is_some_and(|e| e.eq_ignore_ascii_case("stl"));
     if is_stl {
         ev.merge_file(file)?;
+        if a.dim == Some(3) {
+            // a bare STL with -3: fill each merged surface as its own volume
+            ev.add_volume_per_surface();
+        }
     } else {
         ev.run_file(file)?;
     }

@@ -21,18 +21,19 @@ fn seed_script_meshes_in_2d_and_writes_msh41() {
 }
 
 #[test]
-fn seed_script_in_3d_stops_clearly_at_the_volume_stage() {
+fn seed_script_in_3d_writes_tetrahedra_with_the_volume_tag() {
     let dir = fixture_dir();
     std::fs::write(dir.path().join("seed.geo"), SEED).unwrap();
     let o = run_cli(&["seed.geo", "-3", "-o", "out.msh"], dir.path());
-    assert_eq!(o.status.code(), Some(1));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(dir.path().join("out.msh")).unwrap();
+    let m = parse_msh(&text).unwrap();
+    assert!(m.tetrahedra.len() > 100);
+    // a tetrahedron block of entity 3 (element type 4)
     assert!(
-        stderr(&o).contains("volume meshing not available yet"),
-        "{}",
-        stderr(&o)
+        text.lines().any(|l| l.starts_with("3 3 4 ")),
+        "no tet block for Volume 3"
     );
-    assert!(!stderr(&o).contains("panicked"));
-    assert!(!dir.path().join("out.msh").exists());
 }
 
 #[test]

@@ -98,17 +98,41 @@ fn skull_216_keeps_entity_200_and_physical_501() {
 }
 
 #[test]
-fn named_physical_and_volume_scripts() {
-    // pelvis builds a volume: -3 reaches the volume stage
+fn volume_scripts_with_3() {
     let out = tempfile::tempdir().unwrap();
+    // pelvis builds Volume 301 in Physical Volume 502 (and Physical Surface 501)
+    let target = out.path().join("p.msh");
     let o = harmesh()
         .arg(peer().join("2.16/stl/pelvis.geo"))
         .args(["-3", "-o"])
-        .arg(out.path().join("p.msh"))
+        .arg(&target)
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(stderr(&o).contains("volume meshing not available yet"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&target).unwrap();
+    let m = parse_msh(&text).unwrap();
+    assert_eq!(m.triangles.len(), 4334);
+    assert!(m.tetrahedra.len() > 1000);
+    let entities = text.split("$Entities\n").nth(1).unwrap();
+    assert!(entities.starts_with("0 0 1 1\n"), "{entities}");
+    assert!(
+        entities.lines().nth(2).unwrap().contains(" 1 502 1 200"),
+        "{entities}"
+    );
+    // the raw skullU STL intersects itself: the error names a triangle and the log
+    let o = harmesh()
+        .arg(peer().join("2.5/stl/skull.geo"))
+        .args(["-3", "-o"])
+        .arg(out.path().join("s.msh"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(
+        err.contains("Volume 301: the surface mesh intersects itself: triangle [("),
+        "{err}"
+    );
+    assert!(!out.path().join("s.msh").exists());
 }
 
 #[test]

@@ -136,6 +136,17 @@ impl Evaluator {
         self.merge_stl(path)
     }
 
+    /// `Surface Loop(t) = {t}; Volume(t) = {t};` for every discrete surface
+    /// (what `harmesh file.stl -3` means).
+    pub fn add_volume_per_surface(&mut self) {
+        let tags: Vec<Tag> = self.model.surfaces.keys().copied().collect();
+        for t in tags {
+            self.model.surface_loops.insert(t, vec![t]);
+            self.model.volumes.insert(t, vec![t]);
+            log::info(&format!("Volume {t} bounded by Surface {t}"));
+        }
+    }
+
     fn dir(&self) -> PathBuf {
         self.dir_stack.last().cloned().unwrap_or_default()
     }

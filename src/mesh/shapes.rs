@@ -54,6 +54,146 @@ pub fn uv_sphere(radius: f64, n_lat: usize, n_lon: usize) -> Shape {
     s
 }
 
+/// Subdivided icosahedron projected on a sphere: closed, genus 0, nearly equilateral
+/// triangles (κ min about 0.9), 20·4^levels triangles.
+pub fn icosphere(radius: f64, levels: usize) -> Shape {
+    let t = (1.0 + 5f64.sqrt()) / 2.0;
+    let mut s = Shape {
+        nodes: vec![
+            [-1.0, t, 0.0],
+            [1.0, t, 0.0],
+            [-1.0, -t, 0.0],
+            [1.0, -t, 0.0],
+            [0.0, -1.0, t],
+            [0.0, 1.0, t],
+            [0.0, -1.0, -t],
+            [0.0, 1.0, -t],
+            [t, 0.0, -1.0],
+            [t, 0.0, 1.0],
+            [-t, 0.0, -1.0],
+            [-t, 0.0, 1.0],
+        ],
+        triangles: vec![
+            [0, 11, 5],
+            [0, 5, 1],
+            [0, 1, 7],
+            [0, 7, 10],
+            [0, 10, 11],
+            [1, 5, 9],
+            [5, 11, 4],
+            [11, 10, 2],
+            [10, 7, 6],
+            [7, 1, 8],
+            [3, 9, 4],
+            [3, 4, 2],
+            [3, 2, 6],
+            [3, 6, 8],
+            [3, 8, 9],
+            [4, 9, 5],
+            [2, 4, 11],
+            [6, 2, 10],
+            [8, 6, 7],
+            [9, 8, 1],
+        ],
+    };
+    for _ in 0..levels {
+        let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut tris = Vec::with_capacity(s.triangles.len() * 4);
+        for t in s.triangles.clone() {
+            let mut m = [0u32; 3];
+            for k in 0..3 {
+                let (a, b) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
+                m[k] = *mid.entry((a, b)).or_insert_with(|| {
+                    let (p, q) = (s.nodes[a as usize], s.nodes[b as usize]);
+                    s.nodes.push([
+                        (p[0] + q[0]) / 2.0,
+                        (p[1] + q[1]) / 2.0,
+                        (p[2] + q[2]) / 2.0,
+                    ]);
+                    (s.nodes.len() - 1) as u32
+                });
+            }
+            tris.extend([
+                [t[0], m[0], m[2]],
+                [t[1], m[1], m[0]],
+                [t[2], m[2], m[1]],
+                [m[0], m[1], m[2]],
+            ]);
+        }
+        s.triangles = tris;
+    }
+    for p in s.nodes.iter_mut() {
+        let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        *p = p.map(|x| radius * x / l);
+    }
+    s
+}
+
+/// The surface of an axis-aligned box, each face split into n×n squares (2
+/// triangles each), oriented outward. Returns the shape and, for each of the 6
+/// faces (-x, +x, -y, +y, -z, +z), the range of its triangles in `triangles`.
+pub fn box_surface(lo: Point, hi: Point, n: usize) -> (Shape, [std::ops::Range<usize>; 6]) {
+    let mut s = Shape::default();
+    let mut index: HashMap<[usize; 3], u32> = HashMap::new();
+    let mut node = |g: [usize; 3], s: &mut Shape| {
+        *index.entry(g).or_insert_with(|| {
+            s.nodes
+                .push([0, 1, 2].map(|k| lo[k] + (hi[k] - lo[k]) * g[k] as f64 / n as f64));
+            (s.nodes.len() - 1) as u32
+        })
+    };
+    let mut ranges: Vec<std::ops::Range<usize>> = Vec::new();
+    for axis in 0..3 {
+        for side in 0..2 {
+            let start = s.triangles.len();
+            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+            for i in 0..n {
+                for j in 0..n {
+                    let g = |a: usize, b: usize| {
+                        let mut g = [0; 3];
+                        g[axis] = side * n;
+                        g[u] = a;
+                        g[v] = b;
+                        g
+                    };
+                    let q = [g(i, j), g(i + 1, j), g(i + 1, j + 1), g(i, j + 1)]
+                        .map(|x| node(x, &mut s));
+                    // (u, v, axis) is right-handed: counter-clockwise in (u, v) faces +axis
+                    if side == 1 {
+                        s.triangles.push([q[0], q[1], q[2]]);
+                        s.triangles.push([q[0], q[2], q[3]]);
+                    } else {
+                        s.triangles.push([q[0], q[2], q[1]]);
+                        s.triangles.push([q[0], q[3], q[2]]);
+                    }
+                }
+            }
+            ranges.push(start..s.triangles.len());
+        }
+    }
+    let ranges: [std::ops::Range<usize>; 6] = ranges.try_into().expect("six faces");
+    (s, ranges)
+}
+
+/// Write several triangle lists over one node set as an ASCII multi-solid STL
+/// (one solid per list, named solid1, solid2, ...).
+pub fn to_multi_solid_ascii(nodes: &[Point], solids: &[Vec<[u32; 3]>]) -> String {
+    let mut out = String::new();
+    for (i, tris) in solids.iter().enumerate() {
+        out += &format!("solid solid{}\n", i + 1);
+        for t in tris {
+            out += " facet normal 0 0 0\n  outer loop\n";
+            for &v in t {
+                let p = nodes[v as usize];
+                out += &format!("   vertex {:?} {:?} {:?}\n", p[0], p[1], p[2]);
+            }
+            out += "  endloop\n endfacet\n";
+        }
+        out += &format!("endsolid solid{}\n", i + 1);
+    }
+    out
+}
+
 /// Torus around the z axis: closed, genus 1.
 pub fn torus(major: f64, minor: f64, n_major: usize, n_minor: usize) -> Shape {
     let mut s = Shape::default();
@@ -271,6 +411,49 @@ mod tests {
         let t = topo(&uv_sphere(1.0, 12, 24));
         assert_eq!(t.len(), 1);
         assert_eq!((t[0].genus, t[0].boundary_loops), (0.0, 0));
+    }
+
+    #[test]
+    fn icosphere_is_closed_outward_and_well_shaped() {
+        let s = icosphere(2.0, 3);
+        assert_eq!(s.triangles.len(), 20 * 64);
+        let t = topo(&s);
+        assert_eq!((t.len(), t[0].genus, t[0].boundary_loops), (1, 0.0, 0));
+        let vol: f64 = s
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| s.nodes[i as usize]);
+                dot(a, cross(b, c)) / 6.0
+            })
+            .sum();
+        assert!(vol > 0.95 * 4.0 / 3.0 * std::f64::consts::PI * 8.0, "{vol}");
+        let kmin = s
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| s.nodes[i as usize]);
+                crate::mesh::quality::kappa(a, b, c)
+            })
+            .fold(1.0, f64::min);
+        assert!(kmin > 0.85, "{kmin}");
+    }
+
+    #[test]
+    fn box_surface_is_closed_and_outward() {
+        let (s, faces) = box_surface([0.0; 3], [1.0, 2.0, 3.0], 3);
+        assert_eq!(faces.iter().map(|r| r.len()).sum::<usize>(), 6 * 18);
+        let t = topo(&s);
+        assert_eq!((t.len(), t[0].genus, t[0].boundary_loops), (1, 0.0, 0));
+        let vol: f64 = s
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| s.nodes[i as usize]);
+                dot(a, cross(b, c)) / 6.0
+            })
+            .sum();
+        assert!((vol - 6.0).abs() < 1e-12, "{vol}");
     }
 
     #[test]

@@ -1,16 +1,269 @@
-//! Tetrahedral meshing of `Volume`s (TetGen as a subprocess; issue "Volumes").
+//! Tetrahedral meshing of `Volume`s: each volume's surface loops (the outer
+//! shell first, then cavities) are taken from the surface mesh, checked for
+//! closedness, filled by TetGen (`tetgen`), and the tetrahedra of the regions
+//! inside the shell and outside the cavities are kept.
+//!
+//! The surface of the result is exactly the surface mesh (TetGen's `-Y`), so
+//! volumes that share a surface are conforming.
+
+pub mod optimize;
+pub mod tetgen;
+
+use std::collections::HashMap;
 
 use crate::diag::{Error, Result};
-use crate::femesh::FeMesh;
-use crate::model::Model;
+use crate::femesh::{ElementBlock, ElementType, EntityInfo, FeMesh};
+use crate::log;
+use crate::mesh::quality::{self, QualityStats};
+use crate::mesh::topology::{boundary_loops, EdgeTopology};
+use crate::model::{Model, Point, Tag};
 
-/// Fill every volume of the model with tetrahedra, appending to `mesh`.
-pub fn mesh_volumes(model: &Model, _mesh: &mut FeMesh) -> Result<()> {
-    if model.volumes.is_empty() {
+/// Fill every volume of the model with tetrahedra, appending to `mesh`, whose
+/// surfaces (dimension 2 blocks) must already be meshed.
+pub fn mesh_volumes(model: &Model, mesh: &mut FeMesh) -> Result<()> {
+    let program = tetgen::tetgen_program(&model.options.string("General.TetgenPath"));
+    for (&vtag, loops) in &model.volumes {
+        let started = std::time::Instant::now();
+        let mut shells: Vec<Vec<[u32; 3]>> = Vec::new();
+        let mut boundary: Vec<Tag> = Vec::new();
+        for &l in loops {
+            let surfaces = &model.surface_loops[&l.abs()];
+            let mut tris = Vec::new();
+            for &s in surfaces {
+                let block = mesh
+                    .blocks
+                    .iter()
+                    .find(|b| b.dim == 2 && b.tag == s.abs())
+                    .ok_or_else(|| {
+                        Error::other(format!(
+                            "Volume {vtag}: Surface {} of Surface Loop {} has no mesh",
+                            s.abs(),
+                            l.abs()
+                        ))
+                    })?;
+                let flip = (s < 0) != (l < 0);
+                tris.extend(block.elements().map(|e| {
+                    if flip {
+                        [e[0], e[2], e[1]]
+                    } else {
+                        [e[0], e[1], e[2]]
+                    }
+                }));
+                boundary.push(s);
+            }
+            check_closed(vtag, l.abs(), &tris, &mesh.nodes)?;
+            shells.push(tris);
+        }
+        if shells.is_empty() {
+            return Err(Error::other(format!("Volume {vtag} has no surface loop")));
+        }
+
+        // local numbering: the volume's surface nodes, in first-seen order
+        let mut local: HashMap<u32, u32> = HashMap::new();
+        let mut global: Vec<u32> = Vec::new();
+        let mut local_tris = Vec::new();
+        for t in shells.iter().flatten() {
+            local_tris.push(t.map(|n| {
+                *local.entry(n).or_insert_with(|| {
+                    global.push(n);
+                    (global.len() - 1) as u32
+                })
+            }));
+        }
+        let local_nodes: Vec<Point> = global.iter().map(|&n| mesh.nodes[n as usize]).collect();
+        let max_volume = max_tet_volume(model, &local_nodes, &local_tris);
+        let out = tetgen::run_tetgen(
+            &program,
+            &tetgen::TetgenInput {
+                nodes: &local_nodes,
+                triangles: &local_tris,
+                max_volume: Some(max_volume),
+            },
+        )
+        .map_err(|e| match e {
+            Error::Other { message, hint } => Error::Other {
+                message: format!("Volume {vtag}: {message}"),
+                hint,
+            },
+            e => e,
+        })?;
+
+        // keep the regions inside the outer shell and outside every cavity
+        let mut keep_region: HashMap<i64, bool> = HashMap::new();
+        let inside = |p: Point, shell: &[[u32; 3]]| winding_number(p, shell, &mesh.nodes) > 0.5;
+        let mut tets = Vec::new();
+        for (t, &r) in out.tets.iter().zip(&out.region) {
+            let keep = *keep_region.entry(r).or_insert_with(|| {
+                let c = centroid(t.map(|i| out.nodes[i as usize]));
+                inside(c, &shells[0]) && shells[1..].iter().all(|s| !inside(c, s))
+            });
+            if keep {
+                tets.push(*t);
+            }
+        }
+        if tets.is_empty() {
+            return Err(Error::other(format!(
+                "Volume {vtag}: no tetrahedron lies inside the outer Surface Loop {} (are the loops given outer shell first?)",
+                loops[0].abs()
+            )));
+        }
+
+        // our optimisation pass: interior nodes only, the surface stays exact
+        let mut vol_nodes = out.nodes.clone();
+        if model.options.num("Mesh.Optimize") != 0.0 {
+            optimize::smooth_interior(&mut vol_nodes, &tets, local_nodes.len(), 8);
+        }
+
+        // append the new interior nodes and the tetrahedra, positively oriented
+        let base = mesh.nodes.len() as u32;
+        let n_surface = local_nodes.len() as u32;
+        mesh.nodes
+            .extend_from_slice(&vol_nodes[local_nodes.len()..]);
+        let map = |i: u32| {
+            if i < n_surface {
+                global[i as usize]
+            } else {
+                base + i - n_surface
+            }
+        };
+        let mut conn = Vec::with_capacity(tets.len() * 4);
+        let mut gammas = Vec::with_capacity(tets.len());
+        for t in &tets {
+            let mut g = t.map(map);
+            let p = g.map(|i| mesh.nodes[i as usize]);
+            if quality::tet_volume(p[0], p[1], p[2], p[3]) < 0.0 {
+                g.swap(1, 2);
+            }
+            let p = g.map(|i| mesh.nodes[i as usize]);
+            gammas.push(quality::gamma(p[0], p[1], p[2], p[3]));
+            conn.extend_from_slice(&g);
+        }
+        let inverted = gammas.iter().filter(|g| **g <= 0.0).count();
+        if inverted > 0 {
+            return Err(Error::other(format!(
+                "Volume {vtag}: {inverted} degenerate tetrahedra in TetGen's output"
+            )));
+        }
+        mesh.entities.push(EntityInfo {
+            dim: 3,
+            tag: vtag,
+            boundary,
+        });
+        mesh.blocks.push(ElementBlock {
+            dim: 3,
+            tag: vtag,
+            etype: ElementType::Tetrahedron4,
+            conn,
+        });
+        if let Some(q) = QualityStats::of(&gammas) {
+            log::info(&format!(
+                "Volume {vtag}: {} tetrahedra, gamma min {:.3} mean {:.3} ({:.2} s)",
+                tets.len(),
+                q.min,
+                q.mean,
+                started.elapsed().as_secs_f64()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The largest tetrahedron volume allowed: that of a regular tetrahedron whose
+/// edge is the mesh size (`Mesh.MeshSizeMax` when set, else the mean surface
+/// edge length), so the interior grades like the surface.
+fn max_tet_volume(model: &Model, nodes: &[Point], tris: &[[u32; 3]]) -> f64 {
+    let mut sum = 0.0;
+    let mut n = 0usize;
+    for t in tris {
+        for k in 0..3 {
+            let (a, b) = (nodes[t[k] as usize], nodes[t[(k + 1) % 3] as usize]);
+            sum += ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+            n += 1;
+        }
+    }
+    let mean_edge = sum / n.max(1) as f64;
+    let size = mean_edge.min(model.options.num("Mesh.MeshSizeMax"));
+    size.powi(3) / (6.0 * 2f64.sqrt())
+}
+
+/// A surface loop must be closed: every edge shared by exactly two triangles.
+fn check_closed(vtag: Tag, ltag: Tag, tris: &[[u32; 3]], nodes: &[Point]) -> Result<()> {
+    let topo = EdgeTopology::build(tris);
+    let open = topo.boundary_edges().count();
+    let non_manifold = topo.non_manifold_edges().count();
+    if open == 0 && non_manifold == 0 {
         return Ok(());
     }
-    Err(
-        Error::other("volume meshing not available yet: the TetGen backend is not built")
-            .with_hint("use -2 to write the surface mesh"),
-    )
+    if non_manifold > 0 {
+        let e = topo.non_manifold_edges().next().unwrap();
+        let p = nodes[topo.edges[e][0] as usize];
+        return Err(Error::other(format!(
+            "Volume {vtag}: Surface Loop {ltag} has {non_manifold} edge(s) shared by more than two triangles, e.g. at ({:.6}, {:.6}, {:.6})",
+            p[0], p[1], p[2]
+        )));
+    }
+    let loops = boundary_loops(tris, &topo);
+    let described: Vec<String> = loops
+        .iter()
+        .take(3)
+        .map(|l| {
+            let c = l.iter().fold([0.0; 3], |acc, &i| {
+                let p = nodes[i as usize];
+                [acc[0] + p[0], acc[1] + p[1], acc[2] + p[2]]
+            });
+            let n = l.len() as f64;
+            format!(
+                "{} edges around ({:.4}, {:.4}, {:.4})",
+                l.len(),
+                c[0] / n,
+                c[1] / n,
+                c[2] / n
+            )
+        })
+        .collect();
+    Err(Error::other(format!(
+        "Volume {vtag}: Surface Loop {ltag} is not closed: {} boundary loop(s): {}",
+        loops.len(),
+        described.join("; ")
+    ))
+    .with_hint("a volume needs a watertight surface; close the holes, or add the surfaces that cap them to the Surface Loop"))
+}
+
+fn centroid(p: [Point; 4]) -> Point {
+    [0, 1, 2].map(|k| (p[0][k] + p[1][k] + p[2][k] + p[3][k]) / 4.0)
+}
+
+/// Generalised winding number of a closed triangulated surface at `p`
+/// (≈ ±1 inside, ≈ 0 outside), from the solid angles of its triangles
+/// (Van Oosterom–Strackee). Its absolute value is returned.
+pub fn winding_number(p: Point, tris: &[[u32; 3]], nodes: &[Point]) -> f64 {
+    let mut total = 0.0;
+    for t in tris {
+        let [a, b, c] = t.map(|i| {
+            let q = nodes[i as usize];
+            [q[0] - p[0], q[1] - p[1], q[2] - p[2]]
+        });
+        let la = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        let lb = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+        let lc = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+        let det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+            + a[2] * (b[0] * c[1] - b[1] * c[0]);
+        let dot = |u: Point, v: Point| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+        let denom = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
+        total += 2.0 * det.atan2(denom);
+    }
+    (total / (4.0 * std::f64::consts::PI)).abs()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+
+    #[test]
+    fn winding_number_inside_and_outside_a_sphere() {
+        let s = shapes::icosphere(1.0, 2);
+        assert!((winding_number([0.1, 0.2, -0.3], &s.triangles, &s.nodes) - 1.0).abs() < 1e-9);
+        assert!(winding_number([2.0, 0.0, 0.0], &s.triangles, &s.nodes) < 1e-9);
+    }
 }

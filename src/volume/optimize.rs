@@ -1,0 +1,196 @@
+//! A light tetrahedral mesh optimisation of ours, applied after TetGen: smart
+//! smoothing of interior nodes. A node moves towards the average of the
+//! positions that would make each tetrahedron around it regular, and only when
+//! the worst γ around it improves (or stays and the average γ improves), so no
+//! element gets worse than the worst one it touches, none inverts, and the
+//! boundary (the surface mesh) never moves.
+
+use crate::mesh::quality::gamma;
+use crate::model::Point;
+
+fn sub(a: Point, b: Point) -> Point {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn cross(a: Point, b: Point) -> Point {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+fn dot(a: Point, b: Point) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn norm(a: Point) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// Smooth the nodes `first_free..` of `nodes` (the others are fixed), `passes` times.
+/// Returns the number of accepted moves.
+pub fn smooth_interior(
+    nodes: &mut [Point],
+    tets: &[[u32; 4]],
+    first_free: usize,
+    passes: usize,
+) -> usize {
+    let n = nodes.len();
+    // node -> tets (CSR)
+    let mut count = vec![0u32; n + 1];
+    for t in tets {
+        for &v in t {
+            count[v as usize + 1] += 1;
+        }
+    }
+    for i in 0..n {
+        count[i + 1] += count[i];
+    }
+    let mut fill = count.clone();
+    let mut ball = vec![0u32; tets.len() * 4];
+    for (ti, t) in tets.iter().enumerate() {
+        for &v in t {
+            ball[fill[v as usize] as usize] = ti as u32;
+            fill[v as usize] += 1;
+        }
+    }
+    let quality = |nodes: &[Point], ti: u32| {
+        let t = tets[ti as usize];
+        gamma(
+            nodes[t[0] as usize],
+            nodes[t[1] as usize],
+            nodes[t[2] as usize],
+            nodes[t[3] as usize],
+        )
+    };
+    let mut accepted = 0;
+    for _ in 0..passes {
+        let mut moved = 0;
+        for v in first_free..n {
+            let my_ball = &ball[count[v] as usize..count[v + 1] as usize];
+            if my_ball.is_empty() {
+                continue;
+            }
+            let score = |nodes: &[Point]| {
+                let (mut worst, mut sum) = (f64::INFINITY, 0.0);
+                for &t in my_ball {
+                    let q = quality(nodes, t);
+                    worst = worst.min(q);
+                    sum += q;
+                }
+                (worst, sum)
+            };
+            let (worst_before, sum_before) = score(nodes);
+            // average of the "ideal" positions: for each tet, the apex that
+            // would make it regular on its opposite face
+            let mut c = [0.0; 3];
+            let mut k = 0.0;
+            for &t in my_ball {
+                let tet = tets[t as usize];
+                let face: Vec<Point> = tet
+                    .iter()
+                    .filter(|&&w| w as usize != v)
+                    .map(|&w| nodes[w as usize])
+                    .collect();
+                let centre = [0, 1, 2].map(|i| (face[0][i] + face[1][i] + face[2][i]) / 3.0);
+                let (e1, e2) = (sub(face[1], face[0]), sub(face[2], face[0]));
+                let mut nrm = cross(e1, e2);
+                let len = norm(nrm);
+                if len == 0.0 {
+                    continue;
+                }
+                // orient the normal towards the current position of v
+                if dot(nrm, sub(nodes[v], centre)) < 0.0 {
+                    nrm = nrm.map(|x| -x);
+                }
+                let edge = (norm(e1) + norm(e2) + norm(sub(face[2], face[1]))) / 3.0;
+                let h = (2.0f64 / 3.0).sqrt() * edge;
+                let ideal = [0, 1, 2].map(|i| centre[i] + h * nrm[i] / len);
+                c = [c[0] + ideal[0], c[1] + ideal[1], c[2] + ideal[2]];
+                k += 1.0;
+            }
+            if k == 0.0 {
+                continue;
+            }
+            let target = c.map(|x| x / k);
+            let old = nodes[v];
+            // try the full step, then half of it
+            for step in [1.0, 0.5, 0.25] {
+                nodes[v] = [0, 1, 2].map(|i| old[i] + step * (target[i] - old[i]));
+                let (worst_after, sum_after) = score(nodes);
+                // better worst element, or the same worst and a better average
+                if worst_after > worst_before + 1e-12
+                    || (worst_after >= worst_before && sum_after > sum_before + 1e-9)
+                {
+                    moved += 1;
+                    break;
+                }
+                nodes[v] = old;
+            }
+        }
+        accepted += moved;
+        if moved == 0 {
+            break;
+        }
+    }
+    accepted
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::quality::gamma;
+
+    #[test]
+    fn a_displaced_centre_node_moves_back_and_the_boundary_stays() {
+        // an octahedron split into 8 tets around a centre node that is pushed off-centre
+        let mut nodes = vec![
+            [1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, -1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+            [0.4, 0.2, -0.1],
+        ];
+        let mut tets = Vec::new();
+        for &(a, b) in &[(0, 2), (2, 1), (1, 3), (3, 0)] {
+            for &c in &[4u32, 5] {
+                let mut t = [a as u32, b as u32, c, 6];
+                let g = |t: &[u32; 4], n: &[Point]| {
+                    gamma(
+                        n[t[0] as usize],
+                        n[t[1] as usize],
+                        n[t[2] as usize],
+                        n[t[3] as usize],
+                    )
+                };
+                if g(&t, &nodes) < 0.0 {
+                    t.swap(0, 1);
+                }
+                tets.push(t);
+            }
+        }
+        let worst = |n: &[Point]| {
+            tets.iter()
+                .map(|t| {
+                    gamma(
+                        n[t[0] as usize],
+                        n[t[1] as usize],
+                        n[t[2] as usize],
+                        n[t[3] as usize],
+                    )
+                })
+                .fold(1.0, f64::min)
+        };
+        let before = worst(&nodes);
+        let fixed: Vec<Point> = nodes[..6].to_vec();
+        assert!(smooth_interior(&mut nodes, &tets, 6, 20) > 0);
+        assert!(
+            worst(&nodes) > before + 0.1,
+            "{before} -> {}",
+            worst(&nodes)
+        );
+        assert_eq!(&nodes[..6], &fixed[..]);
+        let c = nodes[6];
+        assert!(c.iter().all(|x| x.abs() < 0.05), "{c:?}");
+    }
+}
