@@ -20,6 +20,8 @@ pub struct DiscreteSurface {
     pub triangles: Vec<[u32; 3]>,
     pub source: PathBuf,
     pub solid_name: String,
+    /// What cleaning on Merge fixed (and the non-manifold edges it left).
+    pub clean_report: crate::mesh::clean::CleanReport,
 }
 
 /// A closed or open polyline on a discrete surface (a boundary loop found by

@@ -247,3 +247,76 @@ fn stats_json_on_a_torus() {
     assert_eq!(v["triangles"], 480);
     assert_eq!(v["vertices"], 240);
 }
+
+#[test]
+fn non_manifold_edge_fails_the_compound_unless_repair_is_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    // a closed tetrahedron surface plus a fin on one of its edges
+    let text = "solid fin
+facet normal 0 0 0
+outer loop
+vertex 0 0 0
+vertex 0 1 0
+vertex 1 0 0
+endloop
+endfacet
+facet normal 0 0 0
+outer loop
+vertex 0 0 0
+vertex 1 0 0
+vertex 0 0 1
+endloop
+endfacet
+facet normal 0 0 0
+outer loop
+vertex 0 0 0
+vertex 0 0 1
+vertex 0 1 0
+endloop
+endfacet
+facet normal 0 0 0
+outer loop
+vertex 1 0 0
+vertex 0 1 0
+vertex 0 0 1
+endloop
+endfacet
+facet normal 0 0 0
+outer loop
+vertex 0 0 0
+vertex 1 0 0
+vertex 0.5 -1 -1
+endloop
+endfacet
+endsolid fin
+";
+    std::fs::write(dir.path().join("fin.stl"), text).unwrap();
+    std::fs::write(
+        dir.path().join("a.geo"),
+        "Merge \"fin.stl\";\nCompound Surface(10) = {1};\n",
+    )
+    .unwrap();
+    let o = run_cli(&["a.geo", "-2", "-o", "a.msh"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(
+        err.contains("1 non-manifold edge(s)") && err.contains("(0.500000, 0.000000, 0.000000)"),
+        "{err}"
+    );
+    assert!(err.contains("Mesh.RepairNonManifold = 1"), "{err}");
+    assert!(!dir.path().join("a.msh").exists());
+    std::fs::write(
+        dir.path().join("b.geo"),
+        "Mesh.RepairNonManifold = 1;\nMerge \"fin.stl\";\nCompound Surface(10) = {1};\n",
+    )
+    .unwrap();
+    let o = run_cli(&["b.geo", "-2", "-o", "b.msh"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("1 triangles dropped at non-manifold edges"),
+        "{}",
+        stderr(&o)
+    );
+    let m = parse_msh(&std::fs::read_to_string(dir.path().join("b.msh")).unwrap()).unwrap();
+    assert_eq!(m.triangles.len(), 4);
+}

@@ -13,7 +13,7 @@ use crate::diag::{Error, Result, SourceFile, Span};
 use crate::femesh::FeMesh;
 use crate::io::{self, Format};
 use crate::log;
-use crate::mesh::{topology, weld};
+use crate::mesh::{clean, topology, weld};
 use crate::model::*;
 use crate::options::{self, Effect, OptValue, OptionError};
 use crate::pipeline;
@@ -769,7 +769,23 @@ impl Evaluator {
                 ));
                 continue;
             }
+            let opts = clean::CleanOptions {
+                repair_non_manifold: self.model.options.num("Mesh.RepairNonManifold") != 0.0,
+                min_component_triangles: self
+                    .model
+                    .options
+                    .num("Geometry.MinComponentTriangles")
+                    .max(0.0) as usize,
+            };
+            let (tris, clean_report) = clean::clean(&mut self.model.nodes, tris, opts);
             let tag = self.model.next_surface_tag();
+            let fixes = clean_report.summary();
+            if !fixes.is_empty() {
+                log::warn(&format!(
+                    "Merge '{}', surface {tag}: {fixes}",
+                    path.display()
+                ));
+            }
             created.push((tag, tris.len()));
             self.model.surfaces.insert(
                 tag,
@@ -778,6 +794,7 @@ impl Evaluator {
                     triangles: tris,
                     source: path.to_path_buf(),
                     solid_name: solid.name,
+                    clean_report,
                 },
             );
         }

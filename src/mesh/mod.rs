@@ -1,5 +1,6 @@
 //! The triangle-mesh core: welding, adjacency and topology, quality measures.
 
+pub mod clean;
 pub mod quality;
 pub mod shapes;
 pub mod stats;

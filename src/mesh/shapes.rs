@@ -389,6 +389,28 @@ pub fn double_torus(n: usize) -> Shape {
     )
 }
 
+/// An open Y-shaped tube (three branches in the xy plane, cut by the grid box):
+/// genus 0 with 3 boundary loops, like a vessel bifurcation.
+pub fn y_tube(n: usize) -> Shape {
+    let branch = |p: Point, angle: f64| {
+        let (dx, dy) = (angle.cos(), angle.sin());
+        let t = (p[0] * dx + p[1] * dy).max(0.0);
+        let q = [p[0] - t * dx, p[1] - t * dy, p[2]];
+        (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt() - 0.3
+    };
+    let f = |p: Point| {
+        [
+            0.0f64,
+            2.0 * std::f64::consts::PI / 3.0,
+            4.0 * std::f64::consts::PI / 3.0,
+        ]
+        .iter()
+        .map(|&a| branch(p, a))
+        .fold(f64::INFINITY, f64::min)
+    };
+    implicit(f, [-1.0, -1.0, -0.5], [1.0, 1.0, 0.5], [2 * n, 2 * n, n])
+}
+
 /// Write a shape as binary STL bytes.
 pub fn to_stl_bytes(s: &Shape) -> Vec<u8> {
     let mut out = Vec::new();
@@ -476,6 +498,23 @@ mod tests {
         assert_eq!((t[0].genus, t[0].boundary_loops), (2.0, 0));
         let e = EdgeTopology::build(&s.triangles);
         assert_eq!(e.non_manifold_edges().count(), 0);
+    }
+
+    #[test]
+    fn y_tube_has_three_loops() {
+        let t = topo(&y_tube(16));
+        assert_eq!(t.len(), 1);
+        assert_eq!((t[0].genus, t[0].boundary_loops), (0.0, 3));
+    }
+
+    #[test]
+    fn one_triangle_has_one_loop() {
+        let s = Shape {
+            nodes: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            triangles: vec![[0, 1, 2]],
+        };
+        let t = topo(&s);
+        assert_eq!((t[0].genus, t[0].boundary_loops, t[0].euler), (0.0, 1, 1));
     }
 
     #[test]

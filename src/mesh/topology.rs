@@ -190,6 +190,7 @@ pub fn component_topology(tris: &[[u32; 3]], topo: &EdgeTopology) -> Vec<Compone
     for ei in topo.boundary_edges() {
         let c = comp[topo.tris_of(ei)[0] as usize];
         vert_comp.insert(topo.edges[ei][0], c);
+        vert_comp.insert(topo.edges[ei][1], c);
     }
     for lp in boundary_loops(tris, topo) {
         if let Some(&c) = vert_comp.get(&lp[0]) {

@@ -6,7 +6,7 @@
 //! remeshing"); until they land, a compound's input triangulation is passed
 //! through unchanged, which keeps the rest of the pipeline complete.
 
-use crate::diag::Result;
+use crate::diag::{Error, Result};
 use crate::log;
 use crate::model::{Compound, CompoundStyle, Model, Point, Tag};
 
@@ -17,6 +17,20 @@ pub fn remesh_compound(
     compound: &Compound,
     _nodes: &mut Vec<Point>,
 ) -> Result<Vec<(Tag, Vec<[u32; 3]>)>> {
+    for m in &compound.members {
+        let nm = &model.surfaces[m].clean_report.non_manifold_edges;
+        if let Some(p) = nm.first() {
+            return Err(Error::other(format!(
+                "Compound Surface {}: Surface {m} has {} non-manifold edge(s) (shared by more than two triangles), the first at ({:.6}, {:.6}, {:.6}); a compound surface must be a manifold",
+                compound.tag,
+                nm.len(),
+                p[0],
+                p[1],
+                p[2]
+            ))
+            .with_hint("add `Mesh.RepairNonManifold = 1;` before the Merge to keep, at each such edge, the two triangles that best continue the surface"));
+        }
+    }
     log::warn(&format!(
         "Compound Surface {}: remeshing is not implemented yet; its input triangulation is passed through unchanged",
         compound.tag

@@ -168,9 +168,13 @@ pub fn mesh_volumes(model: &Model, mesh: &mut FeMesh) -> Result<()> {
     Ok(())
 }
 
+/// How much larger than the surface's mean edge the interior may grow.
+const GROWTH: f64 = 3.0;
+
 /// The largest tetrahedron volume allowed: that of a regular tetrahedron whose
-/// edge is the mesh size (`Mesh.MeshSizeMax` when set, else the mean surface
-/// edge length), so the interior grades like the surface.
+/// edge is `GROWTH` times the mean surface edge (or `Mesh.MeshSizeMax`, if
+/// smaller): TetGen grades from the surface size inward up to that, so thick
+/// organs (a liver) do not get surface-sized tetrahedra all through.
 fn max_tet_volume(model: &Model, nodes: &[Point], tris: &[[u32; 3]]) -> f64 {
     let mut sum = 0.0;
     let mut n = 0usize;
@@ -182,7 +186,7 @@ fn max_tet_volume(model: &Model, nodes: &[Point], tris: &[[u32; 3]]) -> f64 {
         }
     }
     let mean_edge = sum / n.max(1) as f64;
-    let size = mean_edge.min(model.options.num("Mesh.MeshSizeMax"));
+    let size = (GROWTH * mean_edge).min(model.options.num("Mesh.MeshSizeMax"));
     size.powi(3) / (6.0 * 2f64.sqrt())
 }
 

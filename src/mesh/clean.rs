@@ -1,0 +1,683 @@
+//! Repair of the defects of real segmentation output, applied on `Merge`:
+//! degenerate and duplicated triangles, zero-area slivers (collapsed or flipped
+//! away, never leaving a hole), inconsistent orientation (made consistent per
+//! component, outward for closed ones), non-manifold vertices (split), and
+//! non-manifold edges (reported; repaired only when asked), small components.
+//!
+//! Input: a node pool and the triangles of one surface (indices into the pool).
+//! Output: the cleaned triangles (new nodes appended to the pool for split
+//! vertices) and a `CleanReport` with a count for every fix.
+
+use std::collections::HashMap;
+
+use super::topology::{components, EdgeTopology};
+use crate::model::Point;
+
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CleanReport {
+    /// Triangles with a repeated vertex (after welding) removed.
+    pub degenerate_removed: usize,
+    /// Exact duplicates (same three vertices, any order) removed.
+    pub duplicates_removed: usize,
+    /// Zero-area triangles with distinct vertices removed by collapsing their shortest edge.
+    pub zero_area_collapsed: usize,
+    /// Zero-area "caps" removed by flipping their longest edge.
+    pub zero_area_flipped: usize,
+    /// Triangles whose orientation was reversed to agree with their neighbours.
+    pub reoriented: usize,
+    /// Closed components turned inside out so that their normals point outward.
+    pub components_turned_outward: usize,
+    /// Vertices where several fans met, split into one vertex per fan.
+    pub non_manifold_vertices_split: usize,
+    /// Edges shared by more than two triangles that are left (midpoint of each).
+    pub non_manifold_edges: Vec<Point>,
+    /// Non-manifold edges repaired (`Mesh.RepairNonManifold`).
+    pub non_manifold_edges_repaired: usize,
+    /// Triangles dropped to repair non-manifold edges (`Mesh.RepairNonManifold`).
+    pub non_manifold_triangles_dropped: usize,
+    /// Components removed for having fewer triangles than `min_component_triangles`.
+    pub small_components_dropped: usize,
+}
+
+impl CleanReport {
+    /// The fixes made, in words, for a warning line; empty when nothing was done.
+    pub fn summary(&self) -> String {
+        let mut parts = Vec::new();
+        let mut add = |n: usize, what: &str| {
+            if n > 0 {
+                parts.push(format!("{n} {what}"));
+            }
+        };
+        add(self.degenerate_removed, "degenerate triangles removed");
+        add(self.duplicates_removed, "duplicate triangles removed");
+        add(self.zero_area_collapsed, "zero-area triangles collapsed");
+        add(self.zero_area_flipped, "zero-area triangles flipped away");
+        add(self.reoriented, "triangles re-oriented");
+        add(
+            self.components_turned_outward,
+            "closed components turned outward",
+        );
+        add(
+            self.non_manifold_vertices_split,
+            "non-manifold vertices split",
+        );
+        add(
+            self.non_manifold_triangles_dropped,
+            "triangles dropped at non-manifold edges",
+        );
+        add(self.small_components_dropped, "small components dropped");
+        add(
+            self.non_manifold_edges_repaired,
+            "non-manifold edges repaired",
+        );
+        if !self.non_manifold_edges.is_empty() {
+            let p = self.non_manifold_edges[0];
+            parts.push(format!(
+                "{} non-manifold edges left (first at ({:.6}, {:.6}, {:.6}))",
+                self.non_manifold_edges.len(),
+                p[0],
+                p[1],
+                p[2]
+            ));
+        }
+        parts.join(", ")
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct CleanOptions {
+    /// Keep the two triangles of a non-manifold edge that best continue the surface.
+    pub repair_non_manifold: bool,
+    /// Drop components with fewer triangles (0 keeps all).
+    pub min_component_triangles: usize,
+}
+
+fn sub(a: Point, b: Point) -> Point {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn cross(a: Point, b: Point) -> Point {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+fn dot(a: Point, b: Point) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn norm(a: Point) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// Clean one surface. `nodes` may grow (split vertices).
+pub fn clean(
+    nodes: &mut Vec<Point>,
+    tris: Vec<[u32; 3]>,
+    opts: CleanOptions,
+) -> (Vec<[u32; 3]>, CleanReport) {
+    let mut report = CleanReport::default();
+    let mut tris = drop_degenerate_and_duplicates(tris, &mut report);
+    remove_zero_area(nodes, &mut tris, &mut report);
+    handle_non_manifold_edges(nodes, &mut tris, opts, &mut report);
+    orient(nodes, &mut tris, &mut report);
+    split_non_manifold_vertices(nodes, &mut tris, &mut report);
+    if opts.min_component_triangles > 0 {
+        let topo = EdgeTopology::build(&tris);
+        let (comp, n) = components(tris.len(), &topo);
+        let mut size = vec![0usize; n];
+        for &c in &comp {
+            size[c as usize] += 1;
+        }
+        let mut i = 0;
+        tris.retain(|_| {
+            let keep = size[comp[i] as usize] >= opts.min_component_triangles;
+            i += 1;
+            keep
+        });
+        report.small_components_dropped = size
+            .iter()
+            .filter(|&&s| s < opts.min_component_triangles)
+            .count();
+    }
+    (tris, report)
+}
+
+fn drop_degenerate_and_duplicates(tris: Vec<[u32; 3]>, report: &mut CleanReport) -> Vec<[u32; 3]> {
+    let mut seen: std::collections::HashSet<[u32; 3]> =
+        std::collections::HashSet::with_capacity(tris.len());
+    let mut out = Vec::with_capacity(tris.len());
+    for t in tris {
+        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+            report.degenerate_removed += 1;
+            continue;
+        }
+        let mut key = t;
+        key.sort_unstable();
+        if !seen.insert(key) {
+            report.duplicates_removed += 1;
+            continue;
+        }
+        out.push(t);
+    }
+    out
+}
+
+/// Zero area relative to the squared length of the longest edge.
+fn is_zero_area(nodes: &[Point], t: [u32; 3]) -> bool {
+    let [a, b, c] = t.map(|i| nodes[i as usize]);
+    let l2 = [sub(b, a), sub(c, b), sub(a, c)]
+        .iter()
+        .map(|e| dot(*e, *e))
+        .fold(0.0, f64::max);
+    norm(cross(sub(b, a), sub(c, a))) <= 1e-12 * l2
+}
+
+/// Remove zero-area triangles: a needle (one edge much shorter than the others)
+/// loses its short edge by collapse; a cap (a vertex on the opposite edge) is
+/// removed by flipping that longest edge with the triangle across it.
+fn remove_zero_area(nodes: &[Point], tris: &mut Vec<[u32; 3]>, report: &mut CleanReport) {
+    for _round in 0..10 {
+        let bad: Vec<usize> = (0..tris.len())
+            .filter(|&i| is_zero_area(nodes, tris[i]))
+            .collect();
+        if bad.is_empty() {
+            return;
+        }
+        let mut merge: HashMap<u32, u32> = HashMap::new();
+        let mut removed = vec![false; tris.len()];
+        let mut flipped = 0usize;
+        let topo = EdgeTopology::build(tris);
+        for &ti in &bad {
+            if removed[ti] {
+                continue;
+            }
+            let t = tris[ti];
+            if t.iter().any(|v| merge.contains_key(v)) {
+                continue; // handled next round
+            }
+            let p = t.map(|i| nodes[i as usize]);
+            let len = [
+                norm(sub(p[1], p[0])),
+                norm(sub(p[2], p[1])),
+                norm(sub(p[0], p[2])),
+            ];
+            let (kmin, kmax) = (
+                (0..3).min_by(|&a, &b| len[a].total_cmp(&len[b])).unwrap(),
+                (0..3).max_by(|&a, &b| len[a].total_cmp(&len[b])).unwrap(),
+            );
+            if len[kmin] <= 1e-3 * len[kmax] {
+                // needle: collapse the short edge onto its first vertex
+                let (a, b) = (t[kmin], t[(kmin + 1) % 3]);
+                merge.insert(b, a);
+                report.zero_area_collapsed += 1;
+                removed[ti] = true;
+            } else {
+                // cap: flip the longest edge (a, b) with the triangle (b, a, d) across it
+                let e = topo.tri_edges[ti][kmax] as usize;
+                let across: Vec<u32> = topo
+                    .tris_of(e)
+                    .iter()
+                    .copied()
+                    .filter(|&o| o as usize != ti)
+                    .collect();
+                if across.len() != 1 || removed[across[0] as usize] {
+                    continue;
+                }
+                let oi = across[0] as usize;
+                let (a, b, c) = (t[kmax], t[(kmax + 1) % 3], t[(kmax + 2) % 3]);
+                let o = tris[oi];
+                let Some(d) = o.iter().copied().find(|v| *v != a && *v != b) else {
+                    continue;
+                };
+                if o.contains(&c) {
+                    continue;
+                }
+                // new triangles (c, a, d) and (c, d, b) keep the orientation of (a, b, c)
+                tris[ti] = [c, a, d];
+                tris[oi] = [c, d, b];
+                flipped += 1;
+                report.zero_area_flipped += 1;
+            }
+        }
+        if merge.is_empty() && flipped == 0 {
+            return; // nothing more can be done (e.g. caps on the boundary)
+        }
+        let find = |mut v: u32| {
+            while let Some(&w) = merge.get(&v) {
+                v = w;
+            }
+            v
+        };
+        let mut out = Vec::with_capacity(tris.len());
+        for (i, t) in tris.iter().enumerate() {
+            if removed[i] {
+                continue;
+            }
+            let t = t.map(find);
+            if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+                continue; // the needle's neighbour across the collapsed edge
+            }
+            out.push(t);
+        }
+        *tris = out;
+    }
+}
+
+fn handle_non_manifold_edges(
+    nodes: &[Point],
+    tris: &mut Vec<[u32; 3]>,
+    opts: CleanOptions,
+    report: &mut CleanReport,
+) {
+    let topo = EdgeTopology::build(tris);
+    let bad: Vec<usize> = topo.non_manifold_edges().collect();
+    report.non_manifold_edges = bad
+        .iter()
+        .map(|&e| {
+            let [a, b] = topo.edges[e].map(|i| nodes[i as usize]);
+            [0, 1, 2].map(|k| (a[k] + b[k]) / 2.0)
+        })
+        .collect();
+    if bad.is_empty() || !opts.repair_non_manifold {
+        return;
+    }
+    let mut drop = vec![false; tris.len()];
+    for &e in &bad {
+        let [a, b] = topo.edges[e];
+        let (pa, pb) = (nodes[a as usize], nodes[b as usize]);
+        let axis = sub(pb, pa);
+        // the direction each triangle leaves the edge in, perpendicular to it
+        let ts: Vec<u32> = topo
+            .tris_of(e)
+            .iter()
+            .copied()
+            .filter(|&t| !drop[t as usize])
+            .collect();
+        let dirs: Vec<Point> = ts
+            .iter()
+            .map(|&t| {
+                let c = tris[t as usize]
+                    .iter()
+                    .copied()
+                    .find(|v| *v != a && *v != b)
+                    .unwrap();
+                let v = sub(nodes[c as usize], pa);
+                let along = dot(v, axis) / dot(axis, axis).max(f64::MIN_POSITIVE);
+                let w = sub(v, axis.map(|x| x * along));
+                let l = norm(w).max(f64::MIN_POSITIVE);
+                w.map(|x| x / l)
+            })
+            .collect();
+        // keep the pair that continues the surface best: the most opposite directions
+        let mut best = (0, 1, f64::INFINITY);
+        for i in 0..ts.len() {
+            for j in i + 1..ts.len() {
+                let d = dot(dirs[i], dirs[j]);
+                if d < best.2 {
+                    best = (i, j, d);
+                }
+            }
+        }
+        for (k, &t) in ts.iter().enumerate() {
+            if k != best.0 && k != best.1 {
+                drop[t as usize] = true;
+                report.non_manifold_triangles_dropped += 1;
+            }
+        }
+    }
+    report.non_manifold_edges_repaired = report.non_manifold_edges.len();
+    report.non_manifold_edges.clear();
+    let mut i = 0;
+    tris.retain(|_| {
+        let keep = !drop[i];
+        i += 1;
+        keep
+    });
+}
+
+/// Make orientation consistent across manifold edges (flipping the minority of
+/// each component), then turn closed components outward.
+fn orient(nodes: &[Point], tris: &mut [[u32; 3]], report: &mut CleanReport) {
+    let topo = EdgeTopology::build(tris);
+    let n = tris.len();
+    let mut flip = vec![false; n];
+    let mut seen = vec![false; n];
+    let (comp, ncomp) = components(n, &topo);
+    let has_edge = |t: [u32; 3], a: u32, b: u32| (0..3).any(|k| t[k] == a && t[(k + 1) % 3] == b);
+    for start in 0..n {
+        if seen[start] {
+            continue;
+        }
+        let mut members = vec![start];
+        seen[start] = true;
+        let mut stack = vec![start];
+        while let Some(t) = stack.pop() {
+            for k in 0..3 {
+                let e = topo.tri_edges[t][k] as usize;
+                if topo.valence(e) != 2 {
+                    continue;
+                }
+                let o = topo
+                    .tris_of(e)
+                    .iter()
+                    .copied()
+                    .find(|&o| o as usize != t)
+                    .unwrap() as usize;
+                if seen[o] {
+                    continue;
+                }
+                // t (as currently flipped) has edge a->b; a consistent o has b->a
+                let (mut a, mut b) = (tris[t][k], tris[t][(k + 1) % 3]);
+                if flip[t] {
+                    std::mem::swap(&mut a, &mut b);
+                }
+                flip[o] = has_edge(tris[o], a, b);
+                seen[o] = true;
+                members.push(o);
+                stack.push(o);
+            }
+        }
+        let flipped = members.iter().filter(|&&m| flip[m]).count();
+        if 2 * flipped > members.len() {
+            for &m in &members {
+                flip[m] = !flip[m];
+            }
+        }
+    }
+    for (t, f) in tris.iter_mut().zip(&flip) {
+        if *f {
+            t.swap(1, 2);
+            report.reoriented += 1;
+        }
+    }
+    // outward: closed components with negative enclosed volume are reversed
+    let topo = EdgeTopology::build(tris);
+    let mut closed = vec![true; ncomp];
+    for e in 0..topo.edges.len() {
+        if topo.valence(e) != 2 {
+            closed[comp[topo.tris_of(e)[0] as usize] as usize] = false;
+        }
+    }
+    let mut volume = vec![0.0; ncomp];
+    let origin = nodes.first().copied().unwrap_or([0.0; 3]);
+    for (t, &c) in tris.iter().zip(&comp) {
+        let [a, b, cc] = t.map(|i| sub(nodes[i as usize], origin));
+        volume[c as usize] += dot(a, cross(b, cc)) / 6.0;
+    }
+    for c in 0..ncomp {
+        if closed[c] && volume[c] < 0.0 {
+            report.components_turned_outward += 1;
+            for (t, &tc) in tris.iter_mut().zip(&comp) {
+                if tc as usize == c {
+                    t.swap(1, 2);
+                }
+            }
+        }
+    }
+}
+
+/// A vertex whose triangles form several fans (connected through edges at the
+/// vertex) gets one copy per extra fan.
+fn split_non_manifold_vertices(
+    nodes: &mut Vec<Point>,
+    tris: &mut [[u32; 3]],
+    report: &mut CleanReport,
+) {
+    let topo = EdgeTopology::build(tris);
+    let mut corners: HashMap<u32, Vec<usize>> = HashMap::new();
+    for (t, tri) in tris.iter().enumerate() {
+        for &v in tri {
+            corners.entry(v).or_default().push(t);
+        }
+    }
+    let mut verts: Vec<u32> = corners.keys().copied().collect();
+    verts.sort_unstable();
+    for v in verts {
+        let ts = &corners[&v];
+        if ts.len() < 2 {
+            continue;
+        }
+        // union the triangles of v that share an edge incident to v
+        let local: HashMap<usize, usize> = ts.iter().enumerate().map(|(i, &t)| (t, i)).collect();
+        let mut parent: Vec<usize> = (0..ts.len()).collect();
+        fn find(p: &mut [usize], mut x: usize) -> usize {
+            while p[x] != x {
+                p[x] = p[p[x]];
+                x = p[x];
+            }
+            x
+        }
+        for (i, &t) in ts.iter().enumerate() {
+            for k in 0..3 {
+                let e = topo.tri_edges[t][k] as usize;
+                if !topo.edges[e].contains(&v) {
+                    continue;
+                }
+                for &o in topo.tris_of(e) {
+                    if let Some(&j) = local.get(&(o as usize)) {
+                        let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+                        parent[a.max(b)] = a.min(b);
+                    }
+                }
+            }
+        }
+        let mut fan_of: HashMap<usize, u32> = HashMap::new();
+        for i in 0..ts.len() {
+            let r = find(&mut parent, i);
+            let next = fan_of.len();
+            fan_of.entry(r).or_insert_with(|| {
+                if next == 0 {
+                    v
+                } else {
+                    nodes.push(nodes[v as usize]);
+                    report.non_manifold_vertices_split += usize::from(next == 1);
+                    (nodes.len() - 1) as u32
+                }
+            });
+        }
+        if fan_of.len() > 1 {
+            for (i, &t) in ts.iter().enumerate() {
+                let r = find(&mut parent, i);
+                let nv = fan_of[&r];
+                for c in tris[t].iter_mut() {
+                    if *c == v {
+                        *c = nv;
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+    use crate::mesh::topology::{component_topology, EdgeTopology};
+
+    const OPTS: CleanOptions = CleanOptions {
+        repair_non_manifold: false,
+        min_component_triangles: 0,
+    };
+
+    fn volume(nodes: &[Point], tris: &[[u32; 3]]) -> f64 {
+        tris.iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| nodes[i as usize]);
+                dot(a, cross(b, c)) / 6.0
+            })
+            .sum()
+    }
+
+    #[test]
+    fn one_flipped_triangle_is_reoriented() {
+        let s = shapes::icosphere(1.0, 1);
+        let mut tris = s.triangles.clone();
+        tris[7].swap(0, 1);
+        let mut nodes = s.nodes.clone();
+        let (out, r) = clean(&mut nodes, tris, OPTS);
+        assert_eq!(r.reoriented, 1);
+        assert_eq!(r.components_turned_outward, 0);
+        // every triangle has its original orientation (up to rotation of its corners)
+        let rotations = |t: [u32; 3]| [t, [t[1], t[2], t[0]], [t[2], t[0], t[1]]];
+        for (o, t) in out.iter().zip(&s.triangles) {
+            assert!(rotations(*t).contains(o), "{o:?} vs {t:?}");
+        }
+    }
+
+    #[test]
+    fn inside_out_sphere_is_turned_outward() {
+        let s = shapes::icosphere(1.0, 1);
+        let tris: Vec<[u32; 3]> = s.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect();
+        let mut nodes = s.nodes.clone();
+        let (out, r) = clean(&mut nodes, tris, OPTS);
+        assert_eq!(r.components_turned_outward, 1);
+        assert!(volume(&nodes, &out) > 0.0);
+    }
+
+    #[test]
+    fn duplicates_and_degenerates_are_removed() {
+        let s = shapes::icosphere(1.0, 1);
+        let mut tris = s.triangles.clone();
+        tris.push([s.triangles[3][1], s.triangles[3][2], s.triangles[3][0]]);
+        tris.push([5, 5, 6]);
+        let mut nodes = s.nodes.clone();
+        let (out, r) = clean(&mut nodes, tris, OPTS);
+        assert_eq!((r.duplicates_removed, r.degenerate_removed), (1, 1));
+        assert_eq!(out.len(), s.triangles.len());
+    }
+
+    #[test]
+    fn zero_area_needle_is_collapsed_without_a_hole() {
+        // split an edge of a sphere with a vertex almost on top of an endpoint
+        let s = shapes::icosphere(1.0, 1);
+        let mut nodes = s.nodes.clone();
+        let t0 = s.triangles[0];
+        let (a, b) = (t0[0], t0[1]);
+        let pa = nodes[a as usize];
+        let pb = nodes[b as usize];
+        nodes.push([0, 1, 2].map(|k| pa[k] + 1e-13 * (pb[k] - pa[k])));
+        let m = (nodes.len() - 1) as u32;
+        let topo = EdgeTopology::build(&s.triangles);
+        let mut tris = Vec::new();
+        for (i, t) in s.triangles.iter().enumerate() {
+            let k = (0..3).find(|&k| {
+                let e = topo.tri_edges[i][k] as usize;
+                topo.edges[e] == [a.min(b), a.max(b)]
+            });
+            match k {
+                Some(k) => {
+                    let (p, q, r) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+                    tris.push([p, m, r]);
+                    tris.push([m, q, r]);
+                }
+                None => tris.push(*t),
+            }
+        }
+        let n_before = s.triangles.len();
+        let (out, r) = clean(&mut nodes, tris, OPTS);
+        // one collapse of the short edge (a, m) removes both needles
+        assert_eq!(r.zero_area_collapsed, 1, "{r:?}");
+        assert_eq!(out.len(), n_before);
+        assert!(!out.iter().any(|t| t.contains(&m)));
+        let topo = component_topology(&out, &EdgeTopology::build(&out));
+        assert_eq!((topo[0].genus, topo[0].boundary_loops), (0.0, 0));
+        assert!(!out.iter().any(|t| is_zero_area(&nodes, *t)));
+    }
+
+    #[test]
+    fn zero_area_cap_is_flipped_away() {
+        // vertex 2 lies on the edge (0, 1): the triangle (0, 2, 1) is a zero-area cap
+        let mut nodes = vec![
+            [0.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [1.0, -1.0, 0.0],
+        ];
+        let tris = vec![[0, 2, 1], [1, 3, 0], [0, 4, 2], [2, 4, 1]];
+        let (out, r) = clean(&mut nodes, tris, OPTS);
+        assert_eq!(r.zero_area_flipped, 1, "{r:?}");
+        assert_eq!(out.len(), 4);
+        assert!(!out.iter().any(|t| is_zero_area(&nodes, *t)));
+        // area is preserved and the surface is still one disk
+        let area: f64 = out
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| nodes[i as usize]);
+                norm(cross(sub(b, a), sub(c, a))) / 2.0
+            })
+            .sum();
+        assert!((area - 2.0).abs() < 1e-12, "{area}");
+        let topo = component_topology(&out, &EdgeTopology::build(&out));
+        assert_eq!((topo.len(), topo[0].boundary_loops), (1, 1));
+    }
+
+    #[test]
+    fn non_manifold_edge_is_reported_with_its_position_and_repaired_on_request() {
+        // three triangles on edge (0,1): two form a flat sheet, the third sticks up
+        let mut nodes = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.5, 1.0, 0.0],
+            [0.5, -1.0, 0.0],
+            [0.5, 0.0, 1.0],
+        ];
+        let tris = vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]];
+        let (_, r) = clean(&mut nodes.clone(), tris.clone(), OPTS);
+        assert_eq!(r.non_manifold_edges, vec![[0.5, 0.0, 0.0]]);
+        assert!(r
+            .summary()
+            .contains("1 non-manifold edges left (first at (0.500000, 0.000000, 0.000000))"));
+        let (out, r) = clean(
+            &mut nodes,
+            tris,
+            CleanOptions {
+                repair_non_manifold: true,
+                min_component_triangles: 0,
+            },
+        );
+        assert_eq!(r.non_manifold_triangles_dropped, 1);
+        assert_eq!(out.len(), 2);
+        assert!(
+            !out.iter().any(|t| t.contains(&4)),
+            "the flat sheet is kept"
+        );
+    }
+
+    #[test]
+    fn bowtie_vertex_is_split() {
+        // two triangles touching at vertex 0 only
+        let mut nodes = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [-1.0, -1.0, 0.0],
+        ];
+        let (out, r) = clean(&mut nodes, vec![[0, 1, 2], [0, 3, 4]], OPTS);
+        assert_eq!(r.non_manifold_vertices_split, 1);
+        assert_eq!(nodes.len(), 6);
+        assert_ne!(out[0][0], out[1][0]);
+    }
+
+    #[test]
+    fn small_components_are_dropped_on_request() {
+        let big = shapes::icosphere(1.0, 1);
+        let mut nodes = big.nodes.clone();
+        let base = nodes.len() as u32;
+        nodes.extend_from_slice(&[[5.0, 0.0, 0.0], [6.0, 0.0, 0.0], [5.0, 1.0, 0.0]]);
+        let mut tris = big.triangles.clone();
+        tris.push([base, base + 1, base + 2]);
+        let (out, r) = clean(
+            &mut nodes,
+            tris,
+            CleanOptions {
+                repair_non_manifold: false,
+                min_component_triangles: 10,
+            },
+        );
+        assert_eq!(r.small_components_dropped, 1);
+        assert_eq!(out.len(), big.triangles.len());
+    }
+}
