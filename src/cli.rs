@@ -17,6 +17,8 @@ Examples:
   harmesh study.geo -2 -setnumber lc 0.01      set a script parameter (DefineConstant)
   harmesh femur.stl -2 -clmax 2 -format vtk    a bare STL works like Merge \"femur.stl\";
   harmesh stats out.msh --json                 mesh statistics and quality
+  harmesh stats in.stl --compare out.msh --png q.png   before/after table and histograms
+  harmesh view out.msh -o out.png --view all   a picture, coloured by triangle quality
 
 Gmsh's single-dash long flags are accepted (-setnumber, -clmax, -format, -nt);
 so are the double-dash forms. Command-line sizes (-clmax, -clmin, -clscale)
@@ -72,8 +74,10 @@ pub struct RunArgs {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Statistics of a mesh file (.stl, .msh): counts, topology, quality
+    /// Statistics of a mesh file (.stl, .msh): counts, topology, quality; --png draws histograms
     Stats(crate::cli_stats::StatsArgs),
+    /// Draw a mesh into a PNG (shaded, coloured by quality or entity)
+    View(crate::cli_stats::ViewArgs),
 }
 
 /// Rewrite Gmsh's single-dash flags into the forms clap parses.
@@ -126,6 +130,7 @@ pub fn run(args: Vec<String>) -> i32 {
     };
     let result = match cli.command {
         Some(Command::Stats(a)) => crate::cli_stats::run(&a),
+        Some(Command::View(a)) => crate::cli_stats::run_view(&a),
         None => run_script(&cli.run),
     };
     match result {

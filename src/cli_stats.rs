@@ -1,4 +1,5 @@
-//! `harmesh stats FILE`: counts, topology and quality of a mesh file.
+//! `harmesh stats FILE` (counts, topology, quality; JSON; histogram PNG; side by
+//! side with another file) and `harmesh view FILE -o picture.png`.
 
 use std::path::PathBuf;
 
@@ -7,6 +8,7 @@ use clap::Args;
 use crate::diag::{Error, Result};
 use crate::io;
 use crate::mesh::stats::MeshStats;
+use crate::render::{histogram, view};
 
 #[derive(Args, Debug)]
 pub struct StatsArgs {
@@ -15,21 +17,215 @@ pub struct StatsArgs {
     /// Print JSON instead of a table
     #[arg(long)]
     pub json: bool,
+    /// Also draw the quality histograms (κ, and γ when there are tetrahedra) into this PNG
+    #[arg(long, value_name = "PNG")]
+    pub png: Option<PathBuf>,
+    /// Another mesh to put side by side (e.g. the input STL and the remeshed output)
+    #[arg(long, value_name = "OTHER")]
+    pub compare: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct ViewArgs {
+    /// The mesh file (.stl or .msh)
+    pub file: PathBuf,
+    /// The picture to write
+    #[arg(short = 'o', value_name = "PNG")]
+    pub output: PathBuf,
+    /// Colour: quality (triangle κ, red = bad), entity or chart (one colour per surface entity)
+    #[arg(long, default_value = "quality", value_parser = ["quality", "entity", "chart"])]
+    pub color: String,
+    /// Camera: iso, front, back, left, right, top, bottom, or all (four views)
+    #[arg(long, default_value = "iso")]
+    pub view: String,
+    /// Picture size in pixels, WIDTHxHEIGHT
+    #[arg(long, default_value = "1200x900")]
+    pub size: String,
+}
+
+fn file_name(p: &std::path::Path) -> String {
+    p.file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default()
 }
 
 pub fn run(a: &StatsArgs) -> Result<()> {
-    let m = io::read_mesh(&a.file)?;
-    let s = MeshStats::compute(&m.nodes, &m.triangles, &m.tetrahedra);
+    let mut files = vec![a.file.clone()];
+    files.extend(a.compare.clone());
+    let mut all = Vec::new();
+    for f in &files {
+        let m = io::read_mesh(f)?;
+        let s = MeshStats::compute(&m.nodes, &m.triangles, &m.tetrahedra);
+        all.push((f.clone(), m, s));
+    }
     if a.json {
-        let mut v = s.to_json();
-        v["file"] = serde_json::Value::String(a.file.display().to_string());
+        let mut out = Vec::new();
+        for (f, m, s) in &all {
+            let mut v = s.to_json();
+            v["file"] = serde_json::Value::String(f.display().to_string());
+            if let Some(n) = m.near_duplicate_nodes {
+                v["near_duplicate_nodes"] = n.into();
+            }
+            out.push(v);
+        }
+        let v = if out.len() == 1 {
+            out.pop().unwrap()
+        } else {
+            serde_json::Value::Array(out)
+        };
         println!(
             "{}",
             serde_json::to_string_pretty(&v).map_err(|e| Error::other(e.to_string()))?
         );
-    } else {
-        println!("{}", a.file.display());
+    } else if all.len() == 1 {
+        let (f, m, s) = &all[0];
+        println!("{}", f.display());
         print!("{}", s.to_text());
+        if let Some(n) = m.near_duplicate_nodes.filter(|&n| n > 0) {
+            println!(
+                "near duplicates     {n} nodes within 1e-8 of the diagonal (Merge welds them)"
+            );
+        }
+    } else {
+        print!(
+            "{}",
+            side_by_side(
+                &all.iter()
+                    .map(|(f, _, s)| (file_name(f), s))
+                    .collect::<Vec<_>>()
+            )
+        );
+    }
+    if let Some(png) = &a.png {
+        let labels: Vec<String> = all
+            .iter()
+            .map(|(f, _, _)| file_name(f).to_uppercase())
+            .collect();
+        let kappa: Vec<histogram::Series<'_>> = all
+            .iter()
+            .zip(&labels)
+            .filter_map(|((_, _, s), l)| {
+                s.kappa
+                    .as_ref()
+                    .map(|k| histogram::Series { label: l, stats: k })
+            })
+            .collect();
+        let gamma: Vec<histogram::Series<'_>> = all
+            .iter()
+            .zip(&labels)
+            .filter_map(|((_, _, s), l)| {
+                s.gamma
+                    .as_ref()
+                    .map(|g| histogram::Series { label: l, stats: g })
+            })
+            .collect();
+        histogram::render(&[
+            ("TRIANGLE QUALITY KAPPA", kappa),
+            ("TETRAHEDRON QUALITY GAMMA", gamma),
+        ])
+        .save_png(png)?;
     }
     Ok(())
+}
+
+/// Two or more files in one table, one column each.
+fn side_by_side(items: &[(String, &MeshStats)]) -> String {
+    let mut rows: Vec<(String, Vec<String>)> = Vec::new();
+    let mut row = |name: &str, f: &dyn Fn(&MeshStats) -> String| {
+        rows.push((name.to_string(), items.iter().map(|(_, s)| f(s)).collect()));
+    };
+    row("vertices", &|s| s.vertices.to_string());
+    row("triangles", &|s| s.triangles.to_string());
+    row("tetrahedra", &|s| s.tetrahedra.to_string());
+    row("components", &|s| s.components.len().to_string());
+    row("genus", &|s| s.genus().to_string());
+    row("boundary loops", &|s| s.boundary_loops.to_string());
+    row("non-manifold edges", &|s| s.non_manifold_edges.to_string());
+    let q = |st: &Option<crate::mesh::quality::QualityStats>,
+             f: fn(&crate::mesh::quality::QualityStats) -> f64| {
+        st.as_ref()
+            .map(|x| format!("{:.4}", f(x)))
+            .unwrap_or_else(|| "-".into())
+    };
+    row("kappa min", &|s| q(&s.kappa, |x| x.min));
+    row("kappa p1", &|s| q(&s.kappa, |x| x.p1));
+    row("kappa mean", &|s| q(&s.kappa, |x| x.mean));
+    row("gamma min", &|s| q(&s.gamma, |x| x.min));
+    row("gamma mean", &|s| q(&s.gamma, |x| x.mean));
+    let w0 = rows.iter().map(|r| r.0.len()).max().unwrap_or(0);
+    let widths: Vec<usize> = (0..items.len())
+        .map(|i| {
+            rows.iter()
+                .map(|r| r.1[i].len())
+                .chain([items[i].0.len()])
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let mut out = format!("{:w0$}", "");
+    for (i, (name, _)) in items.iter().enumerate() {
+        out += &format!("  {:>w$}", name, w = widths[i]);
+    }
+    out.push('\n');
+    for (name, vals) in rows {
+        out += &format!("{name:w0$}");
+        for (i, v) in vals.iter().enumerate() {
+            out += &format!("  {:>w$}", v, w = widths[i]);
+        }
+        out.push('\n');
+    }
+    out
+}
+
+pub fn run_view(a: &ViewArgs) -> Result<()> {
+    let m = io::read_mesh(&a.file)?;
+    if m.triangles.is_empty() {
+        return Err(Error::input(&a.file, None, "no triangles to draw"));
+    }
+    let cameras: Vec<view::Camera> = match a.view.as_str() {
+        "all" => vec![
+            view::Camera::Iso,
+            view::Camera::Front,
+            view::Camera::Right,
+            view::Camera::Top,
+        ],
+        v => vec![view::Camera::from_name(v).ok_or_else(|| {
+            Error::other(format!("unknown view '{v}'"))
+                .with_hint("views: iso, front, back, left, right, top, bottom, all")
+        })?],
+    };
+    let size = a
+        .size
+        .split_once('x')
+        .and_then(|(w, h)| Some((w.parse::<usize>().ok()?, h.parse::<usize>().ok()?)))
+        .filter(|(w, h)| (200..=8000).contains(w) && (200..=8000).contains(h))
+        .ok_or_else(|| {
+            Error::other(format!(
+                "--size {}: expected WIDTHxHEIGHT between 200 and 8000",
+                a.size
+            ))
+        })?;
+    let how = if a.color == "quality" {
+        view::Colouring::Quality
+    } else {
+        view::Colouring::Entity
+    };
+    let s = MeshStats::compute(&m.nodes, &m.triangles, &[]);
+    let title = format!(
+        "{}  {} TRIANGLES  KAPPA MIN {:.3} MEAN {:.3}",
+        file_name(&a.file).to_uppercase(),
+        m.triangles.len(),
+        s.kappa.as_ref().map(|k| k.min).unwrap_or(0.0),
+        s.kappa.as_ref().map(|k| k.mean).unwrap_or(0.0)
+    );
+    view::picture(
+        &title,
+        &m.nodes,
+        &m.triangles,
+        &m.triangle_entity,
+        how,
+        &cameras,
+        size,
+    )
+    .save_png(&a.output)
 }

@@ -17,4 +17,5 @@ pub mod model;
 pub mod options;
 pub mod pipeline;
 pub mod remesh;
+pub mod render;
 pub mod volume;

@@ -320,3 +320,58 @@ endsolid fin
     let m = parse_msh(&std::fs::read_to_string(dir.path().join("b.msh")).unwrap()).unwrap();
     assert_eq!(m.triangles.len(), 4);
 }
+
+fn png_size(path: &std::path::Path) -> (u32, u32) {
+    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let r = dec.read_info().unwrap();
+    (r.info().width, r.info().height)
+}
+
+#[test]
+fn stats_png_compare_and_view_write_pictures() {
+    let dir = fixture_dir();
+    let o = run_cli(&["torus.stl", "-3", "-o", "torus.msh"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run_cli(
+        &[
+            "stats",
+            "sphere.stl",
+            "--compare",
+            "torus.msh",
+            "--png",
+            "h.png",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = stdout(&o);
+    assert!(
+        table.contains("sphere.stl") && table.contains("torus.msh") && table.contains("gamma mean"),
+        "{table}"
+    );
+    // two panels (kappa and gamma) of 430 pixels
+    assert_eq!(png_size(&dir.path().join("h.png")), (960, 860));
+    let o = run_cli(
+        &[
+            "view",
+            "torus.msh",
+            "-o",
+            "v.png",
+            "--view",
+            "all",
+            "--size",
+            "400x300",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(png_size(&dir.path().join("v.png")), (400, 300));
+    let o = run_cli(
+        &["view", "torus.msh", "-o", "v2.png", "--view", "sideways"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("unknown view 'sideways'"));
+    let o = run_cli(&["stats", "missing.msh"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+}

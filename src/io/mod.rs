@@ -107,8 +107,9 @@ pub fn write_mesh(mesh: &FeMesh, path: &Path, format: Format) -> Result<()> {
     }
 }
 
-/// Read a mesh file for statistics: STL (welded like `Merge`, with the default
-/// tolerance) or ASCII MSH.
+/// Read a mesh file for statistics: STL (corners merged only where their
+/// coordinates are equal, as a plain STL reader does, so the numbers are those
+/// of the file itself) or ASCII MSH.
 pub fn read_mesh(path: &Path) -> Result<msh_read::ReadMesh> {
     let ext = path
         .extension()
@@ -122,17 +123,26 @@ pub fn read_mesh(path: &Path) -> Result<msh_read::ReadMesh> {
                 .iter()
                 .flat_map(|s| s.triangles.iter().flatten().copied())
                 .collect();
+            let w = crate::mesh::weld::weld(&corners, 0.0);
+            // what Merge's tolerance (Geometry.Tolerance = 1e-8 of the diagonal) would weld on top
             let tol = 1e-8 * crate::mesh::weld::bbox_diagonal(corners.iter());
-            let w = crate::mesh::weld::weld(&corners, tol);
+            let near = w.nodes.len() - crate::mesh::weld::weld(&w.nodes, tol).nodes.len();
             let triangles = w
                 .corner_to_node
                 .chunks_exact(3)
                 .map(|c| [c[0], c[1], c[2]])
                 .collect();
+            let triangle_entity = solids
+                .iter()
+                .enumerate()
+                .flat_map(|(i, s)| std::iter::repeat_n(i as i32 + 1, s.triangles.len()))
+                .collect();
             Ok(msh_read::ReadMesh {
                 nodes: w.nodes,
                 triangles,
                 tetrahedra: Vec::new(),
+                triangle_entity,
+                near_duplicate_nodes: Some(near),
             })
         }
         "msh" => msh_read::read_msh(path),

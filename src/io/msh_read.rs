@@ -11,6 +11,10 @@ pub struct ReadMesh {
     pub nodes: Vec<Point>,
     pub triangles: Vec<[u32; 3]>,
     pub tetrahedra: Vec<[u32; 4]>,
+    /// Elementary entity tag of each triangle (STL: the solid's number, from 1).
+    pub triangle_entity: Vec<i32>,
+    /// For STL input: distinct nodes closer than Merge's weld tolerance.
+    pub near_duplicate_nodes: Option<usize>,
 }
 
 pub fn read_msh(path: &Path) -> Result<ReadMesh> {
@@ -63,6 +67,7 @@ pub fn parse_msh(text: &str) -> Result2<ReadMesh> {
     let mut node_index: HashMap<u64, u32> = HashMap::new();
     let mut nodes = Vec::new();
     let mut raw_tris: Vec<[u64; 3]> = Vec::new();
+    let mut tri_entity: Vec<i32> = Vec::new();
     let mut raw_tets: Vec<[u64; 4]> = Vec::new();
     while let Some((i, l)) = ls.it.next() {
         ls.line = i + 1;
@@ -128,6 +133,9 @@ pub fn parse_msh(text: &str) -> Result2<ReadMesh> {
                     for _ in 0..n {
                         let e: Vec<u64> = ls.nums()?;
                         push_element(etype, &e[1..], &mut raw_tris, &mut raw_tets);
+                        if etype == 2 {
+                            tri_entity.push(b[1] as i32);
+                        }
                     }
                 }
             }
@@ -139,7 +147,13 @@ pub fn parse_msh(text: &str) -> Result2<ReadMesh> {
                         return Err((ls.line, "bad element line".into()));
                     }
                     let ntags = e[2] as usize;
+                    if e.len() < 3 + ntags {
+                        return Err((ls.line, "bad element line".into()));
+                    }
                     push_element(e[1], &e[3 + ntags..], &mut raw_tris, &mut raw_tets);
+                    if e[1] == 2 {
+                        tri_entity.push(if ntags >= 2 { e[4] as i32 } else { 0 });
+                    }
                 }
             }
             _ => {}
@@ -166,6 +180,8 @@ pub fn parse_msh(text: &str) -> Result2<ReadMesh> {
         nodes,
         triangles,
         tetrahedra,
+        triangle_entity: tri_entity,
+        near_duplicate_nodes: None,
     })
 }
 

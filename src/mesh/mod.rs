@@ -1,6 +1,7 @@
 //! The triangle-mesh core: welding, adjacency and topology, quality measures.
 
 pub mod clean;
+pub mod obb;
 pub mod quality;
 pub mod shapes;
 pub mod stats;

@@ -1,0 +1,7 @@
+//! Pictures for people on headless servers: quality histograms and shaded
+//! views of a mesh, as PNG, with no system fonts or GPU.
+
+pub mod canvas;
+pub mod font;
+pub mod histogram;
+pub mod view;
