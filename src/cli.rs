@@ -19,6 +19,7 @@ Examples:
   harmesh stats out.msh --json                 mesh statistics and quality
   harmesh stats in.stl --compare out.msh --png q.png   before/after table and histograms
   harmesh view out.msh -o out.png --view all   a picture, coloured by triangle quality
+  harmesh atlas skull.stl --png charts.png     the charts of the remesher and their disk maps
 
 Gmsh's single-dash long flags are accepted (-setnumber, -clmax, -format, -nt);
 so are the double-dash forms. Command-line sizes (-clmax, -clmin, -clscale)
@@ -78,6 +79,8 @@ pub enum Command {
     Stats(crate::cli_stats::StatsArgs),
     /// Draw a mesh into a PNG (shaded, coloured by quality or entity)
     View(crate::cli_stats::ViewArgs),
+    /// Split an STL into disk-like charts with one-to-one maps onto the unit disk
+    Atlas(crate::cli_atlas::AtlasArgs),
 }
 
 /// Rewrite Gmsh's single-dash flags into the forms clap parses.
@@ -131,6 +134,7 @@ pub fn run(args: Vec<String>) -> i32 {
     let result = match cli.command {
         Some(Command::Stats(a)) => crate::cli_stats::run(&a),
         Some(Command::View(a)) => crate::cli_stats::run_view(&a),
+        Some(Command::Atlas(a)) => crate::cli_atlas::run(&a),
         None => run_script(&cli.run),
     };
     match result {

@@ -6,6 +6,7 @@
 //! [`io`] (MSH, VTK, STL). See ARCHITECTURE.md.
 
 pub mod cli;
+pub mod cli_atlas;
 pub mod cli_stats;
 pub mod diag;
 pub mod femesh;

@@ -375,3 +375,38 @@ fn stats_png_compare_and_view_write_pictures() {
     let o = run_cli(&["stats", "missing.msh"], dir.path());
     assert_eq!(o.status.code(), Some(1));
 }
+
+#[test]
+fn atlas_writes_charts_maps_json_and_a_picture() {
+    let dir = fixture_dir();
+    let o = run_cli(&["atlas", "torus.stl", "--json", "-o", "charts.msh", "--param-dir", "uv", "--png", "charts.png"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let charts = v["charts"].as_array().unwrap();
+    assert!(charts.len() >= 2, "a torus needs at least two charts");
+    let mut total = 0;
+    for c in charts {
+        assert_eq!(c["genus"], 0.0);
+        assert!(c["boundary_loops"].as_u64().unwrap() >= 1);
+        assert!(c["aspect_ratio"].as_f64().unwrap() < 4.0);
+        assert_eq!(c["flipped"], 0);
+        assert_eq!(c["crowded"], 0);
+        total += c["triangles"].as_u64().unwrap();
+        // the (u, v) image: every triangle positively oriented, inside the unit disk
+        let uv = parse_msh(&std::fs::read_to_string(dir.path().join(format!("uv/chart_{}.msh", c["chart"]))).unwrap()).unwrap();
+        assert_eq!(uv.triangles.len() as u64, c["triangles"].as_u64().unwrap());
+        for t in &uv.triangles {
+            let [a, b, q] = t.map(|i| uv.nodes[i as usize]);
+            assert!((b[0] - a[0]) * (q[1] - a[1]) - (q[0] - a[0]) * (b[1] - a[1]) > 0.0);
+        }
+        assert!(uv.nodes.iter().all(|p| p[0].hypot(p[1]) <= 1.0 + 1e-12 && p[2] == 0.0));
+    }
+    assert_eq!(total, 480);
+    let m = parse_msh(&std::fs::read_to_string(dir.path().join("charts.msh")).unwrap()).unwrap();
+    assert_eq!(m.triangles.len(), 480);
+    assert_eq!(png_size(&dir.path().join("charts.png")), (1200, 900));
+    // a closed sphere needs two charts at least (a chart must have a boundary)
+    let o = run_cli(&["atlas", "sphere.stl"], dir.path());
+    assert!(o.status.success());
+    assert!(!stdout(&o).contains(": 1 charts"), "{}", stdout(&o));
+}

@@ -6,6 +6,11 @@
 //! remeshing"); until they land, a compound's input triangulation is passed
 //! through unchanged, which keeps the rest of the pipeline complete.
 
+pub mod atlas;
+pub mod harmonic;
+pub mod linsolve;
+pub mod partition;
+
 use crate::diag::{Error, Result};
 use crate::log;
 use crate::model::{Compound, CompoundStyle, Model, Point, Tag};

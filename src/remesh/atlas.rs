@@ -1,0 +1,322 @@
+//! The atlas (steps 1–4 of the paper): split a surface recursively with METIS
+//! until every part is a chart — edge-connected, genus 0, at least one boundary
+//! loop, aspect ratio η = H/D below the limit (H: largest extent of the chart's
+//! oriented bounding box, D: that of its largest boundary loop) — and has a
+//! one-to-one map onto the unit disk (harmonic first, mean-value weights as
+//! the fallback).
+//!
+//! Input: nodes and triangles of one surface. Output: the charts, each with its
+//! triangles (indices into the input), topology, η and map.
+
+use std::collections::{HashMap, VecDeque};
+
+use super::harmonic::{map_to_disk, DiskMap, Weights};
+use super::partition;
+use crate::mesh::obb::obb;
+use crate::mesh::topology::{boundary_loops, component_topology, components, EdgeTopology};
+use crate::model::Point;
+
+#[derive(Debug, Clone, Copy)]
+pub struct AtlasOptions {
+    /// Largest accepted η = H/D (`Mesh.RemeshMaxAspectRatio`, default 4).
+    pub max_aspect_ratio: f64,
+    /// Stop splitting beyond this many charts (a safety net).
+    pub max_charts: usize,
+}
+
+impl Default for AtlasOptions {
+    fn default() -> Self {
+        AtlasOptions {
+            max_aspect_ratio: 4.0,
+            max_charts: 100_000,
+        }
+    }
+}
+
+/// A chart's triangles in local numbering.
+#[derive(Debug, Clone)]
+pub struct LocalMesh {
+    /// Local node → node of the input.
+    pub nodes: Vec<u32>,
+    pub points: Vec<Point>,
+    pub tris: Vec<[u32; 3]>,
+}
+
+pub fn extract(nodes: &[Point], tris: &[[u32; 3]], subset: &[u32]) -> LocalMesh {
+    let mut map: HashMap<u32, u32> = HashMap::new();
+    let mut local_nodes = Vec::new();
+    let mut local_tris = Vec::with_capacity(subset.len());
+    for &t in subset {
+        local_tris.push(tris[t as usize].map(|v| {
+            *map.entry(v).or_insert_with(|| {
+                local_nodes.push(v);
+                (local_nodes.len() - 1) as u32
+            })
+        }));
+    }
+    let points = local_nodes.iter().map(|&v| nodes[v as usize]).collect();
+    LocalMesh {
+        nodes: local_nodes,
+        points,
+        tris: local_tris,
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Chart {
+    /// Triangles of the chart, as indices into the input triangles.
+    pub triangles: Vec<u32>,
+    pub local: LocalMesh,
+    pub genus: f64,
+    pub boundary_loops: usize,
+    pub aspect_ratio: f64,
+    pub map: DiskMap,
+    pub solve_seconds: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct Atlas {
+    pub charts: Vec<Chart>,
+    /// Chart of every input triangle.
+    pub chart_of: Vec<u32>,
+}
+
+/// Why a candidate part is not (yet) a chart.
+#[derive(Debug, Clone, PartialEq)]
+enum Verdict {
+    Accept,
+    /// Split into this many parts.
+    Split(usize),
+}
+
+/// η = H / D from oriented bounding boxes.
+pub fn aspect_ratio(local: &LocalMesh, loops: &[Vec<u32>]) -> f64 {
+    let h = obb(&local.points).map(|b| b.max_extent()).unwrap_or(0.0);
+    let d = loops
+        .iter()
+        .filter_map(|l| {
+            obb(&l
+                .iter()
+                .map(|&i| local.points[i as usize])
+                .collect::<Vec<_>>())
+            .map(|b| b.max_extent())
+        })
+        .fold(0.0, f64::max);
+    if d <= 0.0 {
+        f64::INFINITY
+    } else {
+        h / d
+    }
+}
+
+fn judge(local: &LocalMesh, max_eta: f64) -> (Verdict, f64, usize, f64) {
+    let topo = EdgeTopology::build(&local.tris);
+    let comps = component_topology(&local.tris, &topo);
+    let manifold = topo.non_manifold_edges().next().is_none();
+    let genus: f64 = comps.iter().map(|c| c.genus).sum();
+    let n_loops: usize = comps.iter().map(|c| c.boundary_loops).sum();
+    if comps.len() != 1 || !manifold {
+        return (Verdict::Split(2), genus, n_loops, f64::INFINITY);
+    }
+    if genus != 0.0 || n_loops == 0 {
+        return (
+            Verdict::Split((genus.max(0.0) as usize + 2).max(2)),
+            genus,
+            n_loops,
+            f64::INFINITY,
+        );
+    }
+    let loops = boundary_loops(&local.tris, &topo);
+    let eta = aspect_ratio(local, &loops);
+    if eta >= max_eta {
+        let parts = ((eta / max_eta).ceil() as usize + 1).max(2);
+        return (Verdict::Split(parts), genus, n_loops, eta);
+    }
+    (Verdict::Accept, genus, n_loops, eta)
+}
+
+/// Edge-connected components of a subset of triangles.
+fn connected_parts(tris: &[[u32; 3]], subset: &[u32]) -> Vec<Vec<u32>> {
+    let local: Vec<[u32; 3]> = subset.iter().map(|&t| tris[t as usize]).collect();
+    let topo = EdgeTopology::build(&local);
+    let (comp, n) = components(local.len(), &topo);
+    let mut parts = vec![Vec::new(); n];
+    for (i, &c) in comp.iter().enumerate() {
+        parts[c as usize].push(subset[i]);
+    }
+    parts
+}
+
+/// Build the atlas of a surface.
+pub fn build_atlas(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    opts: AtlasOptions,
+) -> Result<Atlas, String> {
+    let all: Vec<u32> = (0..tris.len() as u32).collect();
+    let mut queue: VecDeque<Vec<u32>> = connected_parts(tris, &all).into();
+    let mut charts = Vec::new();
+    while let Some(part) = queue.pop_front() {
+        if charts.len() + queue.len() > opts.max_charts {
+            return Err(format!(
+                "more than {} charts needed; giving up",
+                opts.max_charts
+            ));
+        }
+        let local = extract(nodes, tris, &part);
+        let (verdict, genus, n_loops, eta) = judge(&local, opts.max_aspect_ratio);
+        let nparts = match verdict {
+            Verdict::Split(n) => n,
+            Verdict::Accept => {
+                let started = std::time::Instant::now();
+                let mut mapped = None;
+                for w in [Weights::Harmonic, Weights::MeanValue] {
+                    match map_to_disk(&local.points, &local.tris, w) {
+                        Ok(m) if m.is_one_to_one() => {
+                            mapped = Some(m);
+                            break;
+                        }
+                        _ => {}
+                    }
+                }
+                match mapped {
+                    Some(map) => {
+                        charts.push(Chart {
+                            triangles: part,
+                            local,
+                            genus,
+                            boundary_loops: n_loops,
+                            aspect_ratio: eta,
+                            map,
+                            solve_seconds: started.elapsed().as_secs_f64(),
+                        });
+                        continue;
+                    }
+                    None => 2,
+                }
+            }
+        };
+        if part.len() < 2 {
+            return Err("a single triangle cannot be mapped one-to-one (is it degenerate?)".into());
+        }
+        let labels = partition::split(&local.points, &local.tris, nparts)?;
+        let mut groups: Vec<Vec<u32>> = vec![Vec::new(); nparts];
+        for (i, &l) in labels.iter().enumerate() {
+            groups[l].push(part[i]);
+        }
+        let before = queue.len();
+        for g in groups.into_iter().filter(|g| !g.is_empty()) {
+            for c in connected_parts(tris, &g) {
+                queue.push_back(c);
+            }
+        }
+        if queue.len() == before + 1 && queue.back().map(|b| b.len()) == Some(part.len()) {
+            return Err("METIS could not split a part any further".into());
+        }
+    }
+    let mut chart_of = vec![u32::MAX; tris.len()];
+    for (ci, c) in charts.iter().enumerate() {
+        for &t in &c.triangles {
+            chart_of[t as usize] = ci as u32;
+        }
+    }
+    Ok(Atlas { charts, chart_of })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+
+    fn check(atlas: &Atlas, n_tris: usize) {
+        assert!(atlas.chart_of.iter().all(|&c| c != u32::MAX));
+        assert_eq!(
+            atlas
+                .charts
+                .iter()
+                .map(|c| c.triangles.len())
+                .sum::<usize>(),
+            n_tris
+        );
+        for c in &atlas.charts {
+            assert_eq!(c.genus, 0.0);
+            assert!(c.boundary_loops >= 1);
+            assert!(c.aspect_ratio < 4.0);
+            assert!(c.map.is_one_to_one());
+        }
+    }
+
+    #[test]
+    fn a_sphere_becomes_two_or_more_charts() {
+        let s = shapes::icosphere(1.0, 3);
+        let a = build_atlas(&s.nodes, &s.triangles, AtlasOptions::default()).unwrap();
+        check(&a, s.triangles.len());
+        assert!((2..=4).contains(&a.charts.len()), "{}", a.charts.len());
+    }
+
+    #[test]
+    fn a_torus_splits_into_charts_that_all_pass() {
+        let s = shapes::torus(2.0, 0.6, 48, 16);
+        let a = build_atlas(&s.nodes, &s.triangles, AtlasOptions::default()).unwrap();
+        check(&a, s.triangles.len());
+        assert!(a.charts.len() <= 8, "{}", a.charts.len());
+    }
+
+    #[test]
+    fn a_double_torus_splits_into_charts_that_all_pass() {
+        // marching tetrahedra leave needles of 1e-16: weld and clean as Merge does
+        let raw = shapes::double_torus(12);
+        let corners: Vec<Point> = raw
+            .triangles
+            .iter()
+            .flat_map(|t| t.map(|i| raw.nodes[i as usize]))
+            .collect();
+        let w = crate::mesh::weld::weld(
+            &corners,
+            1e-8 * crate::mesh::weld::bbox_diagonal(corners.iter()),
+        );
+        let mut nodes = w.nodes;
+        let tris: Vec<[u32; 3]> = w
+            .corner_to_node
+            .chunks(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect();
+        let opts = crate::mesh::clean::CleanOptions {
+            repair_non_manifold: false,
+            min_component_triangles: 0,
+        };
+        let (tris, _) = crate::mesh::clean::clean(&mut nodes, tris, opts);
+        let a = build_atlas(&nodes, &tris, AtlasOptions::default()).unwrap();
+        check(&a, tris.len());
+        assert!(a.charts.len() <= 16, "{} charts", a.charts.len());
+    }
+
+    #[test]
+    fn a_long_cylinder_splits_into_about_eta_over_4_charts() {
+        // radius 1, length 40: η ≈ 40/2 = 20
+        let s = shapes::open_cylinder(1.0, 40.0, 24, 160);
+        let local = extract(
+            &s.nodes,
+            &s.triangles,
+            &(0..s.triangles.len() as u32).collect::<Vec<_>>(),
+        );
+        let topo = EdgeTopology::build(&local.tris);
+        let eta = aspect_ratio(&local, &boundary_loops(&local.tris, &topo));
+        assert!((eta - 20.0).abs() < 0.5, "{eta}");
+        let a = build_atlas(&s.nodes, &s.triangles, AtlasOptions::default()).unwrap();
+        check(&a, s.triangles.len());
+        assert!(
+            (5..=10).contains(&a.charts.len()),
+            "{} charts",
+            a.charts.len()
+        );
+    }
+
+    #[test]
+    fn the_atlas_is_deterministic() {
+        let s = shapes::torus(2.0, 0.6, 32, 12);
+        let a = build_atlas(&s.nodes, &s.triangles, AtlasOptions::default()).unwrap();
+        let b = build_atlas(&s.nodes, &s.triangles, AtlasOptions::default()).unwrap();
+        assert_eq!(a.chart_of, b.chart_of);
+    }
+}
