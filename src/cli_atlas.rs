@@ -52,6 +52,7 @@ pub fn run(a: &AtlasArgs) -> Result<()> {
     let mut rows = Vec::new();
     let mut param = Vec::new();
     let t1 = std::time::Instant::now();
+    let mut stage = crate::remesh::atlas::Timings::default();
     for s in model.surfaces.values() {
         if let Some(p) = s.clean_report.non_manifold_edges.first() {
             return Err(Error::other(format!(
@@ -67,6 +68,9 @@ pub fn run(a: &AtlasArgs) -> Result<()> {
         }
         let atlas = build_atlas(&model.nodes, &s.triangles, opts)
             .map_err(|m| Error::other(format!("{}: surface {}: {m}", a.file.display(), s.tag)))?;
+        stage.judge += atlas.timings.judge;
+        stage.partition += atlas.timings.partition;
+        stage.map += atlas.timings.map;
         for c in atlas.charts {
             let tag = rows.len() as i32 + 1;
             let conn: Vec<u32> = c
@@ -165,7 +169,13 @@ pub fn run(a: &AtlasArgs) -> Result<()> {
         let v = json!({
             "file": a.file.display().to_string(),
             "charts": rows,
-            "seconds": {"read_and_clean": read_seconds, "atlas": atlas_seconds},
+            "seconds": {
+                "read_and_clean": read_seconds,
+                "atlas": atlas_seconds,
+                "judge_topology_obb": stage.judge,
+                "partition_metis": stage.partition,
+                "disk_maps": stage.map,
+            },
         });
         println!(
             "{}",

@@ -379,7 +379,20 @@ fn stats_png_compare_and_view_write_pictures() {
 #[test]
 fn atlas_writes_charts_maps_json_and_a_picture() {
     let dir = fixture_dir();
-    let o = run_cli(&["atlas", "torus.stl", "--json", "-o", "charts.msh", "--param-dir", "uv", "--png", "charts.png"], dir.path());
+    let o = run_cli(
+        &[
+            "atlas",
+            "torus.stl",
+            "--json",
+            "-o",
+            "charts.msh",
+            "--param-dir",
+            "uv",
+            "--png",
+            "charts.png",
+        ],
+        dir.path(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     let charts = v["charts"].as_array().unwrap();
@@ -393,13 +406,20 @@ fn atlas_writes_charts_maps_json_and_a_picture() {
         assert_eq!(c["crowded"], 0);
         total += c["triangles"].as_u64().unwrap();
         // the (u, v) image: every triangle positively oriented, inside the unit disk
-        let uv = parse_msh(&std::fs::read_to_string(dir.path().join(format!("uv/chart_{}.msh", c["chart"]))).unwrap()).unwrap();
+        let uv = parse_msh(
+            &std::fs::read_to_string(dir.path().join(format!("uv/chart_{}.msh", c["chart"])))
+                .unwrap(),
+        )
+        .unwrap();
         assert_eq!(uv.triangles.len() as u64, c["triangles"].as_u64().unwrap());
         for t in &uv.triangles {
             let [a, b, q] = t.map(|i| uv.nodes[i as usize]);
             assert!((b[0] - a[0]) * (q[1] - a[1]) - (q[0] - a[0]) * (b[1] - a[1]) > 0.0);
         }
-        assert!(uv.nodes.iter().all(|p| p[0].hypot(p[1]) <= 1.0 + 1e-12 && p[2] == 0.0));
+        assert!(uv
+            .nodes
+            .iter()
+            .all(|p| p[0].hypot(p[1]) <= 1.0 + 1e-12 && p[2] == 0.0));
     }
     assert_eq!(total, 480);
     let m = parse_msh(&std::fs::read_to_string(dir.path().join("charts.msh")).unwrap()).unwrap();

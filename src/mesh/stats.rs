@@ -15,12 +15,25 @@ pub struct MeshStats {
     pub components: Vec<topology::ComponentTopology>,
     pub boundary_loops: usize,
     pub non_manifold_edges: usize,
+    pub non_manifold_vertices: usize,
+    /// Manifold edges whose two triangles disagree on orientation.
+    pub inconsistent_edges: usize,
     pub duplicate_triangles: usize,
     pub degenerate_triangles: usize,
     pub kappa: Option<QualityStats>,
+    /// Smallest and largest triangle angle, degrees.
+    pub angle_range_deg: Option<(f64, f64)>,
+    /// Edge lengths (each edge once).
+    pub edge_length: Option<QualityStats>,
     pub gamma: Option<QualityStats>,
     pub inverted_tets: usize,
     pub min_dihedral_deg: Option<f64>,
+}
+
+/// Statistics of raw lengths (QualityStats is for [0, 1] measures: its histogram
+/// is meaningless here but min/percentiles/mean are right).
+fn edge_length_stats(lengths: &[f64]) -> Option<QualityStats> {
+    QualityStats::of(lengths)
 }
 
 impl MeshStats {
@@ -60,6 +73,27 @@ impl MeshStats {
             .iter()
             .map(|t| quality::min_dihedral(t.map(p)))
             .reduce(f64::min);
+        let angles = tris
+            .iter()
+            .map(|t| quality::triangle_angles(p(t[0]), p(t[1]), p(t[2])))
+            .fold(None, |acc: Option<(f64, f64)>, a| {
+                let (lo, hi) = (
+                    a.iter().copied().fold(180.0, f64::min),
+                    a.iter().copied().fold(0.0, f64::max),
+                );
+                Some(match acc {
+                    None => (lo, hi),
+                    Some((l, h)) => (l.min(lo), h.max(hi)),
+                })
+            });
+        let lengths: Vec<f64> = topo
+            .edges
+            .iter()
+            .map(|e| {
+                let (a, b) = (p(e[0]), p(e[1]));
+                ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+            })
+            .collect();
         MeshStats {
             vertices: used.len(),
             triangles: tris.len(),
@@ -67,6 +101,10 @@ impl MeshStats {
             boundary_loops: components.iter().map(|c| c.boundary_loops).sum(),
             components,
             non_manifold_edges: topo.non_manifold_edges().count(),
+            non_manifold_vertices: topology::non_manifold_vertices(tris, &topo),
+            inconsistent_edges: topology::inconsistent_edges(tris, &topo),
+            angle_range_deg: angles,
+            edge_length: edge_length_stats(&lengths),
             duplicate_triangles,
             degenerate_triangles,
             kappa: QualityStats::of(&kappas),
@@ -96,6 +134,12 @@ impl MeshStats {
             "boundary_loops": self.boundary_loops,
             "edge_manifold": self.non_manifold_edges == 0,
             "non_manifold_edges": self.non_manifold_edges,
+            "non_manifold_vertices": self.non_manifold_vertices,
+            "inconsistently_oriented_edges": self.inconsistent_edges,
+            "consistently_oriented": self.inconsistent_edges == 0,
+            "angle_min_deg": self.angle_range_deg.map(|a| a.0),
+            "angle_max_deg": self.angle_range_deg.map(|a| a.1),
+            "edge_length": self.edge_length.as_ref().map(|e| json!({"min": e.min, "p1": e.p1, "p5": e.p5, "mean": e.mean, "max": e.max})),
             "duplicate_triangles": self.duplicate_triangles,
             "degenerate_triangles": self.degenerate_triangles,
             "per_component": self.components.iter().map(|c| json!({
@@ -136,6 +180,15 @@ impl MeshStats {
                 format!("no ({} non-manifold edges)", self.non_manifold_edges)
             }
         );
+        s += &format!("non-manifold verts  {}\n", self.non_manifold_vertices);
+        s += &format!(
+            "orientation         {}\n",
+            if self.inconsistent_edges == 0 {
+                "consistent".to_string()
+            } else {
+                format!("{} inconsistently oriented edges", self.inconsistent_edges)
+            }
+        );
         s += &format!("duplicate triangles {}\n", self.duplicate_triangles);
         s += &format!("zero-area triangles {}\n", self.degenerate_triangles);
         let q = |name: &str, st: &Option<QualityStats>| {
@@ -148,6 +201,15 @@ impl MeshStats {
         }
         };
         s += &q("kappa", &self.kappa);
+        if let Some((lo, hi)) = self.angle_range_deg {
+            s += &format!("angles              min {lo:.2} deg  max {hi:.2} deg\n");
+        }
+        if let Some(e) = &self.edge_length {
+            s += &format!(
+                "edge length         min {:.4e}  p5 {:.4e}  mean {:.4e}  max {:.4e}\n",
+                e.min, e.p5, e.mean, e.max
+            );
+        }
         s += &q("gamma", &self.gamma);
         if self.tetrahedra > 0 {
             s += &format!("inverted tets       {}\n", self.inverted_tets);

@@ -211,3 +211,78 @@ pub fn component_topology(tris: &[[u32; 3]], topo: &EdgeTopology) -> Vec<Compone
         })
         .collect()
 }
+
+/// Manifold edges whose two triangles traverse them in the same direction
+/// (inconsistent orientation).
+pub fn inconsistent_edges(tris: &[[u32; 3]], topo: &EdgeTopology) -> usize {
+    (0..topo.edges.len())
+        .filter(|&e| topo.valence(e) == 2)
+        .filter(|&e| {
+            let dir = |t: u32| {
+                let t = tris[t as usize];
+                let [a, _] = topo.edges[e];
+                (0..3).any(|k| t[k] == a && topo.edges[e].contains(&t[(k + 1) % 3]))
+            };
+            let ts = topo.tris_of(e);
+            dir(ts[0]) == dir(ts[1])
+        })
+        .count()
+}
+
+/// Vertices whose triangles form more than one fan (joined through edges at the vertex).
+pub fn non_manifold_vertices(tris: &[[u32; 3]], topo: &EdgeTopology) -> usize {
+    let n = tris
+        .iter()
+        .flatten()
+        .map(|&v| v as usize + 1)
+        .max()
+        .unwrap_or(0);
+    // union-find over corners (triangle, vertex): corners of the same vertex joined across edges
+    let mut parent: Vec<usize> = (0..tris.len() * 3).collect();
+    fn find(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    let corner = |t: usize, v: u32| t * 3 + tris[t].iter().position(|&x| x == v).unwrap();
+    for e in 0..topo.edges.len() {
+        let ts = topo.tris_of(e);
+        for w in ts.windows(2) {
+            for &v in &topo.edges[e] {
+                let (a, b) = (
+                    find(&mut parent, corner(w[0] as usize, v)),
+                    find(&mut parent, corner(w[1] as usize, v)),
+                );
+                parent[a.max(b)] = a.min(b);
+            }
+        }
+    }
+    let mut fans = vec![std::collections::HashSet::new(); n];
+    for t in 0..tris.len() {
+        for k in 0..3 {
+            let r = find(&mut parent, t * 3 + k);
+            fans[tris[t][k] as usize].insert(r);
+        }
+    }
+    fans.iter().filter(|f| f.len() > 1).count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bowtie_vertex_and_flipped_triangle_are_counted() {
+        let tris = vec![[0, 1, 2], [0, 3, 4]];
+        let topo = EdgeTopology::build(&tris);
+        assert_eq!(non_manifold_vertices(&tris, &topo), 1);
+        let s = crate::mesh::shapes::icosphere(1.0, 1);
+        let mut t = s.triangles.clone();
+        assert_eq!(inconsistent_edges(&t, &EdgeTopology::build(&t)), 0);
+        assert_eq!(non_manifold_vertices(&t, &EdgeTopology::build(&t)), 0);
+        t[0].swap(1, 2);
+        assert_eq!(inconsistent_edges(&t, &EdgeTopology::build(&t)), 3);
+    }
+}

@@ -79,6 +79,18 @@ pub struct Atlas {
     pub charts: Vec<Chart>,
     /// Chart of every input triangle.
     pub chart_of: Vec<u32>,
+    pub timings: Timings,
+}
+
+/// Seconds spent in each stage of `build_atlas`.
+#[derive(Debug, Clone, Default)]
+pub struct Timings {
+    /// Topology, genus, oriented bounding boxes of the candidates.
+    pub judge: f64,
+    /// Dual graphs and METIS.
+    pub partition: f64,
+    /// Assembly and solution of the disk maps (including rejected attempts).
+    pub map: f64,
 }
 
 /// Why a candidate part is not (yet) a chart.
@@ -156,6 +168,7 @@ pub fn build_atlas(
     let all: Vec<u32> = (0..tris.len() as u32).collect();
     let mut queue: VecDeque<Vec<u32>> = connected_parts(tris, &all).into();
     let mut charts = Vec::new();
+    let mut timings = Timings::default();
     while let Some(part) = queue.pop_front() {
         if charts.len() + queue.len() > opts.max_charts {
             return Err(format!(
@@ -163,8 +176,10 @@ pub fn build_atlas(
                 opts.max_charts
             ));
         }
+        let clock = std::time::Instant::now();
         let local = extract(nodes, tris, &part);
         let (verdict, genus, n_loops, eta) = judge(&local, opts.max_aspect_ratio);
+        timings.judge += clock.elapsed().as_secs_f64();
         let nparts = match verdict {
             Verdict::Split(n) => n,
             Verdict::Accept => {
@@ -179,6 +194,7 @@ pub fn build_atlas(
                         _ => {}
                     }
                 }
+                timings.map += started.elapsed().as_secs_f64();
                 match mapped {
                     Some(map) => {
                         charts.push(Chart {
@@ -199,7 +215,9 @@ pub fn build_atlas(
         if part.len() < 2 {
             return Err("a single triangle cannot be mapped one-to-one (is it degenerate?)".into());
         }
+        let clock = std::time::Instant::now();
         let labels = partition::split(&local.points, &local.tris, nparts)?;
+        timings.partition += clock.elapsed().as_secs_f64();
         let mut groups: Vec<Vec<u32>> = vec![Vec::new(); nparts];
         for (i, &l) in labels.iter().enumerate() {
             groups[l].push(part[i]);
@@ -220,7 +238,11 @@ pub fn build_atlas(
             chart_of[t as usize] = ci as u32;
         }
     }
-    Ok(Atlas { charts, chart_of })
+    Ok(Atlas {
+        charts,
+        chart_of,
+        timings,
+    })
 }
 
 #[cfg(test)]

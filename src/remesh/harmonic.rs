@@ -144,11 +144,11 @@ pub fn map_to_disk(
     let mut rhs = vec![vec![0.0; free], vec![0.0; free]];
     let mut diag = vec![0.0; free];
     let add = |i: u32,
-                   j: u32,
-                   w: f64,
-                   entries: &mut Vec<(usize, usize, f64)>,
-                   rhs: &mut Vec<Vec<f64>>,
-                   diag: &mut Vec<f64>| {
+               j: u32,
+               w: f64,
+               entries: &mut Vec<(usize, usize, f64)>,
+               rhs: &mut Vec<Vec<f64>>,
+               diag: &mut Vec<f64>| {
         let ii = index[i as usize];
         if ii == usize::MAX {
             return;
