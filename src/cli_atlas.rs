@@ -33,9 +33,18 @@ pub struct AtlasArgs {
     /// Largest chart aspect ratio H/D (Mesh.RemeshMaxAspectRatio)
     #[arg(long, default_value_t = 4.0)]
     pub max_aspect_ratio: f64,
+    /// Number of threads (0: all cores)
+    #[arg(long = "nt", value_name = "N", default_value_t = 0)]
+    pub threads: usize,
 }
 
 pub fn run(a: &AtlasArgs) -> Result<()> {
+    if a.threads > 0 {
+        // the global pool can only be configured once per process; later calls keep the first
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(a.threads)
+            .build_global();
+    }
     let t0 = std::time::Instant::now();
     let mut ev = Evaluator::new(&EvalSettings::default());
     ev.merge_file(&a.file)?;

@@ -8,7 +8,7 @@
 //! Input: nodes and triangles of one surface. Output: the charts, each with its
 //! triangles (indices into the input), topology, η and map.
 
-use std::collections::{HashMap, VecDeque};
+use std::collections::HashMap;
 
 use super::harmonic::{map_to_disk, DiskMap, Weights};
 use super::partition;
@@ -159,77 +159,111 @@ fn connected_parts(tris: &[[u32; 3]], subset: &[u32]) -> Vec<Vec<u32>> {
     parts
 }
 
-/// Build the atlas of a surface.
+/// Outcome of examining one candidate part.
+enum Examined {
+    Chart(Box<Chart>),
+    Split(Vec<u32>, LocalMesh, usize),
+}
+
+/// Judge a candidate and, when it qualifies, map it (harmonic, then mean-value).
+fn examine(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    part: Vec<u32>,
+    opts: &AtlasOptions,
+    timings: &mut Timings,
+) -> Examined {
+    let clock = std::time::Instant::now();
+    let local = extract(nodes, tris, &part);
+    let (verdict, genus, n_loops, eta) = judge(&local, opts.max_aspect_ratio);
+    timings.judge += clock.elapsed().as_secs_f64();
+    if let Verdict::Split(n) = verdict {
+        return Examined::Split(part, local, n);
+    }
+    let started = std::time::Instant::now();
+    let mut mapped = None;
+    for w in [Weights::Harmonic, Weights::MeanValue] {
+        if let Ok(m) = map_to_disk(&local.points, &local.tris, w) {
+            if m.is_one_to_one() {
+                mapped = Some(m);
+                break;
+            }
+        }
+    }
+    let solve_seconds = started.elapsed().as_secs_f64();
+    timings.map += solve_seconds;
+    match mapped {
+        Some(map) => Examined::Chart(Box::new(Chart {
+            triangles: part,
+            local,
+            genus,
+            boundary_loops: n_loops,
+            aspect_ratio: eta,
+            map,
+            solve_seconds,
+        })),
+        None => Examined::Split(part, local, 2),
+    }
+}
+
+/// Build the atlas of a surface. Candidates are examined in waves, in
+/// parallel (rayon; `RAYON_NUM_THREADS` or the CLI's `-nt`), and the results are
+/// taken in queue order, so the atlas does not depend on the thread count.
 pub fn build_atlas(
     nodes: &[Point],
     tris: &[[u32; 3]],
     opts: AtlasOptions,
 ) -> Result<Atlas, String> {
+    use rayon::prelude::*;
     let all: Vec<u32> = (0..tris.len() as u32).collect();
-    let mut queue: VecDeque<Vec<u32>> = connected_parts(tris, &all).into();
+    let mut wave: Vec<Vec<u32>> = connected_parts(tris, &all);
     let mut charts = Vec::new();
     let mut timings = Timings::default();
-    while let Some(part) = queue.pop_front() {
-        if charts.len() + queue.len() > opts.max_charts {
+    while !wave.is_empty() {
+        if charts.len() + wave.len() > opts.max_charts {
             return Err(format!(
                 "more than {} charts needed; giving up",
                 opts.max_charts
             ));
         }
-        let clock = std::time::Instant::now();
-        let local = extract(nodes, tris, &part);
-        let (verdict, genus, n_loops, eta) = judge(&local, opts.max_aspect_ratio);
-        timings.judge += clock.elapsed().as_secs_f64();
-        let nparts = match verdict {
-            Verdict::Split(n) => n,
-            Verdict::Accept => {
-                let started = std::time::Instant::now();
-                let mut mapped = None;
-                for w in [Weights::Harmonic, Weights::MeanValue] {
-                    match map_to_disk(&local.points, &local.tris, w) {
-                        Ok(m) if m.is_one_to_one() => {
-                            mapped = Some(m);
-                            break;
-                        }
-                        _ => {}
+        let results: Vec<(Examined, Timings)> = std::mem::take(&mut wave)
+            .into_par_iter()
+            .map(|part| {
+                let mut t = Timings::default();
+                let e = examine(nodes, tris, part, &opts, &mut t);
+                (e, t)
+            })
+            .collect();
+        for (examined, t) in results {
+            timings.judge += t.judge;
+            timings.map += t.map;
+            match examined {
+                Examined::Chart(c) => charts.push(*c),
+                Examined::Split(part, local, nparts) => {
+                    if part.len() < 2 {
+                        return Err(
+                            "a single triangle cannot be mapped one-to-one (is it degenerate?)"
+                                .into(),
+                        );
                     }
-                }
-                timings.map += started.elapsed().as_secs_f64();
-                match mapped {
-                    Some(map) => {
-                        charts.push(Chart {
-                            triangles: part,
-                            local,
-                            genus,
-                            boundary_loops: n_loops,
-                            aspect_ratio: eta,
-                            map,
-                            solve_seconds: started.elapsed().as_secs_f64(),
-                        });
-                        continue;
+                    let clock = std::time::Instant::now();
+                    let labels = partition::split(&local.points, &local.tris, nparts)?;
+                    timings.partition += clock.elapsed().as_secs_f64();
+                    let mut groups: Vec<Vec<u32>> = vec![Vec::new(); nparts];
+                    for (i, &l) in labels.iter().enumerate() {
+                        groups[l].push(part[i]);
                     }
-                    None => 2,
+                    let pieces: Vec<Vec<u32>> = groups
+                        .into_iter()
+                        .filter(|g| !g.is_empty())
+                        .flat_map(|g| connected_parts(tris, &g))
+                        .collect();
+                    if pieces.len() == 1 {
+                        return Err("METIS could not split a part any further".into());
+                    }
+                    wave.extend(pieces);
                 }
             }
-        };
-        if part.len() < 2 {
-            return Err("a single triangle cannot be mapped one-to-one (is it degenerate?)".into());
-        }
-        let clock = std::time::Instant::now();
-        let labels = partition::split(&local.points, &local.tris, nparts)?;
-        timings.partition += clock.elapsed().as_secs_f64();
-        let mut groups: Vec<Vec<u32>> = vec![Vec::new(); nparts];
-        for (i, &l) in labels.iter().enumerate() {
-            groups[l].push(part[i]);
-        }
-        let before = queue.len();
-        for g in groups.into_iter().filter(|g| !g.is_empty()) {
-            for c in connected_parts(tris, &g) {
-                queue.push_back(c);
-            }
-        }
-        if queue.len() == before + 1 && queue.back().map(|b| b.len()) == Some(part.len()) {
-            return Err("METIS could not split a part any further".into());
         }
     }
     let mut chart_of = vec![u32::MAX; tris.len()];
@@ -335,10 +369,15 @@ mod tests {
     }
 
     #[test]
-    fn the_atlas_is_deterministic() {
+    fn the_atlas_is_deterministic_whatever_the_thread_count() {
         let s = shapes::torus(2.0, 0.6, 32, 12);
         let a = build_atlas(&s.nodes, &s.triangles, AtlasOptions::default()).unwrap();
-        let b = build_atlas(&s.nodes, &s.triangles, AtlasOptions::default()).unwrap();
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let b =
+            one.install(|| build_atlas(&s.nodes, &s.triangles, AtlasOptions::default()).unwrap());
         assert_eq!(a.chart_of, b.chart_of);
     }
 }

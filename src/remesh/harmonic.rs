@@ -212,6 +212,10 @@ pub fn map_to_disk(
             None => [sol[0][index[v]], sol[1][index[v]]],
         };
     }
+    if weights == Weights::Harmonic {
+        let free_node: Vec<bool> = (0..nodes.len()).map(|v| fixed[v].is_none()).collect();
+        untangle(&mut uv, tris, &free_node);
+    }
     let disk = std::f64::consts::PI;
     let (mut flipped, mut crowded, mut min_area) = (0, 0, f64::INFINITY);
     for t in tris {
@@ -231,6 +235,66 @@ pub fn map_to_disk(
         min_area,
         outer_loop: outer,
     })
+}
+
+/// Local fold repair: a free node of an inverted triangle moves to the centroid
+/// of its neighbours when that leaves fewer inverted triangles around it
+/// (a cheap stand-in for moving it into the kernel of its star polygon).
+fn untangle(uv: &mut [[f64; 2]], tris: &[[u32; 3]], free: &[bool]) {
+    let mut star: Vec<Vec<u32>> = vec![Vec::new(); uv.len()];
+    for (t, tri) in tris.iter().enumerate() {
+        for &v in tri {
+            star[v as usize].push(t as u32);
+        }
+    }
+    let inverted = |uv: &[[f64; 2]], ts: &[u32]| {
+        ts.iter()
+            .filter(|&&t| {
+                let t = tris[t as usize];
+                uv_area(uv[t[0] as usize], uv[t[1] as usize], uv[t[2] as usize]) <= 0.0
+            })
+            .count()
+    };
+    for _pass in 0..20 {
+        let bad: Vec<u32> = (0..tris.len() as u32)
+            .filter(|&t| inverted(uv, &[t]) > 0)
+            .collect();
+        if bad.is_empty() {
+            return;
+        }
+        let mut moved = false;
+        for t in bad {
+            for &v in &tris[t as usize] {
+                let v = v as usize;
+                if !free[v] {
+                    continue;
+                }
+                let before = inverted(uv, &star[v]);
+                if before == 0 {
+                    continue;
+                }
+                let (mut c, mut k) = ([0.0, 0.0], 0.0);
+                for &s in &star[v] {
+                    for &w in &tris[s as usize] {
+                        if w as usize != v {
+                            c = [c[0] + uv[w as usize][0], c[1] + uv[w as usize][1]];
+                            k += 1.0;
+                        }
+                    }
+                }
+                let old = uv[v];
+                uv[v] = [c[0] / k, c[1] / k];
+                if inverted(uv, &star[v]) < before {
+                    moved = true;
+                } else {
+                    uv[v] = old;
+                }
+            }
+        }
+        if !moved {
+            return;
+        }
+    }
 }
 
 #[cfg(test)]
@@ -344,6 +408,28 @@ mod tests {
         assert!((p[0].hypot(p[1]) - 1.0).abs() < 1e-12);
         let q = m.uv[id(0, 5) as usize];
         assert!(q[0].hypot(q[1]) < 0.9);
+    }
+
+    #[test]
+    fn a_fold_is_untangled_by_relocating_its_free_node() {
+        // a fan around node 0 whose centre was pushed outside its star
+        let mut uv = vec![[1.5, 0.0]];
+        let mut tris = Vec::new();
+        for k in 0..8 {
+            let t = 2.0 * std::f64::consts::PI * k as f64 / 8.0;
+            uv.push([t.cos(), t.sin()]);
+            tris.push([0, 1 + k as u32, 1 + ((k + 1) % 8) as u32]);
+        }
+        let free: Vec<bool> = (0..uv.len()).map(|v| v == 0).collect();
+        let count = |uv: &[[f64; 2]]| {
+            tris.iter()
+                .filter(|t| uv_area(uv[t[0] as usize], uv[t[1] as usize], uv[t[2] as usize]) <= 0.0)
+                .count()
+        };
+        assert!(count(&uv) > 0);
+        untangle(&mut uv, &tris, &free);
+        assert_eq!(count(&uv), 0);
+        assert!(uv[0][0].abs() < 1e-12 && uv[0][1].abs() < 1e-12);
     }
 
     #[test]
