@@ -6,6 +6,10 @@
 use crate::mesh::topology::EdgeTopology;
 use crate::model::Point;
 
+/// METIS keeps its random state in globals: concurrent calls would make each
+/// other's results depend on timing, so calls are serialised (each is seeded).
+static METIS_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// Partition `tris` into `nparts` parts; returns the part of every triangle.
 pub fn split(nodes: &[Point], tris: &[[u32; 3]], nparts: usize) -> Result<Vec<usize>, String> {
     let n = tris.len();
@@ -44,6 +48,7 @@ pub fn split(nodes: &[Point], tris: &[[u32; 3]], nparts: usize) -> Result<Vec<us
         // no adjacency at all: deal triangles round-robin
         return Ok((0..n).map(|i| i % nparts).collect());
     }
+    let _guard = METIS_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let graph = metis::Graph::new(1, nparts as i32, &xadj, &adjncy)
         .map_err(|e| format!("METIS rejected the dual graph: {e}"))?
         .set_adjwgt(&adjwgt)
