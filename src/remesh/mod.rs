@@ -8,8 +8,10 @@
 
 pub mod atlas;
 pub mod harmonic;
+pub mod lines;
 pub mod linsolve;
 pub mod partition;
+pub mod size;
 
 use crate::diag::{Error, Result};
 use crate::log;
