@@ -178,6 +178,18 @@ pub fn run(a: &AtlasArgs) -> Result<()> {
         let v = json!({
             "file": a.file.display().to_string(),
             "charts": rows,
+            "cleaning": model.surfaces.values().map(|s| json!({
+                "surface": s.tag,
+                "degenerate_removed": s.clean_report.degenerate_removed,
+                "duplicates_removed": s.clean_report.duplicates_removed,
+                "zero_area_collapsed": s.clean_report.zero_area_collapsed,
+                "zero_area_flipped": s.clean_report.zero_area_flipped,
+                "reoriented": s.clean_report.reoriented,
+                "components_turned_outward": s.clean_report.components_turned_outward,
+                "non_manifold_vertices_split": s.clean_report.non_manifold_vertices_split,
+                "non_manifold_edges_repaired": s.clean_report.non_manifold_edges_repaired,
+                "small_components_dropped": s.clean_report.small_components_dropped,
+            })).collect::<Vec<_>>(),
             "seconds": {
                 "read_and_clean": read_seconds,
                 "atlas": atlas_seconds,

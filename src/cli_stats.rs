@@ -23,6 +23,10 @@ pub struct StatsArgs {
     /// Another mesh to put side by side (e.g. the input STL and the remeshed output)
     #[arg(long, value_name = "OTHER")]
     pub compare: Option<PathBuf>,
+    /// A target mesh size δ: report the fraction of edges in [0.7 δ, 1.4 δ] and the
+    /// triangle count against area / (√3/4 δ²)
+    #[arg(long, value_name = "DELTA", allow_negative_numbers = true)]
+    pub size: Option<f64>,
 }
 
 #[derive(Args, Debug)]
@@ -50,6 +54,13 @@ fn file_name(p: &std::path::Path) -> String {
 }
 
 pub fn run(a: &StatsArgs) -> Result<()> {
+    if let Some(d) = a.size {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(Error::other(format!(
+                "--size {d}: a mesh size must be a positive number"
+            )));
+        }
+    }
     let mut files = vec![a.file.clone()];
     files.extend(a.compare.clone());
     let mut all = Vec::new();
@@ -65,6 +76,10 @@ pub fn run(a: &StatsArgs) -> Result<()> {
             v["file"] = serde_json::Value::String(f.display().to_string());
             if let Some(n) = m.near_duplicate_nodes {
                 v["near_duplicate_nodes"] = n.into();
+            }
+            if let Some(d) = a.size {
+                v["size"] =
+                    s.size_report(&crate::mesh::stats::edge_lengths(&m.nodes, &m.triangles), d);
             }
             out.push(v);
         }
@@ -84,6 +99,14 @@ pub fn run(a: &StatsArgs) -> Result<()> {
         if let Some(n) = m.near_duplicate_nodes.filter(|&n| n > 0) {
             println!(
                 "near duplicates     {n} nodes within 1e-8 of the diagonal (Merge welds them)"
+            );
+        }
+        if let Some(d) = a.size {
+            let r = s.size_report(&crate::mesh::stats::edge_lengths(&m.nodes, &m.triangles), d);
+            println!(
+                "size {d}: {:.1}% of edges in [0.7, 1.4] x size, triangles / ideal count {:.3}",
+                100.0 * r["edges_within_0.7_1.4"].as_f64().unwrap_or(0.0),
+                r["triangles_over_ideal"].as_f64().unwrap_or(0.0)
             );
         }
     } else {

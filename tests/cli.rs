@@ -430,3 +430,32 @@ fn atlas_writes_charts_maps_json_and_a_picture() {
     assert!(o.status.success());
     assert!(!stdout(&o).contains(": 1 charts"), "{}", stdout(&o));
 }
+
+#[test]
+fn stats_reports_area_boxes_and_sizes_against_a_target() {
+    let dir = tempfile::tempdir().unwrap();
+    let (s, _) = harmesh::mesh::shapes::box_surface([0.0; 3], [1.0, 2.0, 3.0], 4);
+    write_shape(&dir.path().join("box.stl"), &s);
+    let o = run_cli(&["stats", "box.stl", "--json", "--size", "0.5"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!((v["area"].as_f64().unwrap() - 22.0).abs() < 1e-9);
+    let e: Vec<f64> = v["obb_extents"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(
+        (e[0] - 3.0).abs() < 1e-6 && (e[1] - 2.0).abs() < 1e-6 && (e[2] - 1.0).abs() < 1e-6,
+        "{e:?}"
+    );
+    assert_eq!(v["bbox"]["max"][2], 3.0);
+    // 4 x 4 squares per face: edges 0.25..0.75 long, most outside [0.35, 0.7] for δ = 0.5
+    let within = v["size"]["edges_within_0.7_1.4"].as_f64().unwrap();
+    assert!(within > 0.0 && within < 1.0, "{within}");
+    assert_eq!(v["orientation"], serde_json::Value::Null);
+    assert_eq!(v["consistently_oriented"], true);
+    let o = run_cli(&["stats", "box.stl", "--size", "-1"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+}

@@ -7,6 +7,18 @@ use super::quality::{self, QualityStats};
 use super::topology::{self, EdgeTopology};
 use crate::model::Point;
 
+/// Lengths of the edges of a triangle mesh (each edge once).
+pub fn edge_lengths(nodes: &[Point], tris: &[[u32; 3]]) -> Vec<f64> {
+    EdgeTopology::build(tris)
+        .edges
+        .iter()
+        .map(|e| {
+            let (a, b) = (nodes[e[0] as usize], nodes[e[1] as usize]);
+            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+        })
+        .collect()
+}
+
 #[derive(Debug, Clone)]
 pub struct MeshStats {
     pub vertices: usize,
@@ -26,6 +38,12 @@ pub struct MeshStats {
     /// Edge lengths (each edge once).
     pub edge_length: Option<QualityStats>,
     pub gamma: Option<QualityStats>,
+    /// Total triangle area.
+    pub area: f64,
+    /// Axis-aligned bounding box (min, max) of the used nodes.
+    pub bbox: Option<(Point, Point)>,
+    /// Side lengths of the oriented bounding box, largest first.
+    pub obb_extents: Option<[f64; 3]>,
     pub inverted_tets: usize,
     pub min_dihedral_deg: Option<f64>,
 }
@@ -94,7 +112,25 @@ impl MeshStats {
                 ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
             })
             .collect();
+        let used_points: Vec<Point> = used.iter().map(|&i| nodes[i as usize]).collect();
+        let bbox = used_points
+            .iter()
+            .fold(None, |acc: Option<(Point, Point)>, p| {
+                Some(match acc {
+                    None => (*p, *p),
+                    Some((lo, hi)) => (
+                        [0, 1, 2].map(|k| lo[k].min(p[k])),
+                        [0, 1, 2].map(|k| hi[k].max(p[k])),
+                    ),
+                })
+            });
         MeshStats {
+            area: tris
+                .iter()
+                .map(|t| quality::triangle_area(p(t[0]), p(t[1]), p(t[2])))
+                .sum(),
+            bbox,
+            obb_extents: super::obb::obb(&used_points).map(|b| b.extents),
             vertices: used.len(),
             triangles: tris.len(),
             tetrahedra: tets.len(),
@@ -139,6 +175,9 @@ impl MeshStats {
             "consistently_oriented": self.inconsistent_edges == 0,
             "angle_min_deg": self.angle_range_deg.map(|a| a.0),
             "angle_max_deg": self.angle_range_deg.map(|a| a.1),
+            "area": self.area,
+            "bbox": self.bbox.map(|(lo, hi)| json!({"min": lo, "max": hi})),
+            "obb_extents": self.obb_extents,
             "edge_length": self.edge_length.as_ref().map(|e| json!({"min": e.min, "p1": e.p1, "p5": e.p5, "mean": e.mean, "max": e.max})),
             "duplicate_triangles": self.duplicate_triangles,
             "degenerate_triangles": self.degenerate_triangles,
@@ -149,6 +188,21 @@ impl MeshStats {
             "gamma": q(&self.gamma),
             "inverted_tets": self.inverted_tets,
             "min_dihedral_deg": self.min_dihedral_deg,
+        })
+    }
+
+    /// Edge lengths relative to a target size δ: the fraction within [0.7 δ, 1.4 δ],
+    /// and the triangle count against area / (√3/4 · δ²).
+    pub fn size_report(&self, lengths: &[f64], delta: f64) -> Value {
+        let within = lengths
+            .iter()
+            .filter(|&&l| l >= 0.7 * delta && l <= 1.4 * delta)
+            .count();
+        let ideal = self.area / (3f64.sqrt() / 4.0 * delta * delta);
+        json!({
+            "target": delta,
+            "edges_within_0.7_1.4": within as f64 / lengths.len().max(1) as f64,
+            "triangles_over_ideal": self.triangles as f64 / ideal.max(f64::MIN_POSITIVE),
         })
     }
 
@@ -191,6 +245,13 @@ impl MeshStats {
         );
         s += &format!("duplicate triangles {}\n", self.duplicate_triangles);
         s += &format!("zero-area triangles {}\n", self.degenerate_triangles);
+        s += &format!("area                {:.6e}\n", self.area);
+        if let Some(e) = self.obb_extents {
+            s += &format!(
+                "oriented box        {:.4e} x {:.4e} x {:.4e}\n",
+                e[0], e[1], e[2]
+            );
+        }
         let q = |name: &str, st: &Option<QualityStats>| {
             match st {
             None => String::new(),
