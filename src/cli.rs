@@ -95,6 +95,13 @@ fn normalise_args(args: Vec<String>) -> Vec<String> {
         ("format", 1),
         ("nt", 1),
     ];
+    // subcommands take ordinary flags only
+    if args
+        .get(1)
+        .is_some_and(|a| matches!(a.as_str(), "stats" | "view" | "atlas" | "help"))
+    {
+        return args;
+    }
     let mut out = Vec::with_capacity(args.len());
     let mut skip = 0usize;
     for (i, a) in args.into_iter().enumerate() {
