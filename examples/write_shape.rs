@@ -6,7 +6,9 @@ use harmesh::mesh::shapes;
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     if args.len() < 3 {
-        eprintln!("usage: write_shape icosphere|torus|double_torus|cylinder|ytube|sphere OUT.stl [level]");
+        eprintln!(
+            "usage: write_shape icosphere|torus|double_torus|cylinder|ytube|sphere OUT.stl [level]"
+        );
         std::process::exit(2);
     }
     let level: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(3);

@@ -8,6 +8,7 @@
 //! Output: the cleaned triangles (new nodes appended to the pool for split
 //! vertices) and a `CleanReport` with a count for every fix.
 
+use crate::mesh::vec3::{cross, dot, norm, sub};
 use std::collections::HashMap;
 
 use super::topology::{components, EdgeTopology};
@@ -90,23 +91,6 @@ pub struct CleanOptions {
     pub repair_non_manifold: bool,
     /// Drop components with fewer triangles (0 keeps all).
     pub min_component_triangles: usize,
-}
-
-fn sub(a: Point, b: Point) -> Point {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn cross(a: Point, b: Point) -> Point {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn dot(a: Point, b: Point) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn norm(a: Point) -> f64 {
-    dot(a, a).sqrt()
 }
 
 /// Clean one surface. `nodes` may grow (split vertices).

@@ -6,4 +6,5 @@ pub mod quality;
 pub mod shapes;
 pub mod stats;
 pub mod topology;
+pub mod vec3;
 pub mod weld;

@@ -5,24 +5,8 @@
 //! γ (tetrahedra) = 6√6 V / (Σ face areas · ℓ_max) = 2√6 r_in / ℓ_max: 1 for the
 //! regular tetrahedron, 0 for a sliver, negative when inverted.
 
+use crate::mesh::vec3::{cross, dot, norm, sub};
 use crate::model::Point;
-
-fn sub(a: Point, b: Point) -> Point {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn cross(a: Point, b: Point) -> Point {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn dot(a: Point, b: Point) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn norm(a: Point) -> f64 {
-    dot(a, a).sqrt()
-}
 
 /// κ of a triangle, computed from edge lengths and area: κ = 16 A² / (l₀ l₁ l₂ (l₀+l₁+l₂))·... (see below).
 pub fn kappa(a: Point, b: Point, c: Point) -> f64 {

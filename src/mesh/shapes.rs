@@ -5,6 +5,7 @@
 //! All outputs are consistently oriented with outward normals (towards f > 0
 //! for implicit surfaces).
 
+use crate::mesh::vec3::{cross, dot, sub};
 use std::collections::HashMap;
 
 use crate::model::Point;
@@ -353,20 +354,6 @@ pub fn implicit(f: impl Fn(Point) -> f64, lo: Point, hi: Point, n: [usize; 3]) -
         }
     }
     s
-}
-
-fn sub(a: Point, b: Point) -> Point {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn cross(a: Point, b: Point) -> Point {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn dot(a: Point, b: Point) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// Signed distance-like function of a torus in the plane z = 0 centred at `c`.

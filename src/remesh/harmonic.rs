@@ -15,6 +15,7 @@
 
 use super::linsolve::{self, Kind};
 use crate::mesh::topology::{boundary_loops, EdgeTopology};
+use crate::mesh::vec3::{cross, dist, dot, norm, sub};
 use crate::model::Point;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -44,26 +45,6 @@ impl DiskMap {
     pub fn is_one_to_one(&self) -> bool {
         self.flipped == 0 && self.crowded == 0
     }
-}
-
-fn sub(a: Point, b: Point) -> Point {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn cross(a: Point, b: Point) -> Point {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn dot(a: Point, b: Point) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn norm(a: Point) -> f64 {
-    dot(a, a).sqrt()
-}
-fn dist(a: Point, b: Point) -> f64 {
-    norm(sub(a, b))
 }
 
 /// Signed area of a triangle in the (u, v) plane.

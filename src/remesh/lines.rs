@@ -6,6 +6,7 @@
 //! a closed loop) at equal increments of that integral, and both neighbouring
 //! charts use the same points: the final mesh is conforming by construction.
 
+use crate::mesh::vec3::dist;
 use std::collections::{BTreeMap, HashMap};
 
 use super::size::SizeField;
@@ -127,10 +128,6 @@ pub fn model_edges(tris: &[[u32; 3]], chart_of: &[u32]) -> Vec<ModelEdge> {
         }
     }
     out
-}
-
-fn dist(a: Point, b: Point) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
 /// Discretise a model edge with N = ∫ ds/δ segments (Simpson's rule per input segment).

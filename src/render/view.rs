@@ -4,6 +4,7 @@
 
 use super::canvas::{lerp, quality_colour, Canvas, Rgb, BLACK, WHITE};
 use crate::mesh::quality::kappa;
+use crate::mesh::vec3::{cross, dot, sub};
 use crate::model::Point;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -63,19 +64,6 @@ pub enum Colouring {
     Entity,
 }
 
-fn sub(a: Point, b: Point) -> Point {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn cross(a: Point, b: Point) -> Point {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn dot(a: Point, b: Point) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
 fn unit(a: Point) -> Point {
     let l = dot(a, a).sqrt();
     a.map(|x| x / l)

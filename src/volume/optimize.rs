@@ -6,24 +6,8 @@
 //! boundary (the surface mesh) never moves.
 
 use crate::mesh::quality::gamma;
+use crate::mesh::vec3::{cross, dot, norm, sub};
 use crate::model::Point;
-
-fn sub(a: Point, b: Point) -> Point {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn cross(a: Point, b: Point) -> Point {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn dot(a: Point, b: Point) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn norm(a: Point) -> f64 {
-    dot(a, a).sqrt()
-}
 
 /// Smooth the nodes `first_free..` of `nodes` (the others are fixed), `passes` times.
 /// Returns the number of accepted moves.
