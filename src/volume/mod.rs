@@ -111,6 +111,7 @@ pub fn mesh_volumes(model: &Model, mesh: &mut FeMesh) -> Result<()> {
         // our optimisation pass: interior nodes only, the surface stays exact
         let mut vol_nodes = out.nodes.clone();
         if model.options.num("Mesh.Optimize") != 0.0 {
+            optimize::repair_slivers(&mut vol_nodes, &tets, local_nodes.len(), 0.3, 6);
             optimize::smooth_interior(&mut vol_nodes, &tets, local_nodes.len(), 8);
         }
 

@@ -118,6 +118,107 @@ pub fn smooth_interior(
     accepted
 }
 
+/// Sliver repair: for each tetrahedron with γ below `threshold`, each of its free
+/// nodes tries a few moves that raise it off its opposite face (and a few in the
+/// coordinate directions); the best move is kept when it raises the worst γ of
+/// the node's ball without lowering the ball's mean γ. Returns the number of
+/// accepted moves.
+pub fn repair_slivers(
+    nodes: &mut [Point],
+    tets: &[[u32; 4]],
+    first_free: usize,
+    threshold: f64,
+    passes: usize,
+) -> usize {
+    let n = nodes.len();
+    let mut ball: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for (ti, t) in tets.iter().enumerate() {
+        for &v in t {
+            ball[v as usize].push(ti as u32);
+        }
+    }
+    let quality = |nodes: &[Point], ti: u32| {
+        let t = tets[ti as usize];
+        gamma(
+            nodes[t[0] as usize],
+            nodes[t[1] as usize],
+            nodes[t[2] as usize],
+            nodes[t[3] as usize],
+        )
+    };
+    // (worst γ, sum of γ) over the ball of v
+    let score = |nodes: &[Point], v: usize| {
+        ball[v]
+            .iter()
+            .map(|&t| quality(nodes, t))
+            .fold((f64::INFINITY, 0.0), |(w, s), q| (w.min(q), s + q))
+    };
+    let mut accepted = 0;
+    for _ in 0..passes {
+        let bad: Vec<u32> = (0..tets.len() as u32)
+            .filter(|&t| quality(nodes, t) < threshold)
+            .collect();
+        let mut moved = 0;
+        for t in bad {
+            let tet = tets[t as usize];
+            for (k, &v) in tet.iter().enumerate() {
+                let v = v as usize;
+                if v < first_free {
+                    continue;
+                }
+                let face: Vec<Point> = (0..4)
+                    .filter(|&j| j != k)
+                    .map(|j| nodes[tet[j] as usize])
+                    .collect();
+                let mut nrm = cross(sub(face[1], face[0]), sub(face[2], face[0]));
+                let len = norm(nrm);
+                if len == 0.0 {
+                    continue;
+                }
+                if dot(nrm, sub(nodes[v], face[0])) < 0.0 {
+                    nrm = nrm.map(|x| -x);
+                }
+                let nrm = nrm.map(|x| x / len);
+                let h = (norm(sub(face[1], face[0]))
+                    + norm(sub(face[2], face[1]))
+                    + norm(sub(face[0], face[2])))
+                    / 3.0;
+                let old = nodes[v];
+                let (before, sum_before) = score(nodes, v);
+                let mut best = (before, old);
+                let dirs = [
+                    nrm,
+                    [1.0, 0.0, 0.0],
+                    [-1.0, 0.0, 0.0],
+                    [0.0, 1.0, 0.0],
+                    [0.0, -1.0, 0.0],
+                    [0.0, 0.0, 1.0],
+                    [0.0, 0.0, -1.0],
+                ];
+                for d in dirs {
+                    for step in [0.05, 0.1, 0.2, 0.35] {
+                        nodes[v] = [0, 1, 2].map(|i| old[i] + step * h * d[i]);
+                        let (w, sum) = score(nodes, v);
+                        // a better worst element without making the ball worse on average
+                        if w > best.0 + 1e-12 && sum >= sum_before - 1e-9 {
+                            best = (w, nodes[v]);
+                        }
+                    }
+                }
+                nodes[v] = best.1;
+                if best.0 > before + 1e-12 {
+                    moved += 1;
+                }
+            }
+        }
+        accepted += moved;
+        if moved == 0 {
+            break;
+        }
+    }
+    accepted
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -176,5 +277,57 @@ mod tests {
         assert_eq!(&nodes[..6], &fixed[..]);
         let c = nodes[6];
         assert!(c.iter().all(|x| x.abs() < 0.05), "{c:?}");
+    }
+
+    #[test]
+    fn a_flattened_tet_is_lifted_off_its_face() {
+        // an octahedron's centre pushed almost onto a face plane makes slivers
+        let mut nodes = vec![
+            [1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, -1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+            [0.3, 0.3, 0.38],
+        ];
+        let mut tets = Vec::new();
+        for &(a, b) in &[(0, 2), (2, 1), (1, 3), (3, 0)] {
+            for &c in &[4u32, 5] {
+                let mut t = [a as u32, b as u32, c, 6];
+                let g = |t: &[u32; 4], n: &[Point]| {
+                    gamma(
+                        n[t[0] as usize],
+                        n[t[1] as usize],
+                        n[t[2] as usize],
+                        n[t[3] as usize],
+                    )
+                };
+                if g(&t, &nodes) < 0.0 {
+                    t.swap(0, 1);
+                }
+                tets.push(t);
+            }
+        }
+        let worst = |n: &[Point]| {
+            tets.iter()
+                .map(|t| {
+                    gamma(
+                        n[t[0] as usize],
+                        n[t[1] as usize],
+                        n[t[2] as usize],
+                        n[t[3] as usize],
+                    )
+                })
+                .fold(1.0, f64::min)
+        };
+        let before = worst(&nodes);
+        assert!(before < 0.2, "{before}");
+        assert!(repair_slivers(&mut nodes, &tets, 6, 0.5, 10) > 0);
+        assert!(
+            worst(&nodes) > before + 0.2,
+            "{before} -> {}",
+            worst(&nodes)
+        );
     }
 }
