@@ -411,6 +411,17 @@ mod tests {
     use super::*;
     use crate::mesh::topology::{component_topology, EdgeTopology};
 
+    /// Volume enclosed by a closed, outward-oriented shape (divergence theorem).
+    fn enclosed_volume(s: &Shape) -> f64 {
+        s.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| s.nodes[i as usize]);
+                dot(a, cross(b, c)) / 6.0
+            })
+            .sum()
+    }
+
     fn topo(s: &Shape) -> Vec<crate::mesh::topology::ComponentTopology> {
         component_topology(&s.triangles, &EdgeTopology::build(&s.triangles))
     }
@@ -428,14 +439,7 @@ mod tests {
         assert_eq!(s.triangles.len(), 20 * 64);
         let t = topo(&s);
         assert_eq!((t.len(), t[0].genus, t[0].boundary_loops), (1, 0.0, 0));
-        let vol: f64 = s
-            .triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| s.nodes[i as usize]);
-                dot(a, cross(b, c)) / 6.0
-            })
-            .sum();
+        let vol = enclosed_volume(&s);
         assert!(vol > 0.95 * 4.0 / 3.0 * std::f64::consts::PI * 8.0, "{vol}");
         let kmin = s
             .triangles
@@ -454,14 +458,7 @@ mod tests {
         assert_eq!(faces.iter().map(|r| r.len()).sum::<usize>(), 6 * 18);
         let t = topo(&s);
         assert_eq!((t.len(), t[0].genus, t[0].boundary_loops), (1, 0.0, 0));
-        let vol: f64 = s
-            .triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| s.nodes[i as usize]);
-                dot(a, cross(b, c)) / 6.0
-            })
-            .sum();
+        let vol = enclosed_volume(&s);
         assert!((vol - 6.0).abs() < 1e-12, "{vol}");
     }
 
@@ -513,14 +510,7 @@ mod tests {
             [10; 3],
         );
         // enclosed volume by the divergence theorem is positive and close to 4/3 pi
-        let vol: f64 = s
-            .triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| s.nodes[i as usize]);
-                dot(a, cross(b, c)) / 6.0
-            })
-            .sum();
+        let vol = enclosed_volume(&s);
         assert!(
             (vol - 4.0 / 3.0 * std::f64::consts::PI).abs() < 0.2,
             "{vol}"

@@ -224,55 +224,54 @@ mod tests {
     use super::*;
     use crate::mesh::quality::gamma;
 
-    #[test]
-    fn a_displaced_centre_node_moves_back_and_the_boundary_stays() {
-        // an octahedron split into 8 tets around a centre node that is pushed off-centre
-        let mut nodes = vec![
+    /// An octahedron split into 8 positively oriented tets around a centre node (index 6).
+    fn octahedron_around(centre: Point) -> (Vec<Point>, Vec<[u32; 4]>) {
+        let nodes = vec![
             [1.0, 0.0, 0.0],
             [-1.0, 0.0, 0.0],
             [0.0, 1.0, 0.0],
             [0.0, -1.0, 0.0],
             [0.0, 0.0, 1.0],
             [0.0, 0.0, -1.0],
-            [0.4, 0.2, -0.1],
+            centre,
         ];
         let mut tets = Vec::new();
-        for &(a, b) in &[(0, 2), (2, 1), (1, 3), (3, 0)] {
+        for &(a, b) in &[(0u32, 2u32), (2, 1), (1, 3), (3, 0)] {
             for &c in &[4u32, 5] {
-                let mut t = [a as u32, b as u32, c, 6];
-                let g = |t: &[u32; 4], n: &[Point]| {
-                    gamma(
-                        n[t[0] as usize],
-                        n[t[1] as usize],
-                        n[t[2] as usize],
-                        n[t[3] as usize],
-                    )
-                };
-                if g(&t, &nodes) < 0.0 {
+                let mut t = [a, b, c, 6];
+                let p = t.map(|i| nodes[i as usize]);
+                if gamma(p[0], p[1], p[2], p[3]) < 0.0 {
                     t.swap(0, 1);
                 }
                 tets.push(t);
             }
         }
-        let worst = |n: &[Point]| {
-            tets.iter()
-                .map(|t| {
-                    gamma(
-                        n[t[0] as usize],
-                        n[t[1] as usize],
-                        n[t[2] as usize],
-                        n[t[3] as usize],
-                    )
-                })
-                .fold(1.0, f64::min)
-        };
-        let before = worst(&nodes);
+        (nodes, tets)
+    }
+
+    fn worst(nodes: &[Point], tets: &[[u32; 4]]) -> f64 {
+        tets.iter()
+            .map(|t| {
+                gamma(
+                    nodes[t[0] as usize],
+                    nodes[t[1] as usize],
+                    nodes[t[2] as usize],
+                    nodes[t[3] as usize],
+                )
+            })
+            .fold(1.0, f64::min)
+    }
+
+    #[test]
+    fn a_displaced_centre_node_moves_back_and_the_boundary_stays() {
+        let (mut nodes, tets) = octahedron_around([0.4, 0.2, -0.1]);
+        let before = worst(&nodes, &tets);
         let fixed: Vec<Point> = nodes[..6].to_vec();
         assert!(smooth_interior(&mut nodes, &tets, 6, 20) > 0);
         assert!(
-            worst(&nodes) > before + 0.1,
+            worst(&nodes, &tets) > before + 0.1,
             "{before} -> {}",
-            worst(&nodes)
+            worst(&nodes, &tets)
         );
         assert_eq!(&nodes[..6], &fixed[..]);
         let c = nodes[6];
@@ -281,53 +280,15 @@ mod tests {
 
     #[test]
     fn a_flattened_tet_is_lifted_off_its_face() {
-        // an octahedron's centre pushed almost onto a face plane makes slivers
-        let mut nodes = vec![
-            [1.0, 0.0, 0.0],
-            [-1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, -1.0, 0.0],
-            [0.0, 0.0, 1.0],
-            [0.0, 0.0, -1.0],
-            [0.3, 0.3, 0.38],
-        ];
-        let mut tets = Vec::new();
-        for &(a, b) in &[(0, 2), (2, 1), (1, 3), (3, 0)] {
-            for &c in &[4u32, 5] {
-                let mut t = [a as u32, b as u32, c, 6];
-                let g = |t: &[u32; 4], n: &[Point]| {
-                    gamma(
-                        n[t[0] as usize],
-                        n[t[1] as usize],
-                        n[t[2] as usize],
-                        n[t[3] as usize],
-                    )
-                };
-                if g(&t, &nodes) < 0.0 {
-                    t.swap(0, 1);
-                }
-                tets.push(t);
-            }
-        }
-        let worst = |n: &[Point]| {
-            tets.iter()
-                .map(|t| {
-                    gamma(
-                        n[t[0] as usize],
-                        n[t[1] as usize],
-                        n[t[2] as usize],
-                        n[t[3] as usize],
-                    )
-                })
-                .fold(1.0, f64::min)
-        };
-        let before = worst(&nodes);
+        // the centre pushed almost onto a face plane makes slivers
+        let (mut nodes, tets) = octahedron_around([0.3, 0.3, 0.38]);
+        let before = worst(&nodes, &tets);
         assert!(before < 0.2, "{before}");
         assert!(repair_slivers(&mut nodes, &tets, 6, 0.5, 10) > 0);
         assert!(
-            worst(&nodes) > before + 0.2,
+            worst(&nodes, &tets) > before + 0.2,
             "{before} -> {}",
-            worst(&nodes)
+            worst(&nodes, &tets)
         );
     }
 }
