@@ -9,6 +9,29 @@ use crate::mesh::quality::gamma;
 use crate::mesh::vec3::{cross, dot, norm, sub};
 use crate::model::Point;
 
+/// The tetrahedra around each node.
+fn node_balls(tets: &[[u32; 4]], n: usize) -> Vec<Vec<u32>> {
+    let mut ball: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for (ti, t) in tets.iter().enumerate() {
+        for &v in t {
+            ball[v as usize].push(ti as u32);
+        }
+    }
+    ball
+}
+
+fn tet_gamma(nodes: &[Point], t: [u32; 4]) -> f64 {
+    let p = t.map(|i| nodes[i as usize]);
+    gamma(p[0], p[1], p[2], p[3])
+}
+
+/// (worst γ, sum of γ) over a ball of tetrahedra.
+fn ball_score(nodes: &[Point], tets: &[[u32; 4]], ball: &[u32]) -> (f64, f64) {
+    ball.iter()
+        .map(|&t| tet_gamma(nodes, tets[t as usize]))
+        .fold((f64::INFINITY, 0.0), |(w, s), q| (w.min(q), s + q))
+}
+
 /// Smooth the nodes `first_free..` of `nodes` (the others are fixed), `passes` times.
 /// Returns the number of accepted moves.
 pub fn smooth_interior(
@@ -18,50 +41,16 @@ pub fn smooth_interior(
     passes: usize,
 ) -> usize {
     let n = nodes.len();
-    // node -> tets (CSR)
-    let mut count = vec![0u32; n + 1];
-    for t in tets {
-        for &v in t {
-            count[v as usize + 1] += 1;
-        }
-    }
-    for i in 0..n {
-        count[i + 1] += count[i];
-    }
-    let mut fill = count.clone();
-    let mut ball = vec![0u32; tets.len() * 4];
-    for (ti, t) in tets.iter().enumerate() {
-        for &v in t {
-            ball[fill[v as usize] as usize] = ti as u32;
-            fill[v as usize] += 1;
-        }
-    }
-    let quality = |nodes: &[Point], ti: u32| {
-        let t = tets[ti as usize];
-        gamma(
-            nodes[t[0] as usize],
-            nodes[t[1] as usize],
-            nodes[t[2] as usize],
-            nodes[t[3] as usize],
-        )
-    };
+    let ball = node_balls(tets, n);
     let mut accepted = 0;
     for _ in 0..passes {
         let mut moved = 0;
         for v in first_free..n {
-            let my_ball = &ball[count[v] as usize..count[v + 1] as usize];
+            let my_ball = &ball[v];
             if my_ball.is_empty() {
                 continue;
             }
-            let score = |nodes: &[Point]| {
-                let (mut worst, mut sum) = (f64::INFINITY, 0.0);
-                for &t in my_ball {
-                    let q = quality(nodes, t);
-                    worst = worst.min(q);
-                    sum += q;
-                }
-                (worst, sum)
-            };
+            let score = |nodes: &[Point]| ball_score(nodes, tets, my_ball);
             let (worst_before, sum_before) = score(nodes);
             // average of the "ideal" positions: for each tet, the apex that
             // would make it regular on its opposite face
@@ -130,29 +119,9 @@ pub fn repair_slivers(
     threshold: f64,
     passes: usize,
 ) -> usize {
-    let n = nodes.len();
-    let mut ball: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for (ti, t) in tets.iter().enumerate() {
-        for &v in t {
-            ball[v as usize].push(ti as u32);
-        }
-    }
-    let quality = |nodes: &[Point], ti: u32| {
-        let t = tets[ti as usize];
-        gamma(
-            nodes[t[0] as usize],
-            nodes[t[1] as usize],
-            nodes[t[2] as usize],
-            nodes[t[3] as usize],
-        )
-    };
-    // (worst γ, sum of γ) over the ball of v
-    let score = |nodes: &[Point], v: usize| {
-        ball[v]
-            .iter()
-            .map(|&t| quality(nodes, t))
-            .fold((f64::INFINITY, 0.0), |(w, s), q| (w.min(q), s + q))
-    };
+    let ball = node_balls(tets, nodes.len());
+    let quality = |nodes: &[Point], ti: u32| tet_gamma(nodes, tets[ti as usize]);
+    let score = |nodes: &[Point], v: usize| ball_score(nodes, tets, &ball[v]);
     let mut accepted = 0;
     for _ in 0..passes {
         let bad: Vec<u32> = (0..tets.len() as u32)
