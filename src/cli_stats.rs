@@ -124,24 +124,14 @@ pub fn run(a: &StatsArgs) -> Result<()> {
             .iter()
             .map(|(f, _, _)| file_name(f).to_uppercase())
             .collect();
-        let kappa: Vec<histogram::Series<'_>> = all
-            .iter()
-            .zip(&labels)
-            .filter_map(|((_, _, s), l)| {
-                s.kappa
-                    .as_ref()
-                    .map(|k| histogram::Series { label: l, stats: k })
-            })
-            .collect();
-        let gamma: Vec<histogram::Series<'_>> = all
-            .iter()
-            .zip(&labels)
-            .filter_map(|((_, _, s), l)| {
-                s.gamma
-                    .as_ref()
-                    .map(|g| histogram::Series { label: l, stats: g })
-            })
-            .collect();
+        let series = |pick: fn(&MeshStats) -> &Option<crate::mesh::quality::QualityStats>| -> Vec<histogram::Series<'_>> {
+            all.iter()
+                .zip(&labels)
+                .filter_map(|((_, _, s), l)| pick(s).as_ref().map(|q| histogram::Series { label: l, stats: q }))
+                .collect()
+        };
+        let kappa = series(|s| &s.kappa);
+        let gamma = series(|s| &s.gamma);
         histogram::render(&[
             ("TRIANGLE QUALITY KAPPA", kappa),
             ("TETRAHEDRON QUALITY GAMMA", gamma),
