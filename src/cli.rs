@@ -68,6 +68,9 @@ pub struct RunArgs {
     /// Number of threads (0: all cores)
     #[arg(long = "nt", value_name = "N")]
     pub threads: Option<usize>,
+    /// Write a JSON report: per compound, the time of each stage, charts, triangles, kappa
+    #[arg(long = "report", value_name = "FILE")]
+    pub report: Option<PathBuf>,
     /// List the options harmesh knows (Mesh.*, Geometry.*, General.*) and exit
     #[arg(long = "list-options")]
     pub list_options: bool,
@@ -94,6 +97,7 @@ fn normalise_args(args: Vec<String>) -> Vec<String> {
         ("clscale", 1),
         ("format", 1),
         ("nt", 1),
+        ("report", 1),
     ];
     // subcommands take ordinary flags only
     if args
@@ -247,6 +251,13 @@ fn run_script(a: &RunArgs) -> Result<()> {
         .with_hint("choose another name with -o"));
     }
     io::write_mesh(&mesh, &out, format)?;
+    if let Some(path) = &a.report {
+        let json = report_json(file, &out, &mesh, started.elapsed().as_secs_f64());
+        io::write_atomic(path, |w| {
+            serde_json::to_writer_pretty(&mut *w, &json)?;
+            writeln!(w)
+        })?;
+    }
     log::info(&format!(
         "Wrote '{}': {} nodes, {} triangles, {} tetrahedra ({:.2} s)",
         out.display(),
@@ -256,6 +267,60 @@ fn run_script(a: &RunArgs) -> Result<()> {
         started.elapsed().as_secs_f64()
     ));
     Ok(())
+}
+
+/// The `--report` document.
+fn report_json(
+    input: &Path,
+    output: &Path,
+    mesh: &crate::femesh::FeMesh,
+    seconds: f64,
+) -> serde_json::Value {
+    use serde_json::json;
+    let compounds: Vec<serde_json::Value> = mesh
+        .remesh_reports
+        .iter()
+        .map(|r| {
+            let s = &r.stages;
+            json!({
+                "tag": r.tag,
+                "size": r.size,
+                "input_triangles": r.input_triangles,
+                "patches": s.patches,
+                "feature_lines": s.feature_lines,
+                "charts": s.charts,
+                "model_edges": s.model_edges,
+                "line_points": s.line_points,
+                "samples": s.samples,
+                "initial_triangles": s.initial_triangles,
+                "triangles": s.triangles,
+                "nodes": s.nodes,
+                "kappa": {"min": r.kappa_min, "mean": r.kappa_mean},
+                "optimiser": {
+                    "splits": s.optimiser.splits,
+                    "collapses": s.optimiser.collapses,
+                    "flips": s.optimiser.flips,
+                    "moves": s.optimiser.moves,
+                },
+                "seconds": {
+                    "atlas": s.seconds_atlas,
+                    "lines": s.seconds_lines,
+                    "sampling": s.seconds_sampling,
+                    "planar": s.seconds_planar,
+                    "optimise": s.seconds_optimise,
+                },
+            })
+        })
+        .collect();
+    json!({
+        "input": input.display().to_string(),
+        "output": output.display().to_string(),
+        "nodes": mesh.nodes.len(),
+        "triangles": mesh.count(crate::femesh::ElementType::Triangle3),
+        "tetrahedra": mesh.count(crate::femesh::ElementType::Tetrahedron4),
+        "compounds": compounds,
+        "seconds": seconds,
+    })
 }
 
 /// Gmsh's default output name: the input with the extension `.msh`, in the same directory.

@@ -174,6 +174,18 @@ const OPTIONS: &[OptionDef] = &[
     ),
     // harmesh's own options
     num(
+        "Mesh.RemeshChordalError",
+        0.1,
+        Used,
+        "largest chordal deviation from the input, as a fraction of the mesh size; the size is reduced where the surface is curved (down to a quarter); 0 disables (harmesh)",
+    ),
+    num(
+        "Mesh.RemeshFeatureAngle",
+        60.0,
+        Used,
+        "dihedral angle (degrees) above which an input edge is kept as a feature line when remeshing; 0 keeps none (harmesh)",
+    ),
+    num(
         "Mesh.RemeshMaxAspectRatio",
         4.0,
         Used,

@@ -64,7 +64,8 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
             }
         }
         for c in model.compounds.values() {
-            let parts = remesh::remesh_compound(model, c, &mut fe.nodes)?;
+            let (parts, report) = remesh::remesh_compound(model, c, &mut fe.nodes)?;
+            fe.remesh_reports.push(report);
             for (tag, tris) in parts {
                 let members = match c.style {
                     CompoundStyle::NewEntity => c.members.clone(),

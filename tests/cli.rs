@@ -17,7 +17,22 @@ fn seed_script_meshes_in_2d_and_writes_msh41() {
     let text = std::fs::read_to_string(dir.path().join("seed.msh")).unwrap();
     assert!(text.starts_with("$MeshFormat\n4.1 0 8\n"));
     let m = parse_msh(&text).unwrap();
-    assert_eq!(m.triangles.len(), 2 * 20 * 9);
+    // remeshed at Gmsh's default size, 0.1 x diagonal (about 0.35 here):
+    // about 4π / (√3/4 δ²) ≈ 240 well-shaped triangles instead of the input's 360
+    assert!(
+        (150..350).contains(&m.triangles.len()),
+        "{}",
+        m.triangles.len()
+    );
+    let kmin = m
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| m.nodes[v as usize]);
+            harmesh::mesh::quality::kappa(a, b, c)
+        })
+        .fold(1.0, f64::min);
+    assert!(kmin >= 0.65, "kappa min {kmin}");
 }
 
 #[test]
@@ -317,8 +332,14 @@ endsolid fin
         "{}",
         stderr(&o)
     );
+    // the repaired surface (three faces of the tetrahedron and the fin, which
+    // continues the dropped face's neighbour best: one boundary loop) is
+    // remeshed with the same topology
     let m = parse_msh(&std::fs::read_to_string(dir.path().join("b.msh")).unwrap()).unwrap();
-    assert_eq!(m.triangles.len(), 4);
+    let topo = harmesh::mesh::topology::EdgeTopology::build(&m.triangles);
+    let comps = harmesh::mesh::topology::component_topology(&m.triangles, &topo);
+    assert_eq!(comps.len(), 1);
+    assert_eq!((comps[0].genus, comps[0].boundary_loops), (0.0, 1));
 }
 
 fn png_size(path: &std::path::Path) -> (u32, u32) {

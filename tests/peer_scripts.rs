@@ -25,20 +25,23 @@ fn geo_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// Expected outcome of `harmesh SCRIPT -2`: (relative path, triangles written, physical names/tags present)
+/// Expected outcome of `harmesh SCRIPT -2`: (relative path, triangles written).
+/// `REMESHED`: a Compound Surface script, whose output is checked for quality
+/// (κ mean ≥ 0.9; the targets are measured by scripts/check-remesh) instead of a count.
+const REMESHED: Option<usize> = Some(usize::MAX);
 const EXPECTED: &[(&str, Option<usize>)] = &[
-    ("2.16/stl/skull.geo", Some(4634)),
-    ("2.16/stl/pelvis.geo", Some(4334)),
-    ("2.16/stl/artery.geo", Some(11594)),
-    ("2.16/stl/implant.geo", Some(1582)),
-    ("2.16/stl/BifurcationRemeshCurvature.geo", Some(16448)),
+    ("2.16/stl/skull.geo", REMESHED),
+    ("2.16/stl/pelvis.geo", REMESHED),
+    ("2.16/stl/artery.geo", REMESHED),
+    ("2.16/stl/implant.geo", REMESHED),
+    ("2.16/stl/BifurcationRemeshCurvature.geo", REMESHED),
     ("2.16/stl/multi_solid.geo", Some(376)),
     ("2.16/stl/sp2tmp01.geo", Some(353)),
-    ("2.5/stl/skull.geo", Some(34746)),
-    ("2.5/stl/pelvis.geo", Some(4334)),
-    ("2.5/stl/artery.geo", Some(11594)),
+    ("2.5/stl/skull.geo", REMESHED),
+    ("2.5/stl/pelvis.geo", REMESHED),
+    ("2.5/stl/artery.geo", REMESHED),
     ("4.15/tutorials/t13.geo", None),
-    ("4.15/extrude/aorta.geo", Some(12455)),
+    ("4.15/extrude/aorta.geo", REMESHED),
     // everything is commented out: nothing to mesh, nothing written
     ("4.15/extrude/sphere_discrete.geo", Some(0)),
 ];
@@ -69,7 +72,18 @@ fn every_peer_script_runs_with_2() {
             .unwrap();
         assert!(o.status.success(), "{rel}: {}", stderr(&o));
         let m = parse_msh(&std::fs::read_to_string(&target).unwrap()).unwrap();
-        if let Some(n) = expected.1 {
+        if expected.1 == REMESHED {
+            let ks: Vec<f64> = m
+                .triangles
+                .iter()
+                .map(|t| {
+                    let [a, b, c] = t.map(|v| m.nodes[v as usize]);
+                    harmesh::mesh::quality::kappa(a, b, c)
+                })
+                .collect();
+            let mean = ks.iter().sum::<f64>() / ks.len().max(1) as f64;
+            assert!(mean >= 0.9, "{rel}: kappa mean {mean}");
+        } else if let Some(n) = expected.1 {
             assert_eq!(m.triangles.len(), n, "{rel}");
         }
         assert!(!stderr(&o).contains("panicked"));
@@ -111,7 +125,8 @@ fn volume_scripts_with_3() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&target).unwrap();
     let m = parse_msh(&text).unwrap();
-    assert_eq!(m.triangles.len(), 4334);
+    // remeshed at the script's size (the input has 4334 triangles)
+    assert!(m.triangles.len() > 4334, "{}", m.triangles.len());
     assert!(m.tetrahedra.len() > 1000);
     let entities = text.split("$Entities\n").nth(1).unwrap();
     assert!(entities.starts_with("0 0 1 1\n"), "{entities}");
@@ -119,20 +134,17 @@ fn volume_scripts_with_3() {
         entities.lines().nth(2).unwrap().contains(" 1 502 1 200"),
         "{entities}"
     );
-    // the raw skullU STL intersects itself: the error names a triangle and the log
+    // the raw skullU STL intersects itself, and TetGen refuses it; the
+    // remeshed compound does not, so the paper's skull script meshes in 3-D
     let o = harmesh()
         .arg(peer().join("2.5/stl/skull.geo"))
         .args(["-3", "-o"])
         .arg(out.path().join("s.msh"))
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(1));
-    let err = stderr(&o);
-    assert!(
-        err.contains("Volume 301: the surface mesh intersects itself: triangle [("),
-        "{err}"
-    );
-    assert!(!out.path().join("s.msh").exists());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let m = parse_msh(&std::fs::read_to_string(out.path().join("s.msh")).unwrap()).unwrap();
+    assert!(m.tetrahedra.len() > 10_000, "{}", m.tetrahedra.len());
 }
 
 #[test]

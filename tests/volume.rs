@@ -207,7 +207,12 @@ fn seed_script_with_3_writes_a_valid_tet_mesh() {
     )
     .unwrap();
     assert!(!m.tetrahedra.is_empty());
-    assert_eq!(m.triangles.len(), 320);
+    // the compound is remeshed (0.1 x diagonal: about 240 triangles, not the input's 320)
+    assert!(
+        (150..320).contains(&m.triangles.len()),
+        "{}",
+        m.triangles.len()
+    );
     for t in &m.tetrahedra {
         let p = t.map(|i| m.nodes[i as usize]);
         assert!(

@@ -230,7 +230,7 @@ impl Evaluator {
                 let vals = args.iter().map(|a| self.num(a)).collect::<Result<Vec<_>>>()?;
                 self.warn_once(
                     "classify",
-                    "ClassifySurfaces: feature-angle splitting is not implemented yet; each discrete surface is remeshed whole",
+                    "ClassifySurfaces: edges sharper than the angle are kept as feature lines, but each discrete surface stays one entity",
                 );
                 self.model.classify = Some(vals);
             }

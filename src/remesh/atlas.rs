@@ -214,9 +214,28 @@ pub fn build_atlas(
     tris: &[[u32; 3]],
     opts: AtlasOptions,
 ) -> Result<Atlas, String> {
+    build_atlas_in_patches(nodes, tris, &vec![0; tris.len()], opts)
+}
+
+/// `build_atlas` with every chart inside one patch (`patch[t]`: the patch of
+/// triangle t, e.g. from feature lines), so patch borders are chart borders.
+pub fn build_atlas_in_patches(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    patch: &[u32],
+    opts: AtlasOptions,
+) -> Result<Atlas, String> {
     use rayon::prelude::*;
-    let all: Vec<u32> = (0..tris.len() as u32).collect();
-    let mut wave: Vec<Vec<u32>> = connected_parts(tris, &all);
+    let n_patches = patch.iter().copied().max().map_or(0, |m| m as usize + 1);
+    let mut groups: Vec<Vec<u32>> = vec![Vec::new(); n_patches];
+    for (t, &p) in patch.iter().enumerate() {
+        groups[p as usize].push(t as u32);
+    }
+    let mut wave: Vec<Vec<u32>> = groups
+        .iter()
+        .filter(|g| !g.is_empty())
+        .flat_map(|g| connected_parts(tris, g))
+        .collect();
     let mut charts = Vec::new();
     let mut timings = Timings::default();
     while !wave.is_empty() {

@@ -130,8 +130,39 @@ pub fn model_edges(tris: &[[u32; 3]], chart_of: &[u32]) -> Vec<ModelEdge> {
     out
 }
 
+/// The polyline itself as a discretisation: every input node of the edge.
+/// Chords then are input edges, which never cross in a one-to-one map.
+pub fn discretise_exact(edge: &ModelEdge, nodes: &[Point]) -> Discretisation {
+    let n = edge.vertices.len();
+    let last = if edge.closed { n } else { n - 1 };
+    let mut points: Vec<Point> = edge.vertices.iter().map(|&v| nodes[v as usize]).collect();
+    let mut location: Vec<(usize, f64)> = (0..n).map(|i| (i, 0.0)).collect();
+    if !edge.closed {
+        // the last point is the end of the last segment
+        location[n - 1] = (n - 2, 1.0);
+        points[n - 1] = nodes[edge.vertices[n - 1] as usize];
+    }
+    Discretisation {
+        points,
+        location,
+        segments: last,
+    }
+}
+
 /// Discretise a model edge with N = ∫ ds/δ segments (Simpson's rule per input segment).
 pub fn discretise(edge: &ModelEdge, nodes: &[Point], size: &dyn SizeField) -> Discretisation {
+    discretise_at_least(edge, nodes, size, 1)
+}
+
+/// `discretise` with N ≥ `min_segments` (an open edge needs 2 when another
+/// edge joins the same corners, or both would be the same chord; 3 when it
+/// starts and ends at one corner).
+pub fn discretise_at_least(
+    edge: &ModelEdge,
+    nodes: &[Point],
+    size: &dyn SizeField,
+    min_segments: usize,
+) -> Discretisation {
     let mut poly: Vec<Point> = edge.vertices.iter().map(|&v| nodes[v as usize]).collect();
     if edge.closed {
         poly.push(poly[0]);
@@ -143,7 +174,7 @@ pub fn discretise(edge: &ModelEdge, nodes: &[Point], size: &dyn SizeField) -> Di
         cum.push(cum.last().unwrap() + dist(w[0], w[1]) * inv);
     }
     let total = *cum.last().unwrap();
-    let min = if edge.closed { 3 } else { 1 };
+    let min = if edge.closed { 3 } else { min_segments };
     let n = (total.round() as usize).max(min);
     let mut points = Vec::with_capacity(n + 1);
     let mut location = Vec::with_capacity(n + 1);

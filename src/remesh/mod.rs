@@ -7,23 +7,60 @@
 //! through unchanged, which keeps the rest of the pipeline complete.
 
 pub mod atlas;
+pub mod curvature;
+pub mod edit_mesh;
+pub mod features;
 pub mod harmonic;
 pub mod lines;
 pub mod linsolve;
 pub mod partition;
+pub mod planar;
+pub mod project;
+pub mod sampling;
 pub mod size;
+pub mod surface;
+pub mod surface_opt;
+
+use atlas::AtlasOptions;
+use surface::{RemeshOptions, RemeshReport};
 
 use crate::diag::{Error, Result};
 use crate::log;
 use crate::model::{Compound, CompoundStyle, Model, Point, Tag};
 
-/// The triangles of each output entity of a compound. Triangles index into
-/// `nodes`, which starts as the model's node pool; new nodes are appended.
+/// The angle above which input edges are kept as feature lines: the first
+/// argument of `ClassifySurfaces` (radians) when there is one, else
+/// `Mesh.RemeshFeatureAngle` (degrees; 0 keeps none).
+fn feature_angle(model: &Model) -> Option<f64> {
+    let angle = match model.classify.as_ref().and_then(|c| c.first()) {
+        Some(&a) => a,
+        None => model.options.num("Mesh.RemeshFeatureAngle").to_radians(),
+    };
+    (angle > 0.0).then_some(angle)
+}
+
+/// What a compound became, for `--report`.
+#[derive(Debug, Clone)]
+pub struct CompoundReport {
+    pub tag: Tag,
+    pub input_triangles: usize,
+    /// The uniform mesh size, if the size field is uniform.
+    pub size: Option<f64>,
+    pub kappa_min: f64,
+    pub kappa_mean: f64,
+    pub stages: RemeshReport,
+}
+
+/// The output entities of a compound (tag, triangles) and its report.
+pub type CompoundMesh = (Vec<(Tag, Vec<[u32; 3]>)>, CompoundReport);
+
+/// Remesh a compound. Triangles index into `nodes`, which starts as the
+/// model's node pool; new nodes are appended.
 pub fn remesh_compound(
     model: &Model,
     compound: &Compound,
-    _nodes: &mut Vec<Point>,
-) -> Result<Vec<(Tag, Vec<[u32; 3]>)>> {
+    nodes: &mut Vec<Point>,
+) -> Result<CompoundMesh> {
     for m in &compound.members {
         let nm = &model.surfaces[m].clean_report.non_manifold_edges;
         if let Some(p) = nm.first() {
@@ -38,20 +75,100 @@ pub fn remesh_compound(
             .with_hint("add `Mesh.RepairNonManifold = 1;` before the Merge to keep, at each such edge, the two triangles that best continue the surface"));
         }
     }
-    log::warn(&format!(
-        "Compound Surface {}: remeshing is not implemented yet; its input triangulation is passed through unchanged",
-        compound.tag
+    let member_of: Vec<Tag> = compound
+        .members
+        .iter()
+        .flat_map(|t| std::iter::repeat_n(*t, model.surfaces[t].triangles.len()))
+        .collect();
+    let all: Vec<[u32; 3]> = compound
+        .members
+        .iter()
+        .flat_map(|t| model.surfaces[t].triangles.iter().copied())
+        .collect();
+    let subset: Vec<u32> = (0..all.len() as u32).collect();
+    let local = atlas::extract(nodes, &all, &subset);
+    let size = size::for_model(model)?;
+    log::info(&format!(
+        "Compound Surface {}: mesh size {}",
+        compound.tag,
+        size.uniform()
+            .map(|d| format!("{d:.6}"))
+            .unwrap_or_else(|| "from the background field".into())
     ));
-    let member_tris = |t: &Tag| model.surfaces[t].triangles.clone();
-    Ok(match compound.style {
-        CompoundStyle::NewEntity => vec![(
+    let opts = RemeshOptions {
+        atlas: AtlasOptions {
+            max_aspect_ratio: model.options.num("Mesh.RemeshMaxAspectRatio"),
+            ..AtlasOptions::default()
+        },
+        // HARMESH_NO_OPTIMISE=1 shows the stitched charts as they come out of (u,v)
+        optimise: std::env::var_os("HARMESH_NO_OPTIMISE").is_none(),
+        feature_angle: feature_angle(model),
+        ..RemeshOptions::default()
+    };
+    let chordal = model.options.num("Mesh.RemeshChordalError");
+    let curved;
+    let field: &dyn size::SizeField = if chordal > 0.0 {
+        curved = curvature::CurvatureSize::new(&local.points, &local.tris, size.as_ref(), chordal);
+        log::info(&format!(
+            "Compound Surface {}: curvature refines the size down to {:.6} (chordal error {chordal} x size)",
             compound.tag,
-            compound.members.iter().flat_map(member_tris).collect(),
-        )],
-        CompoundStyle::InPlace => compound
-            .members
-            .iter()
-            .map(|t| (*t, member_tris(t)))
-            .collect(),
-    })
+            curved.min()
+        ));
+        &curved
+    } else {
+        size.as_ref()
+    };
+    let out = surface::remesh_surface(&local.points, &local.tris, field, &opts)
+        .map_err(|e| Error::other(format!("Compound Surface {}: {e}", compound.tag)))?;
+    let r = &out.report;
+    log::info(&format!(
+        "Compound Surface {}: {} charts, {} triangles -> {} triangles ({} nodes); atlas {:.2} s, lines {:.2} s, points {:.2} s, planar {:.2} s, optimisation {:.2} s",
+        compound.tag,
+        r.charts,
+        all.len(),
+        r.triangles,
+        r.nodes,
+        r.seconds_atlas,
+        r.seconds_lines,
+        r.seconds_sampling,
+        r.seconds_planar,
+        r.seconds_optimise
+    ));
+    let kappas: Vec<f64> = out
+        .tris
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| out.points[v as usize]);
+            crate::mesh::quality::kappa(a, b, c)
+        })
+        .collect();
+    let report = CompoundReport {
+        tag: compound.tag,
+        input_triangles: all.len(),
+        size: size.uniform(),
+        kappa_min: kappas.iter().copied().fold(1.0, f64::min),
+        kappa_mean: kappas.iter().sum::<f64>() / kappas.len().max(1) as f64,
+        stages: out.report.clone(),
+    };
+    let base = nodes.len() as u32;
+    nodes.extend_from_slice(&out.points);
+    let shifted = out.tris.iter().map(|t| t.map(|v| v + base));
+    let parts = match compound.style {
+        CompoundStyle::NewEntity => vec![(compound.tag, shifted.collect())],
+        CompoundStyle::InPlace => {
+            let mut parts: Vec<(Tag, Vec<[u32; 3]>)> =
+                compound.members.iter().map(|t| (*t, Vec::new())).collect();
+            for (t, origin) in shifted.zip(&out.origin) {
+                let m = member_of[*origin as usize];
+                let i = compound
+                    .members
+                    .iter()
+                    .position(|x| *x == m)
+                    .expect("member");
+                parts[i].1.push(t);
+            }
+            parts
+        }
+    };
+    Ok((parts, report))
 }

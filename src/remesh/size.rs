@@ -13,6 +13,10 @@ use crate::model::{FieldValue, Model, Point};
 pub trait SizeField: Sync {
     /// δ at a point of the surface (positive, finite).
     fn size(&self, p: Point) -> f64;
+    /// The size when it is the same everywhere (for messages and reports).
+    fn uniform(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// Clamping and factor applied to a raw size, as in Gmsh.
@@ -42,6 +46,9 @@ pub struct Uniform(pub f64);
 impl SizeField for Uniform {
     fn size(&self, _: Point) -> f64 {
         self.0
+    }
+    fn uniform(&self) -> Option<f64> {
+        Some(self.0)
     }
 }
 

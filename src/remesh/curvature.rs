@@ -1,0 +1,192 @@
+//! A size field that refines where the surface is curved, so the remeshed
+//! surface stays within a chordal error of the input (the Hausdorff
+//! target: ≤ δ/2).
+//!
+//! A chord of length h on a curve of curvature k deviates from it by about
+//! k h²/8. With the allowed error ε = c·δ (`Mesh.RemeshChordalError` = c),
+//! the size is h = √(8ε/k), clamped to [δ/4, δ], then graded so it grows by
+//! at most 30 % of the distance between neighbouring input nodes.
+//!
+//! Curvature is measured at the scale of the mesh, not of the input's noise:
+//! vertex normals are averaged over about δ/2 (repeated one-ring averaging)
+//! before k = |n_v − n_w| / |v − w| is taken over the one-ring. Staircase
+//! artefacts of marching cubes, finer than δ, are thus not seen as curvature.
+
+use std::collections::HashMap;
+
+use super::size::SizeField;
+use crate::mesh::topology::EdgeTopology;
+use crate::mesh::vec3::{cross, dist, norm, sub};
+use crate::model::Point;
+
+pub struct CurvatureSize<'a> {
+    base: &'a dyn SizeField,
+    points: Vec<Point>,
+    h: Vec<f64>,
+    cell: f64,
+    grid: HashMap<[i32; 3], Vec<u32>>,
+}
+
+/// Largest growth of the size per unit distance.
+const GRADATION: f64 = 0.3;
+
+impl<'a> CurvatureSize<'a> {
+    /// `chordal`: the allowed deviation as a fraction of δ.
+    pub fn new(nodes: &[Point], tris: &[[u32; 3]], base: &'a dyn SizeField, chordal: f64) -> Self {
+        let n = nodes.len();
+        let topo = EdgeTopology::build(tris);
+        let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut mean_edge = 0.0;
+        for &[a, b] in &topo.edges {
+            nbrs[a as usize].push(b);
+            nbrs[b as usize].push(a);
+            mean_edge += dist(nodes[a as usize], nodes[b as usize]);
+        }
+        mean_edge /= topo.edges.len().max(1) as f64;
+        let delta: Vec<f64> = nodes.iter().map(|&p| base.size(p)).collect();
+        let delta_min = delta.iter().copied().fold(f64::INFINITY, f64::min);
+        // area-weighted vertex normals
+        let mut normal = vec![[0.0; 3]; n];
+        for t in tris {
+            let [a, b, c] = t.map(|v| nodes[v as usize]);
+            let m = cross(sub(b, a), sub(c, a));
+            for &v in t {
+                for k in 0..3 {
+                    normal[v as usize][k] += m[k];
+                }
+            }
+        }
+        let unit = |v: Point| {
+            let l = norm(v);
+            if l > 0.0 {
+                v.map(|x| x / l)
+            } else {
+                v
+            }
+        };
+        let mut normal: Vec<Point> = normal.into_iter().map(unit).collect();
+        // averaging over ≈ δ/2: each pass reaches one ring further
+        let passes = ((0.5 * delta_min / mean_edge.max(1e-300)).ceil() as usize).clamp(1, 20);
+        for _ in 0..passes {
+            normal = (0..n)
+                .map(|v| {
+                    let mut s = normal[v];
+                    for &w in &nbrs[v] {
+                        for k in 0..3 {
+                            s[k] += normal[w as usize][k];
+                        }
+                    }
+                    unit(s)
+                })
+                .collect();
+        }
+        let mut h: Vec<f64> = (0..n)
+            .map(|v| {
+                let d = delta[v];
+                // the short edges of slivers would turn noise into curvature
+                let floor = mean_edge;
+                let k = nbrs[v]
+                    .iter()
+                    .map(|&w| {
+                        norm(sub(normal[v], normal[w as usize]))
+                            / dist(nodes[v], nodes[w as usize]).max(floor)
+                    })
+                    .fold(0.0, f64::max);
+                if k > 0.0 {
+                    (8.0 * chordal * d / k).sqrt().clamp(d / 4.0, d)
+                } else {
+                    d
+                }
+            })
+            .collect();
+        // gradation: relax h_v ≤ h_w + g |vw| until stable (Dijkstra-like sweeps)
+        for _ in 0..100 {
+            let mut changed = false;
+            for v in 0..n {
+                for &w in &nbrs[v] {
+                    let bound = h[w as usize] + GRADATION * dist(nodes[v], nodes[w as usize]);
+                    if bound < h[v] {
+                        h[v] = bound;
+                        changed = true;
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let cell = (delta_min / 2.0).max(mean_edge);
+        let mut grid: HashMap<[i32; 3], Vec<u32>> = HashMap::new();
+        for (i, p) in nodes.iter().enumerate() {
+            grid.entry(p.map(|x| (x / cell).floor() as i32))
+                .or_default()
+                .push(i as u32);
+        }
+        CurvatureSize {
+            base,
+            points: nodes.to_vec(),
+            h,
+            cell,
+            grid,
+        }
+    }
+
+    /// The smallest size, for reports.
+    pub fn min(&self) -> f64 {
+        self.h.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+}
+
+impl SizeField for CurvatureSize<'_> {
+    fn size(&self, p: Point) -> f64 {
+        let key = p.map(|x| (x / self.cell).floor() as i32);
+        let mut best: Option<(f64, u32)> = None;
+        for ring in 1..4i32 {
+            for i in -ring..=ring {
+                for j in -ring..=ring {
+                    for k in -ring..=ring {
+                        if ring > 1 && i.abs() < ring && j.abs() < ring && k.abs() < ring {
+                            continue;
+                        }
+                        if let Some(list) = self.grid.get(&[key[0] + i, key[1] + j, key[2] + k]) {
+                            for &v in list {
+                                let d = dist(p, self.points[v as usize]);
+                                if best.is_none_or(|(b, _)| d < b) {
+                                    best = Some((d, v));
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            if best.is_some() {
+                break;
+            }
+        }
+        match best {
+            Some((_, v)) => self.h[v as usize].min(self.base.size(p)),
+            None => self.base.size(p),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+    use crate::remesh::size::Uniform;
+
+    #[test]
+    fn a_small_sphere_gets_the_chordal_size_and_a_plane_keeps_delta() {
+        // radius 1, δ = 1, error 0.1 δ: h = √(8 · 0.1 / 1) ≈ 0.894
+        let s = shapes::icosphere(1.0, 4);
+        let base = Uniform(1.0);
+        let f = CurvatureSize::new(&s.nodes, &s.triangles, &base, 0.1);
+        let h = f.size([0.0, 0.0, 1.0]);
+        assert!((h - 0.8944).abs() < 0.05, "{h}");
+        // a large radius is flat at this δ
+        let big = shapes::icosphere(100.0, 4);
+        let f = CurvatureSize::new(&big.nodes, &big.triangles, &base, 0.1);
+        assert_eq!(f.size([0.0, 0.0, 100.0]), 1.0);
+    }
+}

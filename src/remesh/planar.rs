@@ -1,0 +1,239 @@
+//! Connecting a chart's points in the (u,v) plane (step 5 of the paper).
+//!
+//! Input: the chart's points with their (u,v) coordinates (the discretised
+//! lines, fixed, and the interior samples) and the line segments as
+//! constraints. spade builds the constrained Delaunay triangulation without
+//! adding points; faces are kept when an odd number of constraints separate
+//! them from the outside, which handles charts with holes. Because the map is
+//! one-to-one, a triangulation of the (u,v) polygon is a triangulation of the
+//! chart, and the points already sit on the 3-D surface.
+
+use spade::{ConstrainedDelaunayTriangulation, HasPosition, Point2, Triangulation};
+use std::collections::VecDeque;
+
+use super::harmonic::uv_area;
+
+/// The points of one chart, in its (u,v) plane.
+#[derive(Debug, Clone, Default)]
+pub struct ChartPoints {
+    /// Output node ids.
+    pub ids: Vec<u32>,
+    pub uv: Vec<[f64; 2]>,
+    /// Constraint segments, as indices into `ids`.
+    pub segments: Vec<[usize; 2]>,
+}
+
+struct Vertex {
+    pos: Point2<f64>,
+    id: u32,
+}
+
+impl HasPosition for Vertex {
+    type Scalar = f64;
+    fn position(&self) -> Point2<f64> {
+        self.pos
+    }
+}
+
+/// Why a chart could not be triangulated.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlanarError {
+    /// Line segments cross in (u,v): the chords of a model edge cut a corner
+    /// of the mapped boundary. Discretising the lines more finely cures it.
+    Crossing(usize),
+    Other(String),
+}
+
+impl std::fmt::Display for PlanarError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PlanarError::Crossing(n) => write!(
+                f,
+                "{n} line segment(s) cross in (u,v): the chart's boundary is folded in the map"
+            ),
+            PlanarError::Other(s) => f.write_str(s),
+        }
+    }
+}
+
+/// Triangulate the chart. `sign` is the orientation (±1) that the chart's
+/// input triangles have in (u,v); output triangles get it too, so they keep the
+/// input's 3-D orientation. Returns the triangles (output ids) and the ids of
+/// points that fell outside the chart's polygon (they are simply not used).
+pub fn triangulate(
+    points: &ChartPoints,
+    sign: f64,
+) -> Result<(Vec<[u32; 3]>, Vec<u32>), PlanarError> {
+    let verts: Vec<Vertex> = points
+        .ids
+        .iter()
+        .zip(&points.uv)
+        .map(|(&id, &[u, v])| Vertex {
+            pos: Point2::new(u, v),
+            id,
+        })
+        .collect();
+    let n = verts.len();
+    let mut conflicts = 0usize;
+    let cdt = ConstrainedDelaunayTriangulation::<Vertex>::try_bulk_load_cdt(
+        verts,
+        points.segments.clone(),
+        |_| conflicts += 1,
+    )
+    .map_err(|e| PlanarError::Other(format!("the (u,v) triangulation failed: {e:?}")))?;
+    if cdt.num_vertices() != n {
+        return Err(PlanarError::Other(format!(
+            "{} point(s) coincide in (u,v): the map is too crowded there",
+            n - cdt.num_vertices()
+        )));
+    }
+    if conflicts > 0 {
+        return Err(PlanarError::Crossing(conflicts));
+    }
+    // 0-1 BFS: depth = number of constraints crossed from the outside
+    let nf = cdt.num_inner_faces() + 1;
+    let mut depth = vec![usize::MAX; nf];
+    let mut queue = VecDeque::new();
+    for face in cdt.inner_faces() {
+        for e in face.adjacent_edges() {
+            if e.rev().face().is_outer() {
+                let d = usize::from(e.is_constraint_edge());
+                let i = face.fix().index();
+                if d < depth[i] {
+                    depth[i] = d;
+                    if d == 0 {
+                        queue.push_front(i);
+                    } else {
+                        queue.push_back(i);
+                    }
+                }
+            }
+        }
+    }
+    let handles: Vec<_> = cdt.inner_faces().map(|f| f.fix()).collect();
+    let mut by_index = vec![None; nf];
+    for h in &handles {
+        by_index[h.index()] = Some(*h);
+    }
+    while let Some(i) = queue.pop_front() {
+        let face = cdt.face(by_index[i].expect("inner face"));
+        for e in face.adjacent_edges() {
+            let Some(other) = e.rev().face().as_inner() else {
+                continue;
+            };
+            let j = other.fix().index();
+            let d = depth[i] + usize::from(e.is_constraint_edge());
+            if d < depth[j] {
+                depth[j] = d;
+                if d == depth[i] {
+                    queue.push_front(j);
+                } else {
+                    queue.push_back(j);
+                }
+            }
+        }
+    }
+    let mut tris = Vec::new();
+    let mut used = vec![false; n];
+    for face in cdt.inner_faces() {
+        if depth[face.fix().index()] % 2 == 1 {
+            let [a, b, c] = face.vertices();
+            let (pa, pb, pc) = (a.position(), b.position(), c.position());
+            let area = uv_area([pa.x, pa.y], [pb.x, pb.y], [pc.x, pc.y]);
+            let (ia, ib, ic) = (a.data().id, b.data().id, c.data().id);
+            for v in [a, b, c] {
+                used[v.fix().index()] = true;
+            }
+            tris.push(if area * sign >= 0.0 {
+                [ia, ib, ic]
+            } else {
+                [ia, ic, ib]
+            });
+        }
+    }
+    let unused = cdt
+        .vertices()
+        .filter(|v| !used[v.fix().index()])
+        .map(|v| v.data().id)
+        .collect();
+    Ok((tris, unused))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square_with_hole() -> ChartPoints {
+        // outer square 0..4, inner square 1..3, one interior point between them
+        let uv = vec![
+            [0.0, 0.0],
+            [4.0, 0.0],
+            [4.0, 4.0],
+            [0.0, 4.0],
+            [1.0, 1.0],
+            [3.0, 1.0],
+            [3.0, 3.0],
+            [1.0, 3.0],
+            [0.5, 2.0],
+            [2.0, 2.0], // inside the hole: must be dropped
+        ];
+        let segments = vec![
+            [0, 1],
+            [1, 2],
+            [2, 3],
+            [3, 0],
+            [4, 5],
+            [5, 6],
+            [6, 7],
+            [7, 4],
+        ];
+        ChartPoints {
+            ids: (100..110).collect(),
+            uv,
+            segments,
+        }
+    }
+
+    #[test]
+    fn holes_are_left_empty_and_area_is_exact() {
+        let pts = square_with_hole();
+        let (tris, unused) = triangulate(&pts, 1.0).unwrap();
+        assert_eq!(unused, vec![109]);
+        let area: f64 = tris
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| pts.uv[(i - 100) as usize]);
+                uv_area(a, b, c)
+            })
+            .sum();
+        assert!((area - 12.0).abs() < 1e-12, "{area}");
+        // orientation: every triangle positive
+        assert!(tris.iter().all(|t| {
+            let [a, b, c] = t.map(|i| pts.uv[(i - 100) as usize]);
+            uv_area(a, b, c) > 0.0
+        }));
+        let (neg, _) = triangulate(&pts, -1.0).unwrap();
+        assert!(neg.iter().all(|t| {
+            let [a, b, c] = t.map(|i| pts.uv[(i - 100) as usize]);
+            uv_area(a, b, c) < 0.0
+        }));
+    }
+
+    #[test]
+    fn coincident_points_are_an_error() {
+        let mut pts = square_with_hole();
+        pts.uv[9] = pts.uv[8];
+        let e = triangulate(&pts, 1.0).unwrap_err();
+        assert!(e.to_string().contains("coincide"), "{e}");
+    }
+
+    #[test]
+    fn crossing_segments_are_reported_as_such() {
+        let mut pts = square_with_hole();
+        pts.segments.push([8, 1]); // from (0.5, 2) to (4, 0): cuts the hole
+        assert!(matches!(
+            triangulate(&pts, 1.0),
+            Err(PlanarError::Crossing(_))
+        ));
+    }
+}

@@ -1,0 +1,231 @@
+//! Closest-point projection onto the input triangulation.
+//!
+//! The optimiser moves nodes in 3-D and must keep them on the input surface
+//! (the rule: never move a node off it). A uniform hash grid holds
+//! every input triangle in the cells its bounding box overlaps; a query looks
+//! at the 27 cells around the point, so it finds every triangle within one
+//! cell size. A normal hint keeps a node on its own side of a thin wall (the
+//! two faces of a skull bone can be closer than δ).
+
+use std::collections::HashMap;
+
+use crate::mesh::vec3::{cross, dot, norm, sub};
+use crate::model::Point;
+
+pub struct SurfaceProjector<'a> {
+    nodes: &'a [Point],
+    tris: &'a [[u32; 3]],
+    normals: Vec<Point>,
+    cell: f64,
+    grid: HashMap<[i32; 3], Vec<u32>>,
+}
+
+/// Where a projection landed.
+#[derive(Debug, Clone, Copy)]
+pub struct Foot {
+    pub point: Point,
+    pub triangle: u32,
+    pub distance: f64,
+}
+
+impl<'a> SurfaceProjector<'a> {
+    /// Index `tris` with grid cells of size `cell` (use about the mesh size δ).
+    pub fn new(nodes: &'a [Point], tris: &'a [[u32; 3]], cell: f64) -> Self {
+        let mut grid: HashMap<[i32; 3], Vec<u32>> = HashMap::new();
+        let mut normals = Vec::with_capacity(tris.len());
+        for (t, tri) in tris.iter().enumerate() {
+            let [a, b, c] = tri.map(|i| nodes[i as usize]);
+            let n = cross(sub(b, a), sub(c, a));
+            let l = norm(n);
+            normals.push(if l > 0.0 { n.map(|x| x / l) } else { n });
+            let lo = [0, 1, 2].map(|k| a[k].min(b[k]).min(c[k]));
+            let hi = [0, 1, 2].map(|k| a[k].max(b[k]).max(c[k]));
+            let (l0, h0) = (Self::key(lo, cell), Self::key(hi, cell));
+            for i in l0[0]..=h0[0] {
+                for j in l0[1]..=h0[1] {
+                    for k in l0[2]..=h0[2] {
+                        grid.entry([i, j, k]).or_default().push(t as u32);
+                    }
+                }
+            }
+        }
+        SurfaceProjector {
+            nodes,
+            tris,
+            normals,
+            cell,
+            grid,
+        }
+    }
+
+    fn key(p: Point, cell: f64) -> [i32; 3] {
+        p.map(|x| (x / cell).floor() as i32)
+    }
+
+    /// Unit normal of input triangle `t`.
+    pub fn normal(&self, t: u32) -> Point {
+        self.normals[t as usize]
+    }
+
+    /// The closest point of the input surface to `p`; with a `hint` normal,
+    /// the closest among triangles facing the same way (dot > 0), if any.
+    /// Searches outward ring by ring until something is found.
+    pub fn project(&self, p: Point, hint: Option<Point>) -> Foot {
+        let centre = Self::key(p, self.cell);
+        let mut best: Option<Foot> = None;
+        let mut best_any: Option<Foot> = None;
+        for ring in 1..64i32 {
+            for i in -ring..=ring {
+                for j in -ring..=ring {
+                    for k in -ring..=ring {
+                        let on_shell = i.abs() == ring || j.abs() == ring || k.abs() == ring;
+                        if ring > 1 && !on_shell {
+                            continue;
+                        }
+                        let key = [centre[0] + i, centre[1] + j, centre[2] + k];
+                        let Some(list) = self.grid.get(&key) else {
+                            continue;
+                        };
+                        for &t in list {
+                            let [a, b, c] = self.tris[t as usize].map(|v| self.nodes[v as usize]);
+                            let q = closest_on_triangle(p, a, b, c);
+                            let d = norm(sub(p, q));
+                            let foot = Foot {
+                                point: q,
+                                triangle: t,
+                                distance: d,
+                            };
+                            if best_any.is_none_or(|f| d < f.distance) {
+                                best_any = Some(foot);
+                            }
+                            let facing =
+                                hint.is_none_or(|h| dot(h, self.normals[t as usize]) > 0.0);
+                            if facing && best.is_none_or(|f| d < f.distance) {
+                                best = Some(foot);
+                            }
+                        }
+                    }
+                }
+            }
+            // everything within (ring - 1) cells has been seen
+            let reach = (ring - 1) as f64 * self.cell;
+            if let Some(f) = best {
+                if f.distance <= reach.max(self.cell) {
+                    return f;
+                }
+            }
+            if hint.is_some() && ring >= 3 {
+                if let Some(f) = best.or(best_any) {
+                    return f;
+                }
+            }
+        }
+        best.or(best_any).unwrap_or(Foot {
+            point: p,
+            triangle: 0,
+            distance: 0.0,
+        })
+    }
+}
+
+/// The point of triangle abc closest to p (Ericson's region tests).
+pub fn closest_on_triangle(p: Point, a: Point, b: Point, c: Point) -> Point {
+    let ab = sub(b, a);
+    let ac = sub(c, a);
+    let ap = sub(p, a);
+    let d1 = dot(ab, ap);
+    let d2 = dot(ac, ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = sub(p, b);
+    let d3 = dot(ab, bp);
+    let d4 = dot(ac, bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return [0, 1, 2].map(|k| a[k] + v * ab[k]);
+    }
+    let cp = sub(p, c);
+    let d5 = dot(ab, cp);
+    let d6 = dot(ac, cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return [0, 1, 2].map(|k| a[k] + w * ac[k]);
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return [0, 1, 2].map(|k| b[k] + w * (c[k] - b[k]));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let v = vb * denom;
+    let w = vc * denom;
+    [0, 1, 2].map(|k| a[k] + ab[k] * v + ac[k] * w)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+    use crate::mesh::vec3::dist;
+
+    #[test]
+    fn closest_point_regions() {
+        let (a, b, c) = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+        assert!(
+            dist(
+                closest_on_triangle([0.2, 0.2, 5.0], a, b, c),
+                [0.2, 0.2, 0.0]
+            ) < 1e-12
+        );
+        assert_eq!(closest_on_triangle([-1.0, -1.0, 0.0], a, b, c), a);
+        assert_eq!(closest_on_triangle([2.0, -0.5, 0.0], a, b, c), b);
+        let q = closest_on_triangle([1.0, 1.0, 0.0], a, b, c);
+        assert!((q[0] - 0.5).abs() < 1e-12 && (q[1] - 0.5).abs() < 1e-12);
+        let q = closest_on_triangle([0.5, -2.0, 1.0], a, b, c);
+        assert!(dist(q, [0.5, 0.0, 0.0]) < 1e-12, "{q:?}");
+    }
+
+    #[test]
+    fn projection_onto_a_sphere_lands_on_it() {
+        let s = shapes::icosphere(1.0, 4);
+        let proj = SurfaceProjector::new(&s.nodes, &s.triangles, 0.1);
+        for p in [[0.3, 0.4, 1.2], [0.0, 0.0, 0.5], [-2.0, 0.1, 0.0]] {
+            let f = proj.project(p, None);
+            let r = norm(f.point);
+            assert!(r > 0.99 && r <= 1.0 + 1e-12, "{r}");
+            // the foot is in the direction of p
+            let dir = dot(f.point, p) / (r * norm(p));
+            assert!(dir > 0.99, "{dir}");
+        }
+    }
+
+    #[test]
+    fn normal_hint_keeps_the_side_of_a_thin_wall() {
+        // two parallel squares 0.01 apart, facing away from each other
+        let nodes = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 0.01],
+            [1.0, 0.0, 0.01],
+            [1.0, 1.0, 0.01],
+            [0.0, 1.0, 0.01],
+        ];
+        let tris = vec![[0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7]];
+        let proj = SurfaceProjector::new(&nodes, &tris, 0.2);
+        let p = [0.5, 0.5, 0.006]; // nearer the upper face
+        assert!((proj.project(p, None).point[2] - 0.01).abs() < 1e-12);
+        let down = proj.project(p, Some([0.0, 0.0, -1.0]));
+        assert!(down.point[2].abs() < 1e-12);
+    }
+}

@@ -1,0 +1,673 @@
+//! The compound-remesh pipeline on one triangulated surface:
+//! atlas → lines → interior samples → (u,v) triangulation per chart →
+//! stitched mesh → optimisation on the input surface.
+//!
+//! Input: nodes and triangles (one manifold surface, possibly several
+//! components), a size field. Output: the new nodes and triangles, every node
+//! on the input surface, with the input's orientation, genus and boundary loops.
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::atlas::{build_atlas_in_patches, Atlas, AtlasOptions};
+use super::edit_mesh::EditMesh;
+use super::features::feature_patches;
+use super::harmonic::uv_area;
+use super::lines::{discretise_at_least, discretise_exact, model_edges, Discretisation, ModelEdge};
+use super::planar::{triangulate, ChartPoints, PlanarError};
+use super::project::SurfaceProjector;
+use super::sampling::{poisson_disk, Sample};
+use super::size::SizeField;
+use super::surface_opt::{OptStats, Optimiser};
+use crate::model::Point;
+
+#[derive(Debug, Clone, Copy)]
+pub struct RemeshOptions {
+    pub atlas: AtlasOptions,
+    /// Rounds of split/collapse/flip/relax.
+    pub rounds: usize,
+    /// Run the 3-D optimisation at all (off only to inspect the raw charts).
+    pub optimise: bool,
+    /// Dihedral angle (radians) above which an input edge is a feature line
+    /// to keep; None: no feature lines.
+    pub feature_angle: Option<f64>,
+}
+
+impl Default for RemeshOptions {
+    fn default() -> Self {
+        RemeshOptions {
+            atlas: AtlasOptions::default(),
+            rounds: 6,
+            optimise: true,
+            feature_angle: None,
+        }
+    }
+}
+
+/// Seconds spent in each stage, and what came out of it.
+#[derive(Debug, Clone, Default)]
+pub struct RemeshReport {
+    pub patches: usize,
+    pub feature_lines: usize,
+    pub charts: usize,
+    pub model_edges: usize,
+    pub line_points: usize,
+    pub samples: usize,
+    pub initial_triangles: usize,
+    pub triangles: usize,
+    pub nodes: usize,
+    pub seconds_atlas: f64,
+    pub seconds_lines: f64,
+    pub seconds_sampling: f64,
+    pub seconds_planar: f64,
+    pub seconds_optimise: f64,
+    pub optimiser: OptStats,
+}
+
+pub struct Remeshed {
+    pub points: Vec<Point>,
+    pub tris: Vec<[u32; 3]>,
+    /// For each output triangle, an input triangle under its centroid.
+    pub origin: Vec<u32>,
+    pub report: RemeshReport,
+}
+
+/// Input nodes farther than this × δ from the optimised mesh are snapped to.
+const SNAP_FRACTION: f64 = 0.3;
+
+/// The stitched mesh before optimisation: points (line points first, then
+/// samples), triangles of every chart, and which points must not move.
+pub struct InitialMesh {
+    pub points: Vec<Point>,
+    pub tris: Vec<[u32; 3]>,
+    pub locked: Vec<bool>,
+    /// Segments of the feature lines, which the optimiser keeps.
+    pub fixed_edges: Vec<[u32; 2]>,
+}
+
+/// Remesh a surface at the size `size`.
+pub fn remesh_surface(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    size: &dyn SizeField,
+    opts: &RemeshOptions,
+) -> Result<Remeshed, String> {
+    let mut report = RemeshReport::default();
+    let cell = size.size(nodes.first().copied().unwrap_or([0.0; 3]));
+    let projector = SurfaceProjector::new(nodes, tris, cell);
+    let initial = initial_mesh(nodes, tris, size, opts, &projector, &mut report)?;
+
+    // optimisation on the input surface
+    let clock = Instant::now();
+    let mut mesh = EditMesh::new(initial.points, initial.tris, initial.locked);
+    mesh.fixed_edges = initial
+        .fixed_edges
+        .iter()
+        .map(|&[a, b]| [a.min(b), a.max(b)])
+        .collect();
+    let mut opt = Optimiser {
+        mesh,
+        projector: &projector,
+        size,
+        stats: OptStats::default(),
+    };
+    if opts.optimise {
+        opt.run(opts.rounds);
+        for _ in 0..3 {
+            if opt.snap_to_far_input(nodes, SNAP_FRACTION) == 0 {
+                break;
+            }
+            opt.improve_quality();
+        }
+    }
+    let (points, tris_out, _) = opt.mesh.compact();
+    report.optimiser = opt.stats.clone();
+    report.seconds_optimise = clock.elapsed().as_secs_f64();
+    let origin = tris_out
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| points[v as usize]);
+            let g = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
+            projector.project(g, None).triangle
+        })
+        .collect();
+    report.triangles = tris_out.len();
+    report.nodes = points.len();
+    Ok(Remeshed {
+        points,
+        tris: tris_out,
+        origin,
+        report,
+    })
+}
+
+/// Stages 1–5: atlas, lines, samples, one (u,v) triangulation per chart.
+/// When a chart's line chords cross in (u,v), the model edges of that chart
+/// are discretised more finely (×2, ×4, then every input node) and the
+/// charts are triangulated again.
+pub fn initial_mesh(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    size: &dyn SizeField,
+    opts: &RemeshOptions,
+    projector: &SurfaceProjector,
+    report: &mut RemeshReport,
+) -> Result<InitialMesh, String> {
+    let clock = Instant::now();
+    let patch = match opts.feature_angle {
+        Some(angle) if angle > 0.0 => {
+            let d0 = size
+                .uniform()
+                .unwrap_or_else(|| size.size(nodes.first().copied().unwrap_or([0.0; 3])));
+            feature_patches(nodes, tris, angle, d0 * d0)
+        }
+        _ => vec![0; tris.len()],
+    };
+    report.patches = patch.iter().copied().max().map_or(0, |m| m as usize + 1);
+    let atlas = build_atlas_in_patches(nodes, tris, &patch, opts.atlas)?;
+    report.seconds_atlas = clock.elapsed().as_secs_f64();
+    report.charts = atlas.charts.len();
+
+    let clock = Instant::now();
+    let edges = model_edges(tris, &atlas.chart_of);
+    report.model_edges = edges.len();
+    let chart_patch = |c: u32| patch[atlas.charts[c as usize].triangles[0] as usize];
+    let is_feature: Vec<bool> = edges
+        .iter()
+        .map(|e| {
+            e.charts
+                .1
+                .is_some_and(|b| chart_patch(b) != chart_patch(e.charts.0))
+        })
+        .collect();
+    report.feature_lines = is_feature.iter().filter(|&&f| f).count();
+    let mut refine = vec![1u32; edges.len()];
+    let first = build_lines(&edges, &is_feature, nodes, size, &refine);
+    report.seconds_lines = clock.elapsed().as_secs_f64();
+
+    let clock = Instant::now();
+    let samples = poisson_disk(nodes, tris, projector, size, &first.points, 0.8);
+    report.samples = samples.len();
+    report.seconds_sampling = clock.elapsed().as_secs_f64();
+
+    let clock = Instant::now();
+    let local_index: Vec<HashMap<u32, u32>> = atlas
+        .charts
+        .iter()
+        .map(|c| {
+            c.local
+                .nodes
+                .iter()
+                .enumerate()
+                .map(|(i, &g)| (g, i as u32))
+                .collect()
+        })
+        .collect();
+    let signs: Vec<f64> = atlas
+        .charts
+        .iter()
+        .map(|chart| {
+            let signed: f64 = chart
+                .local
+                .tris
+                .iter()
+                .map(|t| {
+                    let [a, b, c] = t.map(|v| chart.map.uv[v as usize]);
+                    uv_area(a, b, c)
+                })
+                .sum();
+            signed.signum()
+        })
+        .collect();
+    let mut lines = first;
+    for attempt in 0.. {
+        const MAX_REFINEMENTS: usize = 6;
+        let first_sample = lines.points.len() as u32;
+        let per_chart = chart_points(
+            &atlas,
+            &edges,
+            &lines,
+            &local_index,
+            &samples,
+            tris,
+            first_sample,
+        );
+        let results: Vec<Result<Vec<[u32; 3]>, PlanarError>> = per_chart
+            .par_iter()
+            .enumerate()
+            .map(|(c, cp)| triangulate(cp, signs[c]).map(|(t, _)| t))
+            .collect();
+        let crossing: Vec<usize> = results
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| matches!(r, Err(PlanarError::Crossing(_))))
+            .map(|(c, _)| c)
+            .collect();
+        if !crossing.is_empty() && attempt < MAX_REFINEMENTS {
+            for (e, edge) in edges.iter().enumerate() {
+                let touches = crossing
+                    .iter()
+                    .any(|&c| edge.charts.0 as usize == c || edge.charts.1 == Some(c as u32));
+                if touches {
+                    refine[e] = if refine[e] >= 4 { 0 } else { refine[e] * 2 };
+                }
+            }
+            lines = build_lines(&edges, &is_feature, nodes, size, &refine);
+            continue;
+        }
+        let mut out_tris = Vec::new();
+        let mut tri_chart = Vec::new();
+        for (c, r) in results.into_iter().enumerate() {
+            let t = r.map_err(|e| format!("chart {c}: {e}"))?;
+            tri_chart.extend(std::iter::repeat_n(c, t.len()));
+            out_tris.extend(t);
+        }
+        // Two small charts can meet at two separate corners and both choose
+        // the chord between them as a diagonal: that edge then has four faces.
+        // Flipping the diagonal inside one of the charts resolves it.
+        resolve_shared_diagonals(&mut out_tris, &tri_chart)
+            .map_err(|e| format!("charts overlap after stitching ({e}); try another mesh size"))?;
+        report.line_points = lines.points.len();
+        report.initial_triangles = out_tris.len();
+        report.seconds_planar = clock.elapsed().as_secs_f64();
+        let mut points = lines.points;
+        let mut locked = lines.locked;
+        for s in &samples {
+            points.push(s.point);
+            locked.push(false);
+        }
+        let fixed_edges = lines
+            .ids
+            .iter()
+            .zip(&is_feature)
+            .zip(&edges)
+            .filter(|((_, &f), _)| f)
+            .flat_map(|((ids, _), e)| {
+                let mut segs: Vec<[u32; 2]> = ids.windows(2).map(|w| [w[0], w[1]]).collect();
+                if e.closed {
+                    segs.push([ids[ids.len() - 1], ids[0]]);
+                }
+                segs
+            })
+            .collect();
+        return Ok(InitialMesh {
+            points,
+            tris: out_tris,
+            locked,
+            fixed_edges,
+        });
+    }
+    unreachable!("the loop returns")
+}
+
+/// See the call site: for every edge with four faces from two charts, flip
+/// it within the second chart.
+fn resolve_shared_diagonals(tris: &mut [[u32; 3]], tri_chart: &[usize]) -> Result<(), String> {
+    use crate::mesh::topology::EdgeTopology;
+    let topo = EdgeTopology::build(tris);
+    let bad: Vec<usize> = topo.non_manifold_edges().collect();
+    if bad.is_empty() {
+        return Ok(());
+    }
+    let mut existing: std::collections::HashSet<[u32; 2]> = topo.edges.iter().copied().collect();
+    for e in bad {
+        let [a, b] = topo.edges[e];
+        let faces = topo.tris_of(e);
+        let last_chart = faces
+            .iter()
+            .map(|&t| tri_chart[t as usize])
+            .max()
+            .expect("faces");
+        let pair: Vec<u32> = faces
+            .iter()
+            .copied()
+            .filter(|&t| tri_chart[t as usize] == last_chart)
+            .collect();
+        if faces.len() != 4 || pair.len() != 2 {
+            return Err(format!("edge with {} faces", faces.len()));
+        }
+        let apex = |t: u32| {
+            tris[t as usize]
+                .into_iter()
+                .find(|&v| v != a && v != b)
+                .expect("apex")
+        };
+        let (f1, f2) = (pair[0] as usize, pair[1] as usize);
+        let (c, d) = (apex(f1 as u32), apex(f2 as u32));
+        if existing.contains(&[c.min(d), c.max(d)]) {
+            return Err("the flipped diagonal exists too".into());
+        }
+        // f1 = (x, y, c) with x→y one direction of the edge; f2 runs y→x
+        let t1 = tris[f1];
+        let k = (0..3)
+            .find(|&k| t1[(k + 2) % 3] == c)
+            .expect("apex in face");
+        let (x, y) = (t1[k], t1[(k + 1) % 3]);
+        tris[f1] = [x, d, c];
+        tris[f2] = [y, c, d];
+        existing.insert([c.min(d), c.max(d)]);
+    }
+    Ok(())
+}
+
+/// The discretised model edges: points (corners shared), which are locked
+/// (on the input boundary), and each edge's point ids and locations.
+#[derive(Clone)]
+struct Lines {
+    points: Vec<Point>,
+    locked: Vec<bool>,
+    ids: Vec<Vec<u32>>,
+    disc: Vec<Discretisation>,
+}
+
+/// `refine[e]`: 1, 2, 4 = that many times N segments; 0 = every input node.
+fn build_lines(
+    edges: &[ModelEdge],
+    is_feature: &[bool],
+    nodes: &[Point],
+    size: &dyn SizeField,
+    refine: &[u32],
+) -> Lines {
+    let mut lines = Lines {
+        points: Vec::new(),
+        locked: Vec::new(),
+        ids: Vec::with_capacity(edges.len()),
+        disc: Vec::with_capacity(edges.len()),
+    };
+    let mut corner: HashMap<u32, u32> = HashMap::new();
+    let ends = |e: &ModelEdge| {
+        let (a, b) = (e.vertices[0], *e.vertices.last().expect("edge vertices"));
+        (a.min(b), a.max(b))
+    };
+    let mut same_ends: HashMap<(u32, u32), usize> = HashMap::new();
+    for e in edges.iter().filter(|e| !e.closed) {
+        *same_ends.entry(ends(e)).or_default() += 1;
+    }
+    for (e, edge) in edges.iter().enumerate() {
+        let min_segments = if edge.closed || ends(edge).0 == ends(edge).1 {
+            3
+        } else if same_ends[&ends(edge)] > 1 {
+            2
+        } else {
+            1
+        };
+        let d = match refine[e] {
+            0 => discretise_exact(edge, nodes),
+            k => discretise_at_least(edge, nodes, &Scaled(size, 1.0 / k as f64), min_segments),
+        };
+        let on_boundary = edge.charts.1.is_none() || is_feature[e];
+        let n = d.points.len();
+        let mut ids = Vec::with_capacity(n);
+        for (k, &p) in d.points.iter().enumerate() {
+            let end_vertex = if edge.closed {
+                None
+            } else if k == 0 {
+                Some(edge.vertices[0])
+            } else if k + 1 == n {
+                Some(*edge.vertices.last().expect("edge vertices"))
+            } else {
+                None
+            };
+            let push = |lines: &mut Lines| {
+                lines.points.push(p);
+                lines.locked.push(false);
+                (lines.points.len() - 1) as u32
+            };
+            let id = match end_vertex {
+                Some(v) => match corner.get(&v) {
+                    Some(&id) => id,
+                    None => {
+                        let id = push(&mut lines);
+                        corner.insert(v, id);
+                        id
+                    }
+                },
+                None => push(&mut lines),
+            };
+            if on_boundary {
+                lines.locked[id as usize] = true;
+            }
+            ids.push(id);
+        }
+        lines.ids.push(ids);
+        lines.disc.push(d);
+    }
+    lines
+}
+
+/// A size field scaled by a constant.
+struct Scaled<'a>(&'a dyn SizeField, f64);
+
+impl SizeField for Scaled<'_> {
+    fn size(&self, p: Point) -> f64 {
+        self.0.size(p) * self.1
+    }
+}
+
+/// Each chart's points in its (u,v) plane: its lines' points (located on the
+/// mapped polyline) with the line segments as constraints, and its samples.
+fn chart_points(
+    atlas: &Atlas,
+    edges: &[ModelEdge],
+    lines: &Lines,
+    local_index: &[HashMap<u32, u32>],
+    samples: &[Sample],
+    tris: &[[u32; 3]],
+    first_sample: u32,
+) -> Vec<ChartPoints> {
+    let mut per_chart: Vec<ChartPoints> = vec![ChartPoints::default(); atlas.charts.len()];
+    let mut slot: Vec<HashMap<u32, usize>> = vec![HashMap::new(); atlas.charts.len()];
+    for (ei, e) in edges.iter().enumerate() {
+        let ids = &lines.ids[ei];
+        let d = &lines.disc[ei];
+        for chart in std::iter::once(e.charts.0).chain(e.charts.1) {
+            let c = chart as usize;
+            let uv = &atlas.charts[c].map.uv;
+            let local = &local_index[c];
+            let cp = &mut per_chart[c];
+            let mut idx = Vec::with_capacity(ids.len());
+            for (k, &id) in ids.iter().enumerate() {
+                let (seg, t) = d.location[k];
+                let v0 = e.vertices[seg];
+                let v1 = e.vertices[(seg + 1) % e.vertices.len()];
+                let (a, b) = (uv[local[&v0] as usize], uv[local[&v1] as usize]);
+                let p = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+                let i = *slot[c].entry(id).or_insert_with(|| {
+                    cp.ids.push(id);
+                    cp.uv.push(p);
+                    cp.ids.len() - 1
+                });
+                idx.push(i);
+            }
+            for w in idx.windows(2) {
+                cp.segments.push([w[0], w[1]]);
+            }
+            if e.closed {
+                cp.segments.push([idx[idx.len() - 1], idx[0]]);
+            }
+        }
+    }
+    for (k, s) in samples.iter().enumerate() {
+        let c = atlas.chart_of[s.triangle as usize] as usize;
+        let uv = &atlas.charts[c].map.uv;
+        let tri = tris[s.triangle as usize].map(|v| uv[local_index[c][&v] as usize]);
+        let p = [0, 1].map(|j| (0..3).map(|i| s.bary[i] * tri[i][j]).sum::<f64>());
+        per_chart[c].ids.push(first_sample + k as u32);
+        per_chart[c].uv.push(p);
+    }
+    per_chart
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::quality::kappa;
+    use crate::mesh::shapes::{self, Shape};
+    use crate::mesh::topology::{
+        boundary_loops, component_topology, inconsistent_edges, EdgeTopology,
+    };
+    use crate::mesh::weld::bbox_diagonal;
+    use crate::remesh::size::Uniform;
+
+    struct Summary {
+        genus: f64,
+        loops: usize,
+        boundary_edges: usize,
+        inconsistent: usize,
+        kmin: f64,
+        kmean: f64,
+    }
+
+    fn summary(points: &[Point], tris: &[[u32; 3]]) -> Summary {
+        let topo = EdgeTopology::build(tris);
+        let comps = component_topology(tris, &topo);
+        let ks: Vec<f64> = tris
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| points[v as usize]);
+                kappa(a, b, c)
+            })
+            .collect();
+        Summary {
+            genus: comps.iter().map(|c| c.genus).sum(),
+            loops: boundary_loops(tris, &topo).len(),
+            boundary_edges: topo.boundary_edges().count(),
+            inconsistent: inconsistent_edges(tris, &topo),
+            kmin: ks.iter().copied().fold(1.0, f64::min),
+            kmean: ks.iter().sum::<f64>() / ks.len() as f64,
+        }
+    }
+
+    /// Largest distance of an output node to the input surface, over the diagonal.
+    fn off_surface(input: &Shape, points: &[Point]) -> f64 {
+        let diag = bbox_diagonal(input.nodes.iter());
+        let proj = SurfaceProjector::new(&input.nodes, &input.triangles, diag / 20.0);
+        points
+            .iter()
+            .map(|&p| proj.project(p, None).distance)
+            .fold(0.0, f64::max)
+            / diag
+    }
+
+    fn expected_nodes(area: f64, delta: f64, genus: f64) -> f64 {
+        // closed surface: V = F/2 + 2 - 2G, F = area / (√3/4 δ²)
+        area / (3f64.sqrt() / 4.0 * delta * delta) / 2.0 + 2.0 - 2.0 * genus
+    }
+
+    fn remesh(s: &Shape, delta: f64) -> Remeshed {
+        remesh_surface(
+            &s.nodes,
+            &s.triangles,
+            &Uniform(delta),
+            &RemeshOptions::default(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn sphere_remeshed_to_a_known_size() {
+        let s = shapes::icosphere(1.0, 5);
+        let r = remesh(&s, 0.1);
+        let m = summary(&r.points, &r.tris);
+        assert_eq!(
+            (m.genus, m.loops, m.boundary_edges, m.inconsistent),
+            (0.0, 0, 0, 0)
+        );
+        let expected = expected_nodes(4.0 * std::f64::consts::PI, 0.1, 0.0);
+        let ratio = r.points.len() as f64 / expected;
+        assert!(
+            (0.9..=1.1).contains(&ratio),
+            "{} nodes, expected {expected:.0}",
+            r.points.len()
+        );
+        assert!(
+            m.kmin >= 0.65 && m.kmean >= 0.95,
+            "kappa {} / {}",
+            m.kmin,
+            m.kmean
+        );
+        assert!(off_surface(&s, &r.points) < 1e-9);
+    }
+
+    #[test]
+    fn torus_remeshed_to_a_known_size() {
+        let s = shapes::torus(1.0, 0.35, 120, 48);
+        let r = remesh(&s, 0.08);
+        let m = summary(&r.points, &r.tris);
+        assert_eq!(
+            (m.genus, m.loops, m.boundary_edges, m.inconsistent),
+            (1.0, 0, 0, 0)
+        );
+        let area = 4.0 * std::f64::consts::PI.powi(2) * 1.0 * 0.35;
+        let expected = expected_nodes(area, 0.08, 1.0);
+        let ratio = r.points.len() as f64 / expected;
+        assert!(
+            (0.9..=1.1).contains(&ratio),
+            "{} nodes, expected {expected:.0}",
+            r.points.len()
+        );
+        assert!(
+            m.kmin >= 0.65 && m.kmean >= 0.95,
+            "kappa {} / {}",
+            m.kmin,
+            m.kmean
+        );
+        assert!(off_surface(&s, &r.points) < 1e-9);
+    }
+
+    #[test]
+    fn open_cylinder_keeps_its_two_loops_and_their_nodes_on_the_rims() {
+        let s = shapes::open_cylinder(0.5, 2.0, 64, 64);
+        let r = remesh(&s, 0.1);
+        let m = summary(&r.points, &r.tris);
+        assert_eq!((m.genus, m.loops, m.inconsistent), (0.0, 2, 0));
+        let topo = EdgeTopology::build(&r.tris);
+        for l in boundary_loops(&r.tris, &topo) {
+            let z = r.points[l[0] as usize][2];
+            assert!(l
+                .iter()
+                .all(|&v| (r.points[v as usize][2] - z).abs() < 1e-12));
+        }
+        assert!(
+            m.kmin >= 0.65 && m.kmean >= 0.95,
+            "kappa {} / {}",
+            m.kmin,
+            m.kmean
+        );
+    }
+
+    #[test]
+    fn charts_share_their_interface_nodes() {
+        // before any optimisation, the stitched charts of a closed sphere form
+        // a closed surface: every interface edge has a face on both sides
+        let s = shapes::icosphere(1.0, 4);
+        let size = Uniform(0.15);
+        let proj = SurfaceProjector::new(&s.nodes, &s.triangles, 0.15);
+        let mut report = RemeshReport::default();
+        let init = initial_mesh(
+            &s.nodes,
+            &s.triangles,
+            &size,
+            &RemeshOptions::default(),
+            &proj,
+            &mut report,
+        )
+        .unwrap();
+        assert!(report.charts >= 2, "{} charts", report.charts);
+        let m = summary(&init.points, &init.tris);
+        assert_eq!((m.genus, m.boundary_edges, m.inconsistent), (0.0, 0, 0));
+        // and no node appears twice at the same place
+        let mut keys: Vec<[i64; 3]> = init
+            .tris
+            .iter()
+            .flatten()
+            .map(|&v| init.points[v as usize].map(|x| (x * 1e9).round() as i64))
+            .collect();
+        let used: std::collections::BTreeSet<u32> = init.tris.iter().flatten().copied().collect();
+        keys.sort();
+        keys.dedup();
+        assert_eq!(keys.len(), used.len());
+    }
+}

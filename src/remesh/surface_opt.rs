@@ -1,0 +1,454 @@
+//! Optimisation of the stitched mesh in 3-D, on the input surface (step 4 of
+//! the issue).
+//!
+//! Two stages. Sizing (a few rounds): split edges longer than 4/3 δ, collapse
+//! edges shorter than 4/5 δ, flip edges towards valence 6, relax nodes
+//! tangentially. Quality (until nothing improves): flips that raise the
+//! smaller κ of the two faces, node moves that raise the worst κ of the star,
+//! and collapses of the short edge of a bad face. Every moved or new node is
+//! projected onto the input surface; nodes on the input's boundary never move;
+//! chart interfaces are not special here, so the cuts leave no seam.
+
+use super::edit_mesh::{min_kappa, normal_cos, EditMesh};
+use super::project::SurfaceProjector;
+use super::size::SizeField;
+use crate::mesh::vec3::{cross, dist, dot, norm, sub};
+use crate::model::Point;
+
+/// What the optimiser did, for the report.
+#[derive(Debug, Clone, Default)]
+pub struct OptStats {
+    pub splits: usize,
+    pub collapses: usize,
+    pub flips: usize,
+    pub moves: usize,
+}
+
+pub struct Optimiser<'a> {
+    pub mesh: EditMesh,
+    pub projector: &'a SurfaceProjector<'a>,
+    pub size: &'a dyn SizeField,
+    pub stats: OptStats,
+}
+
+fn mid(a: Point, b: Point) -> Point {
+    [0, 1, 2].map(|k| (a[k] + b[k]) / 2.0)
+}
+
+/// A snap to a far input node must leave its star at least this good.
+const SNAP_MIN_KAPPA: f64 = 0.7;
+
+/// Faces of a new configuration keep (roughly) the orientation of the old.
+const MIN_NORMAL_COS: f64 = 0.5;
+
+impl<'a> Optimiser<'a> {
+    fn delta(&self, a: u32, b: u32) -> f64 {
+        self.size.size(mid(self.mesh.pos(a), self.mesh.pos(b)))
+    }
+
+    fn project(&self, p: Point, normal: Point) -> Point {
+        self.projector.project(p, Some(normal)).point
+    }
+
+    /// The whole schedule: `rounds` of sizing, then quality passes.
+    pub fn run(&mut self, rounds: usize) {
+        for _ in 0..rounds {
+            self.split_long();
+            self.collapse_short(0.0);
+            self.flip_valence();
+            self.smooth(false);
+            self.smooth(false);
+        }
+        self.improve_quality();
+    }
+
+    /// Flips, node moves and collapses until nothing improves (at most 8 rounds).
+    pub fn improve_quality(&mut self) {
+        for _ in 0..8 {
+            let changed = self.flip_quality() + self.smooth(true) + self.collapse_bad(0.5);
+            if changed == 0 {
+                break;
+            }
+        }
+    }
+
+    pub fn split_long(&mut self) -> usize {
+        let mut n = 0;
+        for [a, b] in self.mesh.edges() {
+            let (pa, pb) = (self.mesh.pos(a), self.mesh.pos(b));
+            if dist(pa, pb) <= 4.0 / 3.0 * self.delta(a, b) {
+                continue;
+            }
+            let fs = self.mesh.edge_faces(a, b);
+            if fs.len() != 2 || self.mesh.is_fixed(a, b) {
+                continue; // boundary and feature lines keep their discretisation
+            }
+            let normal = {
+                let (n1, n2) = (self.mesh.face_normal(fs[0]), self.mesh.face_normal(fs[1]));
+                [n1[0] + n2[0], n1[1] + n2[1], n1[2] + n2[2]]
+            };
+            let p = self.project(mid(pa, pb), normal);
+            if self.mesh.split(a, b, p).is_some() {
+                n += 1;
+            }
+        }
+        self.stats.splits += n;
+        n
+    }
+
+    /// Try merging a into b at p; accepted when the new faces keep their
+    /// orientation, no new edge exceeds 4/3 δ, and the worst κ of the new
+    /// faces is at least `min_quality` (or not below the old worst).
+    fn try_collapse(
+        &mut self,
+        a: u32,
+        b: u32,
+        p: Point,
+        min_quality: f64,
+        check_length: bool,
+    ) -> bool {
+        if self.mesh.locked[a as usize] || !self.mesh.link_condition(a, b) {
+            return false;
+        }
+        let result = self.mesh.collapse_result(a, b);
+        let mut old_faces: Vec<[u32; 3]> = self.mesh.vfaces[a as usize]
+            .iter()
+            .map(|&f| self.mesh.tris[f as usize])
+            .collect();
+        old_faces.extend(
+            self.mesh.vfaces[b as usize]
+                .iter()
+                .map(|&f| self.mesh.tris[f as usize]),
+        );
+        let pos = |v: u32| if v == b { p } else { self.mesh.pos(v) };
+        for (f, t) in &result {
+            let [x, y, z] = t.map(pos);
+            let n_new = cross(sub(y, x), sub(z, x));
+            if normal_cos(n_new, self.mesh.face_normal(*f)) < MIN_NORMAL_COS {
+                return false;
+            }
+            if check_length {
+                for &w in t {
+                    if w != b && dist(pos(w), p) > 4.0 / 3.0 * self.size.size(mid(pos(w), p)) {
+                        return false;
+                    }
+                }
+            }
+        }
+        // b's other faces move with b too
+        for &f in &self.mesh.vfaces[b as usize] {
+            let t = self.mesh.tris[f as usize];
+            if t.contains(&a) {
+                continue;
+            }
+            let [x, y, z] = t.map(pos);
+            if normal_cos(cross(sub(y, x), sub(z, x)), self.mesh.face_normal(f)) < MIN_NORMAL_COS {
+                return false;
+            }
+        }
+        let mut new_faces: Vec<[u32; 3]> = result.iter().map(|(_, t)| *t).collect();
+        new_faces.extend(
+            self.mesh.vfaces[b as usize]
+                .iter()
+                .map(|&f| self.mesh.tris[f as usize])
+                .filter(|t| !t.contains(&a)),
+        );
+        let q_new = min_kappa(&new_faces, pos);
+        let q_old = min_kappa(&old_faces, |v| self.mesh.pos(v));
+        if q_new < min_quality.min(q_old) {
+            return false;
+        }
+        self.mesh.collapse(a, b, p);
+        true
+    }
+
+    /// Where the merged node goes: on a locked end, else the projected midpoint.
+    fn collapse_target(&self, a: u32, b: u32) -> Option<(u32, u32, Point)> {
+        let (la, lb) = (self.mesh.locked[a as usize], self.mesh.locked[b as usize]);
+        match (la, lb) {
+            (true, true) => None,
+            (true, false) => Some((b, a, self.mesh.pos(a))),
+            (false, true) => Some((a, b, self.mesh.pos(b))),
+            (false, false) => {
+                let p = mid(self.mesh.pos(a), self.mesh.pos(b));
+                let n = self.mesh.vertex_normal(a);
+                Some((a, b, self.project(p, n)))
+            }
+        }
+    }
+
+    pub fn collapse_short(&mut self, min_quality: f64) -> usize {
+        let mut n = 0;
+        for [a, b] in self.mesh.edges() {
+            if self.mesh.edge_faces(a, b).is_empty() {
+                continue; // gone already
+            }
+            if dist(self.mesh.pos(a), self.mesh.pos(b)) >= 0.8 * self.delta(a, b) {
+                continue;
+            }
+            if let Some((from, to, p)) = self.collapse_target(a, b) {
+                if self.try_collapse(from, to, p, min_quality, true) {
+                    n += 1;
+                }
+            }
+        }
+        self.stats.collapses += n;
+        n
+    }
+
+    fn valence_target(&self, v: u32) -> i64 {
+        if self.mesh.is_boundary_vertex(v) {
+            4
+        } else {
+            6
+        }
+    }
+
+    /// Flip when it brings the four valences closer to their targets and the
+    /// new faces neither fold nor lose much quality.
+    pub fn flip_valence(&mut self) -> usize {
+        let mut n = 0;
+        for [a, b] in self.mesh.edges() {
+            let Some((t1, t2, f1, f2)) = self.mesh.flip_result(a, b) else {
+                continue;
+            };
+            let (c, d) = (t1[2], t1[1]);
+            let val = |v: u32| self.mesh.vfaces[v as usize].len() as i64;
+            let dev = |x: i64, v: u32| (x - self.valence_target(v)).pow(2);
+            let before = dev(val(a), a) + dev(val(b), b) + dev(val(c), c) + dev(val(d), d);
+            let after =
+                dev(val(a) - 1, a) + dev(val(b) - 1, b) + dev(val(c) + 1, c) + dev(val(d) + 1, d);
+            if after >= before || !self.flip_is_geometric(t1, t2, f1, f2) {
+                continue;
+            }
+            let q_old = self.mesh.face_kappa(f1).min(self.mesh.face_kappa(f2));
+            let q_new = min_kappa(&[t1, t2], |v| self.mesh.pos(v));
+            if q_new < 0.5 * q_old {
+                continue;
+            }
+            if self.mesh.flip(a, b) {
+                n += 1;
+            }
+        }
+        self.stats.flips += n;
+        n
+    }
+
+    /// The flipped pair does not fold: each new face agrees with the old
+    /// normals, and the dihedral between the new faces is no sharper than
+    /// between the old ones (or is mild).
+    fn flip_is_geometric(&self, t1: [u32; 3], t2: [u32; 3], f1: u32, f2: u32) -> bool {
+        let normal = |t: [u32; 3]| {
+            let [x, y, z] = t.map(|v| self.mesh.pos(v));
+            cross(sub(y, x), sub(z, x))
+        };
+        let (n1, n2) = (self.mesh.face_normal(f1), self.mesh.face_normal(f2));
+        let (m1, m2) = (normal(t1), normal(t2));
+        let avg = [n1[0] + n2[0], n1[1] + n2[1], n1[2] + n2[2]];
+        if normal_cos(m1, avg) < MIN_NORMAL_COS || normal_cos(m2, avg) < MIN_NORMAL_COS {
+            return false;
+        }
+        normal_cos(m1, m2) >= normal_cos(n1, n2).min(0.9)
+    }
+
+    /// Flip when the smaller κ of the pair increases.
+    pub fn flip_quality(&mut self) -> usize {
+        let mut n = 0;
+        for [a, b] in self.mesh.edges() {
+            let Some((t1, t2, f1, f2)) = self.mesh.flip_result(a, b) else {
+                continue;
+            };
+            let q_old = self.mesh.face_kappa(f1).min(self.mesh.face_kappa(f2));
+            let q_new = min_kappa(&[t1, t2], |v| self.mesh.pos(v));
+            if q_new > q_old + 1e-3
+                && self.flip_is_geometric(t1, t2, f1, f2)
+                && self.mesh.flip(a, b)
+            {
+                n += 1;
+            }
+        }
+        self.stats.flips += n;
+        n
+    }
+
+    /// Star quality of v if it sat at p, or None when a face would fold.
+    fn star_quality(&self, v: u32, p: Point) -> Option<f64> {
+        let mut q = 1.0f64;
+        for &f in &self.mesh.vfaces[v as usize] {
+            let t = self.mesh.tris[f as usize];
+            let [x, y, z] = t.map(|w| if w == v { p } else { self.mesh.pos(w) });
+            let n_new = cross(sub(y, x), sub(z, x));
+            if normal_cos(n_new, self.mesh.face_normal(f)) < MIN_NORMAL_COS {
+                return None;
+            }
+            q = q.min(crate::mesh::quality::kappa(x, y, z));
+        }
+        Some(q)
+    }
+
+    /// Tangential relaxation of every free node. With `quality_only`, a node
+    /// moves only when its star's worst κ is below 0.9 and the move raises it.
+    pub fn smooth(&mut self, quality_only: bool) -> usize {
+        let mut n = 0;
+        for v in 0..self.mesh.points.len() as u32 {
+            if self.mesh.locked[v as usize] || self.mesh.vfaces[v as usize].is_empty() {
+                continue;
+            }
+            let p = self.mesh.pos(v);
+            let q_old = self.star_quality(v, p).unwrap_or(0.0);
+            if quality_only && q_old >= 0.9 {
+                continue;
+            }
+            let normal = self.mesh.vertex_normal(v);
+            let mut candidates = vec![self.centroid(v)];
+            if quality_only {
+                candidates.push(self.ideal_position(v));
+            }
+            let mut best: Option<(Point, f64)> = None;
+            for c in candidates {
+                let step = sub(c, p);
+                let tangential = {
+                    let s = dot(step, normal);
+                    [0, 1, 2].map(|k| step[k] - s * normal[k])
+                };
+                for lambda in [1.0, 0.5, 0.25] {
+                    let target = [0, 1, 2].map(|k| p[k] + lambda * tangential[k]);
+                    let q = self.project(target, normal);
+                    let Some(quality) = self.star_quality(v, q) else {
+                        continue;
+                    };
+                    if best.is_none_or(|(_, b)| quality > b) {
+                        best = Some((q, quality));
+                    }
+                    if !quality_only {
+                        break;
+                    }
+                }
+            }
+            if let Some((q, quality)) = best {
+                if !quality_only || quality > q_old + 1e-4 {
+                    self.mesh.points[v as usize] = q;
+                    n += 1;
+                }
+            }
+        }
+        self.stats.moves += n;
+        n
+    }
+
+    /// Area-weighted centroid of the one-ring's face centroids.
+    fn centroid(&self, v: u32) -> Point {
+        let mut c = [0.0; 3];
+        let mut w = 0.0;
+        for &f in &self.mesh.vfaces[v as usize] {
+            let [x, y, z] = self.mesh.face_points(f);
+            let a = norm(self.mesh.face_normal(f)).max(1e-300);
+            for k in 0..3 {
+                c[k] += a * (x[k] + y[k] + z[k]) / 3.0;
+            }
+            w += a;
+        }
+        c.map(|x| x / w)
+    }
+
+    /// The mean, over v's faces, of the apex that would make each face
+    /// equilateral on its opposite edge (in the face's plane).
+    fn ideal_position(&self, v: u32) -> Point {
+        let mut c = [0.0; 3];
+        let mut count = 0.0;
+        for &f in &self.mesh.vfaces[v as usize] {
+            let t = self.mesh.tris[f as usize];
+            let k = t.iter().position(|&w| w == v).expect("v in face");
+            let (x, y) = (self.mesh.pos(t[(k + 1) % 3]), self.mesh.pos(t[(k + 2) % 3]));
+            let n = self.mesh.face_normal(f);
+            let ln = norm(n);
+            if ln == 0.0 {
+                continue;
+            }
+            let e = sub(y, x);
+            // in-plane direction from edge xy towards v (faces are (v, x, y) counter-clockwise)
+            let perp = cross(n.map(|a| a / ln), e);
+            let m = mid(x, y);
+            let h = 3f64.sqrt() / 2.0;
+            for k in 0..3 {
+                c[k] += m[k] + h * perp[k];
+            }
+            count += 1.0;
+        }
+        if count == 0.0 {
+            return self.mesh.pos(v);
+        }
+        c.map(|x| x / count)
+    }
+
+    /// Fidelity: input nodes farther than `fraction` × δ from the mesh (a
+    /// bump or crest that the chords cut off) pull the nearest free node of
+    /// the face above them onto themselves, when its star stays unfolded
+    /// with κ ≥ SNAP_MIN_KAPPA; that node is then locked. Returns the nodes moved.
+    pub fn snap_to_far_input(&mut self, input: &[Point], fraction: f64) -> usize {
+        let (pts, tris, old) = self.mesh.compact();
+        if tris.is_empty() {
+            return 0;
+        }
+        let cell = self.size.size(pts[0]);
+        let proj = SurfaceProjector::new(&pts, &tris, cell);
+        let mut far: Vec<(f64, Point, u32)> = input
+            .iter()
+            .filter_map(|&p| {
+                let f = proj.project(p, None);
+                let excess = f.distance / self.size.size(p);
+                (excess > fraction).then_some((excess, p, f.triangle))
+            })
+            .collect();
+        far.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut n = 0;
+        for (_, p, t) in far {
+            let mut candidates: Vec<u32> = tris[t as usize].map(|v| old[v as usize]).to_vec();
+            candidates
+                .sort_by(|&a, &b| dist(self.mesh.pos(a), p).total_cmp(&dist(self.mesh.pos(b), p)));
+            for v in candidates {
+                if self.mesh.locked[v as usize] || self.mesh.vfaces[v as usize].is_empty() {
+                    continue;
+                }
+                if self.star_quality(v, p).is_some_and(|q| q >= SNAP_MIN_KAPPA) {
+                    self.mesh.points[v as usize] = p;
+                    self.mesh.locked[v as usize] = true;
+                    n += 1;
+                    break;
+                }
+            }
+        }
+        self.stats.moves += n;
+        n
+    }
+
+    /// Collapse the shortest edge of faces with κ below `threshold` when that
+    /// raises the local worst κ.
+    pub fn collapse_bad(&mut self, threshold: f64) -> usize {
+        let mut n = 0;
+        for f in 0..self.mesh.tris.len() as u32 {
+            if !self.mesh.alive[f as usize] || self.mesh.face_kappa(f) >= threshold {
+                continue;
+            }
+            let t = self.mesh.tris[f as usize];
+            let mut edges: Vec<(f64, u32, u32)> = (0..3)
+                .map(|k| {
+                    let (a, b) = (t[k], t[(k + 1) % 3]);
+                    (dist(self.mesh.pos(a), self.mesh.pos(b)), a, b)
+                })
+                .collect();
+            edges.sort_by(|x, y| x.0.total_cmp(&y.0));
+            let q = self.mesh.face_kappa(f);
+            for &(_, a, b) in &edges[..1] {
+                if let Some((from, to, p)) = self.collapse_target(a, b) {
+                    if self.try_collapse(from, to, p, q + 1e-3, false) {
+                        n += 1;
+                        break;
+                    }
+                }
+            }
+        }
+        self.stats.collapses += n;
+        n
+    }
+}
