@@ -16,8 +16,23 @@ use crate::mesh::topology::EdgeTopology;
 use crate::mesh::vec3::{cross, dist, dot, norm, sub};
 use crate::model::Point;
 
-/// Patch label of every triangle (0..n, in order of first triangle).
-pub fn feature_patches(nodes: &[Point], tris: &[[u32; 3]], angle: f64, min_area: f64) -> Vec<u32> {
+/// Sharp edges whose length × δ covers more than this share of the area are
+/// not creases but noise at a finer scale than δ (the staircase of marching
+/// cubes has a 90° edge on every voxel step).
+pub const MAX_FEATURE_COVER: f64 = 0.2;
+
+/// Patch label of every triangle (0..n, in order of first triangle), or None
+/// when the sharp edges are so many that they are noise (see
+/// `max_cover`, normally `MAX_FEATURE_COVER`). `delta`: the mesh size;
+/// patches smaller than δ² merge.
+pub fn feature_patches(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    angle: f64,
+    delta: f64,
+    max_cover: f64,
+) -> Option<Vec<u32>> {
+    let min_area = delta * delta;
     let n = tris.len();
     let topo = EdgeTopology::build(tris);
     let normals: Vec<Point> = tris
@@ -55,6 +70,17 @@ pub fn feature_patches(nodes: &[Point], tris: &[[u32; 3]], angle: f64, min_area:
                 }
             }
         }
+    }
+    let sharp_length: f64 = sharp.iter().map(|s| s.2).sum();
+    let total_area: f64 = tris
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| nodes[v as usize]);
+            triangle_area(a, b, c)
+        })
+        .sum();
+    if sharp_length * delta > max_cover * total_area {
+        return None;
     }
     // merge small patches, smallest first, until none is left
     loop {
@@ -112,7 +138,7 @@ pub fn feature_patches(nodes: &[Point], tris: &[[u32; 3]], angle: f64, min_area:
         }
         out.push(label[r]);
     }
-    out
+    Some(out)
 }
 
 #[cfg(test)]
@@ -123,19 +149,50 @@ mod tests {
     #[test]
     fn a_box_has_six_patches_and_a_sphere_one() {
         let (b, _) = shapes::box_surface([0.0; 3], [1.0; 3], 4);
-        let p = feature_patches(&b.nodes, &b.triangles, 40f64.to_radians(), 0.0);
+        let p = feature_patches(
+            &b.nodes,
+            &b.triangles,
+            40f64.to_radians(),
+            0.1,
+            MAX_FEATURE_COVER,
+        )
+        .unwrap();
         assert_eq!(p.iter().max().unwrap() + 1, 6);
         let s = shapes::icosphere(1.0, 3);
-        let p = feature_patches(&s.nodes, &s.triangles, 40f64.to_radians(), 0.0);
+        let p = feature_patches(
+            &s.nodes,
+            &s.triangles,
+            40f64.to_radians(),
+            0.1,
+            MAX_FEATURE_COVER,
+        )
+        .unwrap();
         assert!(p.iter().all(|&l| l == 0));
+        // a staircase: at δ = 1 the cube's 12 edges (length 12) cover more than
+        // a fifth of its area (6): noise at that scale
+        assert!(feature_patches(
+            &b.nodes,
+            &b.triangles,
+            40f64.to_radians(),
+            1.0,
+            MAX_FEATURE_COVER
+        )
+        .is_none());
     }
 
     #[test]
     fn small_patches_are_merged_into_a_neighbour() {
         let (b, _) = shapes::box_surface([0.0; 3], [1.0, 1.0, 0.1], 4);
-        // the four thin sides (area 0.1 each) fall below the limit; the big
-        // faces (area 1) stay apart... until they absorb the sides
-        let p = feature_patches(&b.nodes, &b.triangles, 40f64.to_radians(), 0.2);
+        // the four thin sides (area 0.1 each) fall below δ² = 0.2; the big
+        // faces absorb them
+        let p = feature_patches(
+            &b.nodes,
+            &b.triangles,
+            40f64.to_radians(),
+            0.2f64.sqrt(),
+            f64::INFINITY,
+        )
+        .unwrap();
         let n = p.iter().max().unwrap() + 1;
         assert!(n <= 2, "{n} patches");
     }

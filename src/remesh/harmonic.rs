@@ -199,6 +199,24 @@ pub fn map_to_disk(
     }
     let disk = std::f64::consts::PI;
     let (mut flipped, mut crowded, mut min_area) = (0, 0, f64::INFINITY);
+    // Fans count too: with holes, every chart triangle can be positive while
+    // the image wraps over itself; the fans then come out inverted.
+    let uv_of = |v: u32| -> [f64; 2] {
+        let v = v as usize;
+        if v < nodes.len() {
+            uv[v]
+        } else {
+            match fixed[v] {
+                Some(x) => x,
+                None => [sol[0][index[v]], sol[1][index[v]]],
+            }
+        }
+    };
+    for t in &all_tris[tris.len()..] {
+        if uv_area(uv_of(t[0]), uv_of(t[1]), uv_of(t[2])) <= 0.0 {
+            flipped += 1;
+        }
+    }
     for t in tris {
         let a = uv_area(uv[t[0] as usize], uv[t[1] as usize], uv[t[2] as usize]);
         min_area = min_area.min(a);

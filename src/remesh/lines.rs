@@ -82,6 +82,11 @@ pub fn model_edges(tris: &[[u32; 3]], chart_of: &[u32]) -> Vec<ModelEdge> {
                     edges[e][0]
                 };
                 if next == start {
+                    // back at a corner: an open edge from the corner to itself
+                    if is_corner(start) {
+                        vs.push(next);
+                        return (vs, false);
+                    }
                     return (vs, true);
                 }
                 vs.push(next);

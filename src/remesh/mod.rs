@@ -121,6 +121,12 @@ pub fn remesh_compound(
     let out = surface::remesh_surface(&local.points, &local.tris, field, &opts)
         .map_err(|e| Error::other(format!("Compound Surface {}: {e}", compound.tag)))?;
     let r = &out.report;
+    if r.features_ignored {
+        log::info(&format!(
+            "Compound Surface {}: sharp edges are everywhere at this size (a staircase, not creases): no feature lines kept",
+            compound.tag
+        ));
+    }
     log::info(&format!(
         "Compound Surface {}: {} charts, {} triangles -> {} triangles ({} nodes); atlas {:.2} s, lines {:.2} s, points {:.2} s, planar {:.2} s, optimisation {:.2} s",
         compound.tag,

@@ -64,24 +64,70 @@ pub fn triangulate(
     points: &ChartPoints,
     sign: f64,
 ) -> Result<(Vec<[u32; 3]>, Vec<u32>), PlanarError> {
-    let verts: Vec<Vertex> = points
-        .ids
+    // An interior point that lands exactly on another in a crowded part of
+    // the map is left out (it is not needed); line points must all be there.
+    let mut on_line = vec![false; points.ids.len()];
+    for s in &points.segments {
+        on_line[s[0]] = true;
+        on_line[s[1]] = true;
+    }
+    let mut seen: std::collections::HashSet<[u64; 2]> = Default::default();
+    let mut keep = vec![true; points.ids.len()];
+    for (i, uv) in points.uv.iter().enumerate() {
+        if on_line[i] {
+            seen.insert(uv.map(f64::to_bits));
+        }
+    }
+    let mut dropped = Vec::new();
+    for (i, uv) in points.uv.iter().enumerate() {
+        if !on_line[i] && !seen.insert(uv.map(f64::to_bits)) {
+            keep[i] = false;
+            dropped.push(points.ids[i]);
+        }
+    }
+    let mut new_index = vec![usize::MAX; points.ids.len()];
+    let mut verts: Vec<Vertex> = Vec::with_capacity(points.ids.len());
+    for (i, (&id, &[u, v])) in points.ids.iter().zip(&points.uv).enumerate() {
+        if keep[i] {
+            new_index[i] = verts.len();
+            verts.push(Vertex {
+                pos: Point2::new(u, v),
+                id,
+            });
+        }
+    }
+    let segments: Vec<[usize; 2]> = points
+        .segments
         .iter()
-        .zip(&points.uv)
-        .map(|(&id, &[u, v])| Vertex {
-            pos: Point2::new(u, v),
-            id,
-        })
+        .map(|s| [new_index[s[0]], new_index[s[1]]])
         .collect();
     let n = verts.len();
     let mut conflicts = 0usize;
-    let cdt = ConstrainedDelaunayTriangulation::<Vertex>::try_bulk_load_cdt(
-        verts,
-        points.segments.clone(),
-        |_| conflicts += 1,
-    )
+    let debug_uv: Vec<[f64; 2]> = if std::env::var_os("HARMESH_DEBUG").is_some() {
+        verts.iter().map(|v| [v.pos.x, v.pos.y]).collect()
+    } else {
+        Vec::new()
+    };
+    let cdt = ConstrainedDelaunayTriangulation::<Vertex>::try_bulk_load_cdt(verts, segments, |e| {
+        conflicts += 1;
+        if !debug_uv.is_empty() {
+            eprintln!(
+                "conflict {e:?}: {:?} -> {:?}",
+                debug_uv[e[0]], debug_uv[e[1]]
+            );
+        }
+    })
     .map_err(|e| PlanarError::Other(format!("the (u,v) triangulation failed: {e:?}")))?;
     if cdt.num_vertices() != n {
+        if std::env::var_os("HARMESH_DEBUG").is_some() {
+            let mut m: std::collections::HashMap<[u64; 2], Vec<u32>> = Default::default();
+            for (id, uv) in points.ids.iter().zip(&points.uv) {
+                m.entry(uv.map(f64::to_bits)).or_default().push(*id);
+            }
+            for (k, ids) in m.iter().filter(|(_, v)| v.len() > 1) {
+                eprintln!("coincident ids {ids:?} at {:?}", k.map(f64::from_bits));
+            }
+        }
         return Err(PlanarError::Other(format!(
             "{} point(s) coincide in (u,v): the map is too crowded there",
             n - cdt.num_vertices()
@@ -151,11 +197,12 @@ pub fn triangulate(
             });
         }
     }
-    let unused = cdt
+    let mut unused: Vec<u32> = cdt
         .vertices()
         .filter(|v| !used[v.fix().index()])
         .map(|v| v.data().id)
         .collect();
+    unused.extend(dropped);
     Ok((tris, unused))
 }
 
@@ -220,9 +267,18 @@ mod tests {
     }
 
     #[test]
-    fn coincident_points_are_an_error() {
+    fn a_coincident_interior_point_is_left_out() {
         let mut pts = square_with_hole();
         pts.uv[9] = pts.uv[8];
+        let (tris, unused) = triangulate(&pts, 1.0).unwrap();
+        assert_eq!(unused, vec![109]);
+        assert!(tris.iter().flatten().all(|&v| v != 109));
+    }
+
+    #[test]
+    fn coincident_line_points_are_an_error() {
+        let mut pts = square_with_hole();
+        pts.uv[4] = pts.uv[0];
         let e = triangulate(&pts, 1.0).unwrap_err();
         assert!(e.to_string().contains("coincide"), "{e}");
     }

@@ -72,16 +72,27 @@ impl<'a> SurfaceProjector<'a> {
     /// Searches outward ring by ring until something is found.
     pub fn project(&self, p: Point, hint: Option<Point>) -> Foot {
         let centre = Self::key(p, self.cell);
+        // distance from p to the walls of its own cell
+        let wall = (0..3)
+            .map(|k| {
+                let lo = centre[k] as f64 * self.cell;
+                (p[k] - lo).min(lo + self.cell - p[k])
+            })
+            .fold(f64::INFINITY, f64::min)
+            .max(0.0);
         let mut best: Option<Foot> = None;
         let mut best_any: Option<Foot> = None;
-        for ring in 1..64i32 {
-            for i in -ring..=ring {
-                for j in -ring..=ring {
-                    for k in -ring..=ring {
-                        let on_shell = i.abs() == ring || j.abs() == ring || k.abs() == ring;
-                        if ring > 1 && !on_shell {
-                            continue;
-                        }
+        for r in 0..64i32 {
+            for i in -r..=r {
+                for j in -r..=r {
+                    // only the shell of the (2r+1)^3 block is new
+                    let full = i.abs() == r || j.abs() == r;
+                    let ks: &mut dyn Iterator<Item = i32> = if full {
+                        &mut (-r..=r)
+                    } else {
+                        &mut [-r, r].into_iter()
+                    };
+                    for k in ks {
                         let key = [centre[0] + i, centre[1] + j, centre[2] + k];
                         let Some(list) = self.grid.get(&key) else {
                             continue;
@@ -107,14 +118,15 @@ impl<'a> SurfaceProjector<'a> {
                     }
                 }
             }
-            // everything within (ring - 1) cells has been seen
-            let reach = (ring - 1) as f64 * self.cell;
+            // every triangle within this distance of p has been seen
+            let covered = r as f64 * self.cell + wall;
             if let Some(f) = best {
-                if f.distance <= reach.max(self.cell) {
+                if f.distance <= covered {
                     return f;
                 }
             }
-            if hint.is_some() && ring >= 3 {
+            // a hint that nothing nearby satisfies: take the closest anyway
+            if hint.is_some() && r >= 2 {
                 if let Some(f) = best.or(best_any) {
                     return f;
                 }
@@ -126,6 +138,19 @@ impl<'a> SurfaceProjector<'a> {
             distance: 0.0,
         })
     }
+}
+
+/// A grid cell size for `SurfaceProjector` over `tris`: twice the mean edge
+/// length (a few triangles per cell), but not below `floor`.
+pub fn cell_size(nodes: &[Point], tris: &[[u32; 3]], floor: f64) -> f64 {
+    let mut sum = 0.0;
+    for t in tris {
+        for k in 0..3 {
+            sum += norm(sub(nodes[t[k] as usize], nodes[t[(k + 1) % 3] as usize]));
+        }
+    }
+    let mean = sum / (3 * tris.len()).max(1) as f64;
+    (2.0 * mean).max(floor)
 }
 
 /// The point of triangle abc closest to p (Ericson's region tests).

@@ -13,11 +13,11 @@ use rayon::prelude::*;
 
 use super::atlas::{build_atlas_in_patches, Atlas, AtlasOptions};
 use super::edit_mesh::EditMesh;
-use super::features::feature_patches;
+use super::features::{feature_patches, MAX_FEATURE_COVER};
 use super::harmonic::uv_area;
 use super::lines::{discretise_at_least, discretise_exact, model_edges, Discretisation, ModelEdge};
 use super::planar::{triangulate, ChartPoints, PlanarError};
-use super::project::SurfaceProjector;
+use super::project::{cell_size, SurfaceProjector};
 use super::sampling::{poisson_disk, Sample};
 use super::size::SizeField;
 use super::surface_opt::{OptStats, Optimiser};
@@ -51,6 +51,8 @@ impl Default for RemeshOptions {
 pub struct RemeshReport {
     pub patches: usize,
     pub feature_lines: usize,
+    /// Sharp edges were found everywhere (staircase noise) and ignored.
+    pub features_ignored: bool,
     pub charts: usize,
     pub model_edges: usize,
     pub line_points: usize,
@@ -95,8 +97,8 @@ pub fn remesh_surface(
     opts: &RemeshOptions,
 ) -> Result<Remeshed, String> {
     let mut report = RemeshReport::default();
-    let cell = size.size(nodes.first().copied().unwrap_or([0.0; 3]));
-    let projector = SurfaceProjector::new(nodes, tris, cell);
+    let delta0 = size.size(nodes.first().copied().unwrap_or([0.0; 3]));
+    let projector = SurfaceProjector::new(nodes, tris, cell_size(nodes, tris, delta0 / 8.0));
     let initial = initial_mesh(nodes, tris, size, opts, &projector, &mut report)?;
 
     // optimisation on the input surface
@@ -161,7 +163,10 @@ pub fn initial_mesh(
             let d0 = size
                 .uniform()
                 .unwrap_or_else(|| size.size(nodes.first().copied().unwrap_or([0.0; 3])));
-            feature_patches(nodes, tris, angle, d0 * d0)
+            feature_patches(nodes, tris, angle, d0, MAX_FEATURE_COVER).unwrap_or_else(|| {
+                report.features_ignored = true;
+                vec![0; tris.len()]
+            })
         }
         _ => vec![0; tris.len()],
     };

@@ -311,7 +311,7 @@ impl<'a> Optimiser<'a> {
                     let s = dot(step, normal);
                     [0, 1, 2].map(|k| step[k] - s * normal[k])
                 };
-                for lambda in [1.0, 0.5, 0.25] {
+                for lambda in [1.0, 0.5] {
                     let target = [0, 1, 2].map(|k| p[k] + lambda * tangential[k]);
                     let q = self.project(target, normal);
                     let Some(quality) = self.star_quality(v, q) else {
@@ -390,7 +390,7 @@ impl<'a> Optimiser<'a> {
         if tris.is_empty() {
             return 0;
         }
-        let cell = self.size.size(pts[0]);
+        let cell = super::project::cell_size(&pts, &tris, 0.0);
         let proj = SurfaceProjector::new(&pts, &tris, cell);
         let mut far: Vec<(f64, Point, u32)> = input
             .iter()
