@@ -118,8 +118,15 @@ pub fn remesh_compound(
     } else {
         size.as_ref()
     };
-    let out = surface::remesh_surface(&local.points, &local.tris, field, &opts)
-        .map_err(|e| Error::other(format!("Compound Surface {}: {e}", compound.tag)))?;
+    // a spinner on stderr, drawn only when stderr is a terminal
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    let tag = compound.tag;
+    let progress = |stage: &str| bar.set_message(format!("Compound Surface {tag}: {stage}"));
+    let result = surface::remesh_surface(&local.points, &local.tris, field, &opts, &progress);
+    bar.finish_and_clear();
+    let out =
+        result.map_err(|e| Error::other(format!("Compound Surface {}: {e}", compound.tag)))?;
     let r = &out.report;
     if r.features_ignored {
         log::info(&format!(

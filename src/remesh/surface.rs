@@ -89,17 +89,21 @@ pub struct InitialMesh {
     pub fixed_edges: Vec<[u32; 2]>,
 }
 
-/// Remesh a surface at the size `size`.
+/// Remesh a surface at the size `size`. `progress` is told the name of each
+/// stage as it starts (for a progress display).
 pub fn remesh_surface(
     nodes: &[Point],
     tris: &[[u32; 3]],
     size: &dyn SizeField,
     opts: &RemeshOptions,
+    progress: &dyn Fn(&str),
 ) -> Result<Remeshed, String> {
     let mut report = RemeshReport::default();
     let delta0 = size.size(nodes.first().copied().unwrap_or([0.0; 3]));
     let projector = SurfaceProjector::new(nodes, tris, cell_size(nodes, tris, delta0 / 8.0));
+    progress("atlas, lines, points, (u,v) triangulations");
     let initial = initial_mesh(nodes, tris, size, opts, &projector, &mut report)?;
+    progress("optimisation on the input surface");
 
     // optimisation on the input surface
     let clock = Instant::now();
@@ -567,6 +571,7 @@ mod tests {
             &s.triangles,
             &Uniform(delta),
             &RemeshOptions::default(),
+            &|_| {},
         )
         .unwrap()
     }
@@ -641,6 +646,36 @@ mod tests {
             m.kmin,
             m.kmean
         );
+    }
+
+    #[test]
+    fn two_tubes_side_by_side_stay_apart() {
+        // a gap of a tenth of δ: projections and splits must not jump across
+        let a = shapes::open_cylinder(0.5, 3.0, 48, 48);
+        let mut nodes = a.nodes.clone();
+        let mut tris = a.triangles.clone();
+        let n = nodes.len() as u32;
+        nodes.extend(a.nodes.iter().map(|p| [p[0] + 1.02, p[1], p[2]]));
+        tris.extend(a.triangles.iter().map(|t| t.map(|v| v + n)));
+        let r = remesh_surface(
+            &nodes,
+            &tris,
+            &Uniform(0.2),
+            &RemeshOptions::default(),
+            &|_| {},
+        )
+        .unwrap();
+        let topo = EdgeTopology::build(&r.tris);
+        let comps = component_topology(&r.tris, &topo);
+        assert_eq!(comps.len(), 2);
+        assert!(comps
+            .iter()
+            .all(|c| c.genus == 0.0 && c.boundary_loops == 2));
+        // every triangle lies on one tube: its nodes are on the same side of x = 0.51
+        assert!(r.tris.iter().all(|t| {
+            let side = t.map(|v| r.points[v as usize][0] > 0.51);
+            side[0] == side[1] && side[1] == side[2]
+        }));
     }
 
     #[test]

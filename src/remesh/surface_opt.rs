@@ -88,6 +88,27 @@ impl<'a> Optimiser<'a> {
                 [n1[0] + n2[0], n1[1] + n2[1], n1[2] + n2[2]]
             };
             let p = self.project(mid(pa, pb), normal);
+            // the four new faces must keep the orientation of the two old
+            // ones: a midpoint that lands on a nearby other part of the
+            // surface (two vessels side by side) would build a membrane
+            let folds = fs.iter().any(|&f| {
+                let old = self.mesh.face_normal(f);
+                let t = self.mesh.tris[f as usize];
+                (0..3).any(|k| {
+                    let (x, y) = (t[k], t[(k + 1) % 3]);
+                    if !((x == a && y == b) || (x == b && y == a)) {
+                        return false;
+                    }
+                    let z = t[(k + 2) % 3];
+                    let (px, py, pz) = (self.mesh.pos(x), self.mesh.pos(y), self.mesh.pos(z));
+                    let n1 = cross(sub(p, px), sub(pz, px));
+                    let n2 = cross(sub(py, p), sub(pz, p));
+                    normal_cos(n1, old) < MIN_NORMAL_COS || normal_cos(n2, old) < MIN_NORMAL_COS
+                })
+            });
+            if folds {
+                continue;
+            }
             if self.mesh.split(a, b, p).is_some() {
                 n += 1;
             }
