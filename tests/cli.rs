@@ -24,13 +24,8 @@ fn seed_script_meshes_in_2d_and_writes_msh41() {
         "{}",
         m.triangles.len()
     );
-    let kmin = m
-        .triangles
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|v| m.nodes[v as usize]);
-            harmesh::mesh::quality::kappa(a, b, c)
-        })
+    let kmin = harmesh::mesh::quality::triangle_kappas(&m.nodes, &m.triangles)
+        .into_iter()
         .fold(1.0, f64::min);
     assert!(kmin >= 0.65, "kappa min {kmin}");
 }

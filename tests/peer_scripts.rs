@@ -73,14 +73,7 @@ fn every_peer_script_runs_with_2() {
         assert!(o.status.success(), "{rel}: {}", stderr(&o));
         let m = parse_msh(&std::fs::read_to_string(&target).unwrap()).unwrap();
         if expected.1 == REMESHED {
-            let ks: Vec<f64> = m
-                .triangles
-                .iter()
-                .map(|t| {
-                    let [a, b, c] = t.map(|v| m.nodes[v as usize]);
-                    harmesh::mesh::quality::kappa(a, b, c)
-                })
-                .collect();
+            let ks = harmesh::mesh::quality::triangle_kappas(&m.nodes, &m.triangles);
             let mean = ks.iter().sum::<f64>() / ks.len().max(1) as f64;
             assert!(mean >= 0.9, "{rel}: kappa mean {mean}");
         } else if let Some(n) = expected.1 {

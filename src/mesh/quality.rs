@@ -21,6 +21,16 @@ pub fn kappa(a: Point, b: Point, c: Point) -> f64 {
     4.0 * area2 * area2 / denom
 }
 
+/// κ of every triangle of a mesh.
+pub fn triangle_kappas(points: &[Point], tris: &[[u32; 3]]) -> Vec<f64> {
+    tris.iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| points[v as usize]);
+            kappa(a, b, c)
+        })
+        .collect()
+}
+
 pub fn triangle_area(a: Point, b: Point, c: Point) -> f64 {
     0.5 * norm(cross(sub(b, a), sub(c, a)))
 }

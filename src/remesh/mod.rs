@@ -147,14 +147,7 @@ pub fn remesh_compound(
         r.seconds_planar,
         r.seconds_optimise
     ));
-    let kappas: Vec<f64> = out
-        .tris
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|v| out.points[v as usize]);
-            crate::mesh::quality::kappa(a, b, c)
-        })
-        .collect();
+    let kappas = crate::mesh::quality::triangle_kappas(&out.points, &out.tris);
     let report = CompoundReport {
         tag: compound.tag,
         input_triangles: all.len(),

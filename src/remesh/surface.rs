@@ -512,7 +512,6 @@ fn chart_points(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::quality::kappa;
     use crate::mesh::shapes::{self, Shape};
     use crate::mesh::topology::{
         boundary_loops, component_topology, inconsistent_edges, EdgeTopology,
@@ -532,13 +531,7 @@ mod tests {
     fn summary(points: &[Point], tris: &[[u32; 3]]) -> Summary {
         let topo = EdgeTopology::build(tris);
         let comps = component_topology(tris, &topo);
-        let ks: Vec<f64> = tris
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|v| points[v as usize]);
-                kappa(a, b, c)
-            })
-            .collect();
+        let ks = crate::mesh::quality::triangle_kappas(points, tris);
         Summary {
             genus: comps.iter().map(|c| c.genus).sum(),
             loops: boundary_loops(tris, &topo).len(),
@@ -576,16 +569,16 @@ mod tests {
         .unwrap()
     }
 
-    #[test]
-    fn sphere_remeshed_to_a_known_size() {
-        let s = shapes::icosphere(1.0, 5);
-        let r = remesh(&s, 0.1);
+    /// Remesh a closed shape of known area and genus at δ and check the
+    /// topology, the node count (±10 %), κ and that nodes are on the input.
+    fn check_closed(s: &Shape, delta: f64, area: f64, genus: f64) {
+        let r = remesh(s, delta);
         let m = summary(&r.points, &r.tris);
         assert_eq!(
             (m.genus, m.loops, m.boundary_edges, m.inconsistent),
-            (0.0, 0, 0, 0)
+            (genus, 0, 0, 0)
         );
-        let expected = expected_nodes(4.0 * std::f64::consts::PI, 0.1, 0.0);
+        let expected = expected_nodes(area, delta, genus);
         let ratio = r.points.len() as f64 / expected;
         assert!(
             (0.9..=1.1).contains(&ratio),
@@ -598,33 +591,23 @@ mod tests {
             m.kmin,
             m.kmean
         );
-        assert!(off_surface(&s, &r.points) < 1e-9);
+        assert!(off_surface(s, &r.points) < 1e-9);
+    }
+
+    #[test]
+    fn sphere_remeshed_to_a_known_size() {
+        check_closed(
+            &shapes::icosphere(1.0, 5),
+            0.1,
+            4.0 * std::f64::consts::PI,
+            0.0,
+        );
     }
 
     #[test]
     fn torus_remeshed_to_a_known_size() {
-        let s = shapes::torus(1.0, 0.35, 120, 48);
-        let r = remesh(&s, 0.08);
-        let m = summary(&r.points, &r.tris);
-        assert_eq!(
-            (m.genus, m.loops, m.boundary_edges, m.inconsistent),
-            (1.0, 0, 0, 0)
-        );
-        let area = 4.0 * std::f64::consts::PI.powi(2) * 1.0 * 0.35;
-        let expected = expected_nodes(area, 0.08, 1.0);
-        let ratio = r.points.len() as f64 / expected;
-        assert!(
-            (0.9..=1.1).contains(&ratio),
-            "{} nodes, expected {expected:.0}",
-            r.points.len()
-        );
-        assert!(
-            m.kmin >= 0.65 && m.kmean >= 0.95,
-            "kappa {} / {}",
-            m.kmin,
-            m.kmean
-        );
-        assert!(off_surface(&s, &r.points) < 1e-9);
+        let area = 4.0 * std::f64::consts::PI.powi(2) * 0.35;
+        check_closed(&shapes::torus(1.0, 0.35, 120, 48), 0.08, area, 1.0);
     }
 
     #[test]
