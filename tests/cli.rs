@@ -475,3 +475,25 @@ fn stats_reports_area_boxes_and_sizes_against_a_target() {
     let o = run_cli(&["stats", "box.stl", "--size", "-1"], dir.path());
     assert_eq!(o.status.code(), Some(1));
 }
+
+#[test]
+fn a_compound_over_solids_that_share_faces_is_refused_with_a_hint() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = harmesh::mesh::shapes::icosphere(1.0, 2);
+    let text = harmesh::mesh::shapes::to_multi_solid_ascii(
+        &s.nodes,
+        &[s.triangles.clone(), s.triangles.clone()],
+    );
+    std::fs::write(dir.path().join("two.stl"), text).unwrap();
+    std::fs::write(
+        dir.path().join("two.geo"),
+        "Merge \"two.stl\";\nCompound Surface(10) = {1, 2};\n",
+    )
+    .unwrap();
+    let o = run_cli(&["two.geo", "-2", "-o", "two.msh"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("together they are not a manifold"), "{err}");
+    assert!(err.contains("one compound per closed shell"), "{err}");
+    assert!(!dir.path().join("two.msh").exists());
+}

@@ -85,6 +85,25 @@ pub fn remesh_compound(
         .iter()
         .flat_map(|t| model.surfaces[t].triangles.iter().copied())
         .collect();
+    // members that are manifold each can still meet at edges of three or
+    // more triangles (solids that share a face)
+    let topo = crate::mesh::topology::EdgeTopology::build(&all);
+    if let Some(e) = topo.non_manifold_edges().next() {
+        let [p, q] = topo.edges[e].map(|v| nodes[v as usize]);
+        return Err(Error::other(format!(
+            "Compound Surface {}: its surfaces {:?} meet at {} edge(s) shared by more than two triangles (the first from ({:.6}, {:.6}, {:.6}) to ({:.6}, {:.6}, {:.6})): together they are not a manifold",
+            compound.tag,
+            compound.members,
+            topo.non_manifold_edges().count(),
+            p[0],
+            p[1],
+            p[2],
+            q[0],
+            q[1],
+            q[2]
+        ))
+        .with_hint("make one compound per closed shell (e.g. Compound Surface{1}; Compound Surface{2};), or leave the shared surfaces out"));
+    }
     let subset: Vec<u32> = (0..all.len() as u32).collect();
     let local = atlas::extract(nodes, &all, &subset);
     let size = size::for_model(model)?;
@@ -127,6 +146,12 @@ pub fn remesh_compound(
     bar.finish_and_clear();
     let out =
         result.map_err(|e| Error::other(format!("Compound Surface {}: {e}", compound.tag)))?;
+    if out.tris.is_empty() && !all.is_empty() {
+        return Err(Error::other(format!(
+            "Compound Surface {}: remeshing produced no triangles",
+            compound.tag
+        )));
+    }
     let r = &out.report;
     if r.features_ignored {
         log::info(&format!(
