@@ -7,6 +7,9 @@
 // phantom.stl is a genus-2 closed surface the size of the paper's skull
 // (diagonal ~1.1), made by `cargo run --example make_phantom`.
 
+// the paper's setting: mesh size 0.1 x the default (0.1 x diagonal), about 0.011
+Mesh.MeshSizeFactor = 0.1;
+
 Merge "phantom.stl";
 Compound Surface(100) = {1};
 Surface Loop(2) = {100};
