@@ -21,7 +21,7 @@ use crate::model::Point;
 
 pub struct CurvatureSize<'a> {
     base: &'a dyn SizeField,
-    points: Vec<Point>,
+    points: &'a [Point],
     h: Vec<f64>,
     cell: f64,
     grid: HashMap<[i32; 3], Vec<u32>>,
@@ -32,7 +32,12 @@ const GRADATION: f64 = 0.3;
 
 impl<'a> CurvatureSize<'a> {
     /// `chordal`: the allowed deviation as a fraction of δ.
-    pub fn new(nodes: &[Point], tris: &[[u32; 3]], base: &'a dyn SizeField, chordal: f64) -> Self {
+    pub fn new(
+        nodes: &'a [Point],
+        tris: &[[u32; 3]],
+        base: &'a dyn SizeField,
+        chordal: f64,
+    ) -> Self {
         let n = nodes.len();
         let topo = EdgeTopology::build(tris);
         let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); n];
@@ -124,7 +129,7 @@ impl<'a> CurvatureSize<'a> {
         }
         CurvatureSize {
             base,
-            points: nodes.to_vec(),
+            points: nodes,
             h,
             cell,
             grid,

@@ -187,28 +187,43 @@ impl EditMesh {
         true
     }
 
-    /// Split edge ab at p; returns the new vertex.
-    pub fn split(&mut self, a: u32, b: u32, p: Point) -> Option<u32> {
+    /// The faces a split of edge ab at a new vertex `m` would create: for each
+    /// face (x, y, z) on the edge (x→y being ab in its direction), the face
+    /// index and its two halves (x, m, z), (m, y, z). None when ab has no
+    /// face or more than two.
+    pub fn split_result(&self, a: u32, b: u32, m: u32) -> Option<Vec<(u32, [[u32; 3]; 2])>> {
         let fs = self.edge_faces(a, b);
         if fs.is_empty() || fs.len() > 2 {
             return None;
         }
+        Some(
+            fs.into_iter()
+                .map(|f| {
+                    let t = self.tris[f as usize];
+                    let k = (0..3)
+                        .find(|&k| {
+                            let (x, y) = (t[k], t[(k + 1) % 3]);
+                            (x == a && y == b) || (x == b && y == a)
+                        })
+                        .expect("edge in face");
+                    let (x, y, z) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+                    (f, [[x, m, z], [m, y, z]])
+                })
+                .collect(),
+        )
+    }
+
+    /// Split edge ab at p; returns the new vertex.
+    pub fn split(&mut self, a: u32, b: u32, p: Point) -> Option<u32> {
         let m = self.points.len() as u32;
+        let halves = self.split_result(a, b, m)?;
         self.points.push(p);
         self.vfaces.push(Vec::new());
         self.locked.push(false);
-        for f in fs {
-            let t = self.tris[f as usize];
-            let k = (0..3)
-                .find(|&k| {
-                    let (x, y) = (t[k], t[(k + 1) % 3]);
-                    (x == a && y == b) || (x == b && y == a)
-                })
-                .expect("edge in face");
-            let (x, y, z) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+        for (f, [t1, t2]) in halves {
             self.kill_face(f);
-            self.add_face([x, m, z]);
-            self.add_face([m, y, z]);
+            self.add_face(t1);
+            self.add_face(t2);
         }
         Some(m)
     }

@@ -103,31 +103,12 @@ pub fn triangulate(
         .collect();
     let n = verts.len();
     let mut conflicts = 0usize;
-    let debug_uv: Vec<[f64; 2]> = if std::env::var_os("HARMESH_DEBUG").is_some() {
-        verts.iter().map(|v| [v.pos.x, v.pos.y]).collect()
-    } else {
-        Vec::new()
-    };
-    let cdt = ConstrainedDelaunayTriangulation::<Vertex>::try_bulk_load_cdt(verts, segments, |e| {
-        conflicts += 1;
-        if !debug_uv.is_empty() {
-            eprintln!(
-                "conflict {e:?}: {:?} -> {:?}",
-                debug_uv[e[0]], debug_uv[e[1]]
-            );
-        }
-    })
-    .map_err(|e| PlanarError::Other(format!("the (u,v) triangulation failed: {e:?}")))?;
+    let cdt =
+        ConstrainedDelaunayTriangulation::<Vertex>::try_bulk_load_cdt(verts, segments, |_| {
+            conflicts += 1
+        })
+        .map_err(|e| PlanarError::Other(format!("the (u,v) triangulation failed: {e:?}")))?;
     if cdt.num_vertices() != n {
-        if std::env::var_os("HARMESH_DEBUG").is_some() {
-            let mut m: std::collections::HashMap<[u64; 2], Vec<u32>> = Default::default();
-            for (id, uv) in points.ids.iter().zip(&points.uv) {
-                m.entry(uv.map(f64::to_bits)).or_default().push(*id);
-            }
-            for (k, ids) in m.iter().filter(|(_, v)| v.len() > 1) {
-                eprintln!("coincident ids {ids:?} at {:?}", k.map(f64::from_bits));
-            }
-        }
         return Err(PlanarError::Other(format!(
             "{} point(s) coincide in (u,v): the map is too crowded there",
             n - cdt.num_vertices()

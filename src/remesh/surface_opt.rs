@@ -91,19 +91,15 @@ impl<'a> Optimiser<'a> {
             // the four new faces must keep the orientation of the two old
             // ones: a midpoint that lands on a nearby other part of the
             // surface (two vessels side by side) would build a membrane
-            let folds = fs.iter().any(|&f| {
-                let old = self.mesh.face_normal(f);
-                let t = self.mesh.tris[f as usize];
-                (0..3).any(|k| {
-                    let (x, y) = (t[k], t[(k + 1) % 3]);
-                    if !((x == a && y == b) || (x == b && y == a)) {
-                        return false;
-                    }
-                    let z = t[(k + 2) % 3];
-                    let (px, py, pz) = (self.mesh.pos(x), self.mesh.pos(y), self.mesh.pos(z));
-                    let n1 = cross(sub(p, px), sub(pz, px));
-                    let n2 = cross(sub(py, p), sub(pz, p));
-                    normal_cos(n1, old) < MIN_NORMAL_COS || normal_cos(n2, old) < MIN_NORMAL_COS
+            let m = self.mesh.points.len() as u32;
+            let pos = |v: u32| if v == m { p } else { self.mesh.pos(v) };
+            let folds = self.mesh.split_result(a, b, m).is_none_or(|halves| {
+                halves.iter().any(|(f, pair)| {
+                    let old = self.mesh.face_normal(*f);
+                    pair.iter().any(|t| {
+                        let [x, y, z] = t.map(pos);
+                        normal_cos(cross(sub(y, x), sub(z, x)), old) < MIN_NORMAL_COS
+                    })
                 })
             });
             if folds {
