@@ -125,6 +125,44 @@ fn sphere_volume_equals_the_enclosed_volume() {
     assert_eq!(boundary_faces(&tets), sorted_tris(&m, &[1]));
 }
 
+/// (min, mean) γ of a volume's tetrahedra.
+fn gamma_stats(m: &FeMesh, tets: &[[u32; 4]]) -> (f64, f64) {
+    let g: Vec<f64> = tets
+        .iter()
+        .map(|t| {
+            let p = t.map(|i| m.nodes[i as usize]);
+            gamma(p[0], p[1], p[2], p[3])
+        })
+        .collect();
+    let min = g.iter().copied().fold(f64::INFINITY, f64::min);
+    (min, g.iter().sum::<f64>() / g.len() as f64)
+}
+
+#[test]
+fn our_tet_optimisation_reaches_the_quality_targets_on_a_sphere() {
+    let dir = tempfile::tempdir().unwrap();
+    write_shape(&dir.path().join("ball.stl"), &shapes::icosphere(1.0, 4));
+    let script = "Merge \"ball.stl\"; Surface Loop(1) = {1}; Volume(1) = {1};";
+    let raw = mesh3(dir.path(), &format!("Mesh.Optimize = 0; {script}"));
+    let (raw_min, raw_mean) = gamma_stats(&raw, &tets_of(&raw, 1));
+    let m = mesh3(dir.path(), script);
+    let tets = tets_of(&m, 1);
+    assert_positive(&m, &tets);
+    let (min, mean) = gamma_stats(&m, &tets);
+    assert!(
+        min >= 0.25 && mean >= 0.70,
+        "gamma min {min:.3} mean {mean:.3}"
+    );
+    assert!(
+        min > raw_min && mean > raw_mean,
+        "TetGen alone: {raw_min:.3} / {raw_mean:.3}"
+    );
+    // the surface is untouched and the volume is still exactly the enclosed one
+    assert_eq!(boundary_faces(&tets), sorted_tris(&m, &[1]));
+    let enclosed = enclosed_volume(&m, 1);
+    assert!((volume_of(&m, &tets) - enclosed).abs() < 1e-9 * enclosed);
+}
+
 #[test]
 fn shell_with_a_cavity_leaves_the_cavity_empty() {
     let dir = tempfile::tempdir().unwrap();

@@ -56,25 +56,22 @@ pub fn tet_volume(a: Point, b: Point, c: Point, d: Point) -> f64 {
 
 /// γ = 6√6 V / (Σ face areas · ℓ_max); negative for inverted tetrahedra.
 pub fn gamma(a: Point, b: Point, c: Point, d: Point) -> f64 {
-    let v = tet_volume(a, b, c, d);
-    let s = triangle_area(a, b, c)
-        + triangle_area(a, b, d)
-        + triangle_area(a, c, d)
-        + triangle_area(b, c, d);
-    let lmax = [
-        norm(sub(a, b)),
-        norm(sub(a, c)),
-        norm(sub(a, d)),
-        norm(sub(b, c)),
-        norm(sub(b, d)),
-        norm(sub(c, d)),
-    ]
-    .into_iter()
-    .fold(0.0, f64::max);
-    if s <= 0.0 || lmax <= 0.0 {
+    // written out with shared edge vectors and one square root per area: this
+    // is the inner loop of the tetrahedral optimisation
+    let (ab, ac, ad) = (sub(b, a), sub(c, a), sub(d, a));
+    let (bc, bd, cd) = (sub(c, b), sub(d, b), sub(d, c));
+    let six_v = dot(ab, cross(ac, ad));
+    let twice_areas =
+        norm(cross(ab, ac)) + norm(cross(ab, ad)) + norm(cross(ac, ad)) + norm(cross(bc, bd));
+    let lmax2 = [ab, ac, ad, bc, bd, cd]
+        .into_iter()
+        .map(|e| dot(e, e))
+        .fold(0.0, f64::max);
+    if twice_areas <= 0.0 || lmax2 <= 0.0 {
         return 0.0;
     }
-    6.0 * 6f64.sqrt() * v / (s * lmax)
+    // 6√6 V / (S ℓmax) with V = six_v / 6 and S = twice_areas / 2
+    2.0 * 6f64.sqrt() * six_v / (twice_areas * lmax2.sqrt())
 }
 
 /// Smallest dihedral angle of a tetrahedron, in degrees.

@@ -6,6 +6,7 @@
 //! The surface of the result is exactly the surface mesh (TetGen's `-Y`), so
 //! volumes that share a surface are conforming.
 
+pub mod flips;
 pub mod optimize;
 pub mod tetgen;
 
@@ -110,9 +111,14 @@ pub fn mesh_volumes(model: &Model, mesh: &mut FeMesh) -> Result<()> {
 
         // our optimisation pass: interior nodes only, the surface stays exact
         let mut vol_nodes = out.nodes.clone();
+        for t in &mut tets {
+            let p = t.map(|i| vol_nodes[i as usize]);
+            if quality::tet_volume(p[0], p[1], p[2], p[3]) < 0.0 {
+                t.swap(1, 2);
+            }
+        }
         if model.options.num("Mesh.Optimize") != 0.0 {
-            optimize::repair_slivers(&mut vol_nodes, &tets, local_nodes.len(), 0.3, 6);
-            optimize::smooth_interior(&mut vol_nodes, &tets, local_nodes.len(), 8);
+            tets = optimize::optimise(&mut vol_nodes, tets, local_nodes.len());
         }
 
         // append the new interior nodes and the tetrahedra, positively oriented

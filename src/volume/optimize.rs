@@ -5,9 +5,49 @@
 //! element gets worse than the worst one it touches, none inverts, and the
 //! boundary (the surface mesh) never moves.
 
+use crate::log;
 use crate::mesh::quality::gamma;
 use crate::mesh::vec3::{cross, dot, norm, sub};
 use crate::model::Point;
+
+use super::flips::improve_topology_near;
+
+/// Tetrahedra below this γ are worked on by the flips.
+const FLIP_BELOW: f64 = 0.6;
+
+/// The whole pass on positively oriented tetrahedra whose nodes `..first_free`
+/// are fixed (the surface): sliver repair by node moves, then rounds of edge
+/// removals / 2-3 flips and smoothing. Returns the new tetrahedra; `nodes` are
+/// moved in place (none is added or removed).
+pub fn optimise(nodes: &mut [Point], tets: Vec<[u32; 4]>, first_free: usize) -> Vec<[u32; 4]> {
+    let mut tets = tets;
+    let clock = std::time::Instant::now();
+    let moved = repair_slivers(nodes, &tets, first_free, 0.3, 6);
+    let t_repair = clock.elapsed().as_secs_f64();
+    let (mut removals, mut flips, mut smoothed) = (0, 0, 0);
+    let (mut t_flip, mut t_smooth) = (0.0, 0.0);
+    let mut active = vec![true; nodes.len()];
+    for _ in 0..3 {
+        let clock = std::time::Instant::now();
+        let (next, stats, _) = improve_topology_near(nodes, &tets, FLIP_BELOW, 4, &active);
+        t_flip += clock.elapsed().as_secs_f64();
+        tets = next;
+        removals += stats.edge_removals;
+        flips += stats.face_flips;
+        let clock = std::time::Instant::now();
+        let before: Vec<Point> = nodes.to_vec();
+        smoothed += smooth_interior(nodes, &tets, first_free, 4);
+        active = nodes.iter().zip(&before).map(|(a, b)| a != b).collect();
+        t_smooth += clock.elapsed().as_secs_f64();
+        if stats.edge_removals + stats.face_flips == 0 {
+            break;
+        }
+    }
+    log::info(&format!(
+        "tet optimisation: {moved} sliver moves ({t_repair:.2} s), {removals} edge removals and {flips} 2-3 flips ({t_flip:.2} s), {smoothed} smoothing moves ({t_smooth:.2} s)"
+    ));
+    tets
+}
 
 /// The tetrahedra around each node.
 fn node_balls(tets: &[[u32; 4]], n: usize) -> Vec<Vec<u32>> {
