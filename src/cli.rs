@@ -250,7 +250,7 @@ fn run_script(a: &RunArgs) -> Result<()> {
         ))
         .with_hint("choose another name with -o"));
     }
-    io::write_mesh(&mesh, &out, format)?;
+    crate::timing::time("write", || io::write_mesh(&mesh, &out, format))?;
     if let Some(path) = &a.report {
         let json = report_json(file, &out, &mesh, started.elapsed().as_secs_f64());
         io::write_atomic(path, |w| {
@@ -303,6 +303,7 @@ fn report_json(
                     "moves": s.optimiser.moves,
                 },
                 "seconds": {
+                    "features": s.seconds_features,
                     "atlas": s.seconds_atlas,
                     "lines": s.seconds_lines,
                     "sampling": s.seconds_sampling,
@@ -319,6 +320,10 @@ fn report_json(
         "triangles": mesh.count(crate::femesh::ElementType::Triangle3),
         "tetrahedra": mesh.count(crate::femesh::ElementType::Tetrahedron4),
         "compounds": compounds,
+        "stages": crate::timing::stages()
+            .into_iter()
+            .map(|(stage, seconds)| json!({"stage": stage, "seconds": seconds}))
+            .collect::<Vec<_>>(),
         "seconds": seconds,
     })
 }

@@ -19,4 +19,5 @@ pub mod options;
 pub mod pipeline;
 pub mod remesh;
 pub mod render;
+pub mod timing;
 pub mod volume;

@@ -742,14 +742,14 @@ impl Evaluator {
                 path.display()
             )));
         }
-        let (solids, _format) = io::stl::read_stl(path)?;
+        let (solids, _format) = crate::timing::time("read STL", || io::stl::read_stl(path))?;
         let corners: Vec<Point> = solids
             .iter()
             .flat_map(|s| s.triangles.iter().flatten().copied())
             .collect();
         let diag = weld::bbox_diagonal(corners.iter());
         let tol = self.model.options.num("Geometry.Tolerance") * diag;
-        let welded = weld::weld(&corners, tol);
+        let welded = crate::timing::time("weld", || weld::weld(&corners, tol));
         let base = self.model.nodes.len() as u32;
         self.model.nodes.extend_from_slice(&welded.nodes);
         let mut corner = 0usize;

@@ -2,7 +2,7 @@
 //! become one node. Deterministic (the first corner seen is the representative)
 //! and O(n) with a hash grid.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 use crate::model::Point;
 
@@ -36,7 +36,8 @@ pub fn weld(corners: &[Point], tol: f64) -> Welded {
     let mut nodes: Vec<Point> = Vec::new();
     let mut corner_to_node = Vec::with_capacity(corners.len());
     if tol <= 0.0 || !tol.is_finite() {
-        let mut exact: HashMap<[u64; 3], u32> = HashMap::with_capacity(corners.len());
+        let mut exact: FxHashMap<[u64; 3], u32> =
+            FxHashMap::with_capacity_and_hasher(corners.len(), Default::default());
         for p in corners {
             let key = p.map(|x| (x + 0.0).to_bits()); // + 0.0 turns -0.0 into 0.0
             let id = *exact.entry(key).or_insert_with(|| {
@@ -54,7 +55,8 @@ pub fn weld(corners: &[Point], tol: f64) -> Welded {
     // neighbouring cell only along the axes where it lies within `tol` of a cell face.
     let cell = 64.0 * tol;
     let tol2 = tol * tol;
-    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::with_capacity(corners.len());
+    let mut grid: FxHashMap<[i64; 3], Vec<u32>> =
+        FxHashMap::with_capacity_and_hasher(corners.len(), Default::default());
     for p in corners {
         let f = p.map(|x| x / cell);
         let key = f.map(|x| x.floor() as i64);

@@ -12,7 +12,7 @@
 //! before k = |n_v − n_w| / |v − w| is taken over the one-ring. Staircase
 //! artefacts of marching cubes, finer than δ, are thus not seen as curvature.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 use super::size::SizeField;
 use crate::mesh::topology::EdgeTopology;
@@ -21,10 +21,13 @@ use crate::model::Point;
 
 pub struct CurvatureSize<'a> {
     base: &'a dyn SizeField,
-    points: &'a [Point],
     h: Vec<f64>,
     cell: f64,
-    grid: HashMap<[i32; 3], Vec<u32>>,
+    /// The smallest node size in each grid cell: one lookup per query, which
+    /// matters since the optimiser asks for a size at every edge it visits.
+    /// Within a cell (≤ δ_min/2 wide) the graded field varies by at most
+    /// 0.3 × its diagonal, and the minimum keeps the chordal bound.
+    grid: FxHashMap<[i32; 3], f64>,
 }
 
 /// Largest growth of the size per unit distance.
@@ -121,15 +124,15 @@ impl<'a> CurvatureSize<'a> {
             }
         }
         let cell = (delta_min / 2.0).max(mean_edge);
-        let mut grid: HashMap<[i32; 3], Vec<u32>> = HashMap::new();
-        for (i, p) in nodes.iter().enumerate() {
-            grid.entry(p.map(|x| (x / cell).floor() as i32))
-                .or_default()
-                .push(i as u32);
+        let mut grid: FxHashMap<[i32; 3], f64> = FxHashMap::default();
+        for (p, &hv) in nodes.iter().zip(&h) {
+            let e = grid
+                .entry(p.map(|x| (x / cell).floor() as i32))
+                .or_insert(f64::INFINITY);
+            *e = e.min(hv);
         }
         CurvatureSize {
             base,
-            points: nodes,
             h,
             cell,
             grid,
@@ -145,31 +148,26 @@ impl<'a> CurvatureSize<'a> {
 impl SizeField for CurvatureSize<'_> {
     fn size(&self, p: Point) -> f64 {
         let key = p.map(|x| (x / self.cell).floor() as i32);
-        let mut best: Option<(f64, u32)> = None;
-        for ring in 1..4i32 {
+        let mut best = self.grid.get(&key).copied();
+        // off the input's cells (a point between far-apart nodes): the rings around
+        let mut ring = 1i32;
+        while best.is_none() && ring < 4 {
             for i in -ring..=ring {
                 for j in -ring..=ring {
                     for k in -ring..=ring {
-                        if ring > 1 && i.abs() < ring && j.abs() < ring && k.abs() < ring {
+                        if i.abs() < ring && j.abs() < ring && k.abs() < ring {
                             continue;
                         }
-                        if let Some(list) = self.grid.get(&[key[0] + i, key[1] + j, key[2] + k]) {
-                            for &v in list {
-                                let d = dist(p, self.points[v as usize]);
-                                if best.is_none_or(|(b, _)| d < b) {
-                                    best = Some((d, v));
-                                }
-                            }
+                        if let Some(&h) = self.grid.get(&[key[0] + i, key[1] + j, key[2] + k]) {
+                            best = Some(best.map_or(h, |b: f64| b.min(h)));
                         }
                     }
                 }
             }
-            if best.is_some() {
-                break;
-            }
+            ring += 1;
         }
         match best {
-            Some((_, v)) => self.h[v as usize].min(self.base.size(p)),
+            Some(h) => h.min(self.base.size(p)),
             None => self.base.size(p),
         }
     }

@@ -117,9 +117,32 @@ impl EditMesh {
     }
 
     pub fn is_boundary_vertex(&self, v: u32) -> bool {
-        self.neighbours(v)
-            .iter()
-            .any(|&w| self.edge_faces(v, w).len() == 1)
+        // count the faces on each edge vw without allocating: this runs for
+        // every vertex of every edge the valence flips visit
+        let mut seen = [(0u32, 0u32); 32];
+        let mut n = 0;
+        for &f in &self.vfaces[v as usize] {
+            for &w in &self.tris[f as usize] {
+                if w == v {
+                    continue;
+                }
+                match seen[..n].iter_mut().find(|(x, _)| *x == w) {
+                    Some((_, c)) => *c += 1,
+                    None if n < 32 => {
+                        seen[n] = (w, 1);
+                        n += 1;
+                    }
+                    None => {
+                        // a vertex of valence > 32: the slow general answer
+                        return self
+                            .neighbours(v)
+                            .iter()
+                            .any(|&w| self.edge_faces(v, w).len() == 1);
+                    }
+                }
+            }
+        }
+        seen[..n].iter().any(|&(_, c)| c == 1)
     }
 
     fn add_face(&mut self, t: [u32; 3]) -> u32 {

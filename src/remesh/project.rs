@@ -7,7 +7,7 @@
 //! cell size. A normal hint keeps a node on its own side of a thin wall (the
 //! two faces of a skull bone can be closer than δ).
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 use crate::mesh::vec3::{cross, dot, norm, sub};
 use crate::model::Point;
@@ -17,7 +17,7 @@ pub struct SurfaceProjector<'a> {
     tris: &'a [[u32; 3]],
     normals: Vec<Point>,
     cell: f64,
-    grid: HashMap<[i32; 3], Vec<u32>>,
+    grid: FxHashMap<[i32; 3], Vec<u32>>,
 }
 
 /// Where a projection landed.
@@ -31,7 +31,7 @@ pub struct Foot {
 impl<'a> SurfaceProjector<'a> {
     /// Index `tris` with grid cells of size `cell` (use about the mesh size δ).
     pub fn new(nodes: &'a [Point], tris: &'a [[u32; 3]], cell: f64) -> Self {
-        let mut grid: HashMap<[i32; 3], Vec<u32>> = HashMap::new();
+        let mut grid: FxHashMap<[i32; 3], Vec<u32>> = FxHashMap::default();
         let mut normals = Vec::with_capacity(tris.len());
         for (t, tri) in tris.iter().enumerate() {
             let [a, b, c] = tri.map(|i| nodes[i as usize]);

@@ -9,7 +9,7 @@
 //! within `spacing × δ`; so the result is deterministic. A point on the other
 //! face of a thin wall (opposite normal) does not block a candidate.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 use super::project::SurfaceProjector;
 use super::size::SizeField;
@@ -46,7 +46,7 @@ pub fn poisson_disk(
         .unwrap_or(1.0);
     let key = |p: Point| p.map(|x| (x / cell).floor() as i32);
     // accepted points: position and normal (None for fixed points)
-    let mut grid: HashMap<[i32; 3], Vec<(Point, Option<Point>)>> = HashMap::new();
+    let mut grid: FxHashMap<[i32; 3], Vec<(Point, Option<Point>)>> = FxHashMap::default();
     for &p in fixed {
         grid.entry(key(p)).or_default().push((p, None));
     }

@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::atlas::{build_atlas_in_patches, Atlas, AtlasOptions};
+use super::atlas::{build_atlas_in_patches, Atlas, AtlasOptions, Timings};
 use super::edit_mesh::EditMesh;
 use super::features::{feature_patches, MAX_FEATURE_COVER};
 use super::harmonic::uv_area;
@@ -60,7 +60,10 @@ pub struct RemeshReport {
     pub initial_triangles: usize,
     pub triangles: usize,
     pub nodes: usize,
+    pub seconds_features: f64,
     pub seconds_atlas: f64,
+    /// The atlas's own split of its time, summed over threads.
+    pub atlas_cpu: Timings,
     pub seconds_lines: f64,
     pub seconds_sampling: f64,
     pub seconds_planar: f64,
@@ -141,12 +144,33 @@ pub fn remesh_surface(
         .collect();
     report.triangles = tris_out.len();
     report.nodes = points.len();
+    record_stage_times(&report);
     Ok(Remeshed {
         points,
         tris: tris_out,
         origin,
         report,
     })
+}
+
+/// Add this surface's stage times to the process-wide list ([`crate::timing`]).
+fn record_stage_times(r: &RemeshReport) {
+    use crate::timing::record;
+    record("remesh: feature lines", r.seconds_features);
+    record("remesh: atlas (wall)", r.seconds_atlas);
+    record(
+        "remesh: atlas: topology, genus, boxes (cpu)",
+        r.atlas_cpu.judge,
+    );
+    record(
+        "remesh: atlas: dual graph + METIS (cpu)",
+        r.atlas_cpu.partition,
+    );
+    record("remesh: atlas: harmonic maps (cpu)", r.atlas_cpu.map);
+    record("remesh: line meshing", r.seconds_lines);
+    record("remesh: interior points", r.seconds_sampling);
+    record("remesh: planar meshing", r.seconds_planar);
+    record("remesh: optimisation", r.seconds_optimise);
 }
 
 /// Stages 1–5: atlas, lines, samples, one (u,v) triangulation per chart.
@@ -175,8 +199,11 @@ pub fn initial_mesh(
         _ => vec![0; tris.len()],
     };
     report.patches = patch.iter().copied().max().map_or(0, |m| m as usize + 1);
+    report.seconds_features = clock.elapsed().as_secs_f64();
+    let clock = Instant::now();
     let atlas = build_atlas_in_patches(nodes, tris, &patch, opts.atlas)?;
     report.seconds_atlas = clock.elapsed().as_secs_f64();
+    report.atlas_cpu = atlas.timings.clone();
     report.charts = atlas.charts.len();
 
     let clock = Instant::now();

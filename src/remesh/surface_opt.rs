@@ -213,25 +213,27 @@ impl<'a> Optimiser<'a> {
         n
     }
 
-    fn valence_target(&self, v: u32) -> i64 {
-        if self.mesh.is_boundary_vertex(v) {
-            4
-        } else {
-            6
-        }
-    }
-
     /// Flip when it brings the four valences closer to their targets and the
     /// new faces neither fold nor lose much quality.
     pub fn flip_valence(&mut self) -> usize {
         let mut n = 0;
+        // flips never change which vertices are on the boundary
+        let target: Vec<i64> = (0..self.mesh.points.len() as u32)
+            .map(|v| {
+                if self.mesh.is_boundary_vertex(v) {
+                    4
+                } else {
+                    6
+                }
+            })
+            .collect();
         for [a, b] in self.mesh.edges() {
             let Some((t1, t2, f1, f2)) = self.mesh.flip_result(a, b) else {
                 continue;
             };
             let (c, d) = (t1[2], t1[1]);
             let val = |v: u32| self.mesh.vfaces[v as usize].len() as i64;
-            let dev = |x: i64, v: u32| (x - self.valence_target(v)).pow(2);
+            let dev = |x: i64, v: u32| (x - target[v as usize]).pow(2);
             let before = dev(val(a), a) + dev(val(b), b) + dev(val(c), c) + dev(val(d), d);
             let after =
                 dev(val(a) - 1, a) + dev(val(b) - 1, b) + dev(val(c) + 1, c) + dev(val(d) + 1, d);

@@ -73,6 +73,7 @@ pub fn mesh_volumes(model: &Model, mesh: &mut FeMesh) -> Result<()> {
         }
         let local_nodes: Vec<Point> = global.iter().map(|&n| mesh.nodes[n as usize]).collect();
         let max_volume = max_tet_volume(model, &local_nodes, &local_tris);
+        let clock = std::time::Instant::now();
         let out = tetgen::run_tetgen(
             &program,
             &tetgen::TetgenInput {
@@ -88,6 +89,8 @@ pub fn mesh_volumes(model: &Model, mesh: &mut FeMesh) -> Result<()> {
             },
             e => e,
         })?;
+
+        crate::timing::record("tetgen", clock.elapsed().as_secs_f64());
 
         // keep the regions inside the outer shell and outside every cavity
         let mut keep_region: HashMap<i64, bool> = HashMap::new();
@@ -118,7 +121,9 @@ pub fn mesh_volumes(model: &Model, mesh: &mut FeMesh) -> Result<()> {
             }
         }
         if model.options.num("Mesh.Optimize") != 0.0 {
-            tets = optimize::optimise(&mut vol_nodes, tets, local_nodes.len());
+            tets = crate::timing::time("tet optimisation", || {
+                optimize::optimise(&mut vol_nodes, tets, local_nodes.len())
+            });
         }
 
         // append the new interior nodes and the tetrahedra, positively oriented
