@@ -42,14 +42,54 @@ struct TetMesh<'a> {
     touched: Vec<bool>,
 }
 
-fn quality(nodes: &[Point], t: [u32; 4]) -> f64 {
+pub(super) fn quality(nodes: &[Point], t: [u32; 4]) -> f64 {
     let p = t.map(|i| nodes[i as usize]);
     gamma(p[0], p[1], p[2], p[3])
 }
 
-fn volume(nodes: &[Point], t: [u32; 4]) -> f64 {
+pub(super) fn volume(nodes: &[Point], t: [u32; 4]) -> f64 {
     let p = t.map(|i| nodes[i as usize]);
     tet_volume(p[0], p[1], p[2], p[3])
+}
+
+/// The ring of edge `ab` in order, with `(a, b, r[i], r[i+1])` positively
+/// oriented, given the tetrahedra `around` it; `None` when the edge is on the
+/// boundary (open ring) or its neighbourhood is not a manifold.
+pub(super) fn edge_ring(
+    nodes: &[Point],
+    tets: &[[u32; 4]],
+    a: u32,
+    b: u32,
+    around: &[u32],
+) -> Option<Vec<u32>> {
+    let mut next: Vec<(u32, u32)> = Vec::with_capacity(around.len());
+    for &t in around {
+        let tet = tets[t as usize];
+        let mut o = tet.iter().copied().filter(|&v| v != a && v != b);
+        let (mut c, mut d) = (o.next()?, o.next()?);
+        if volume(nodes, [a, b, c, d]) < 0.0 {
+            std::mem::swap(&mut c, &mut d);
+        }
+        if next.iter().any(|&(x, _)| x == c) {
+            return None;
+        }
+        next.push((c, d));
+    }
+    let mut ring = vec![next.first()?.0];
+    while ring.len() < next.len() {
+        let last = *ring.last()?;
+        let &(_, d) = next.iter().find(|&&(c, _)| c == last)?;
+        ring.push(d);
+    }
+    let last = *ring.last()?;
+    let closes = next.iter().any(|&(c, d)| c == last && d == ring[0]);
+    let distinct = {
+        let mut s = ring.clone();
+        s.sort_unstable();
+        s.dedup();
+        s.len() == ring.len()
+    };
+    (closes && distinct).then_some(ring)
 }
 
 impl<'a> TetMesh<'a> {
@@ -103,39 +143,6 @@ impl<'a> TetMesh<'a> {
         }
     }
 
-    /// The ring of edge `ab` in order, with `(a, b, r[i], r[i+1])` positively
-    /// oriented, or `None` when the edge is on the boundary (open ring).
-    fn ring(&self, a: u32, b: u32, around: &[u32]) -> Option<Vec<u32>> {
-        let mut next: Vec<(u32, u32)> = Vec::with_capacity(around.len());
-        for &t in around {
-            let tet = self.tets[t as usize];
-            let mut o = tet.iter().copied().filter(|&v| v != a && v != b);
-            let (mut c, mut d) = (o.next()?, o.next()?);
-            if volume(self.nodes, [a, b, c, d]) < 0.0 {
-                std::mem::swap(&mut c, &mut d);
-            }
-            if next.iter().any(|&(x, _)| x == c) {
-                return None;
-            }
-            next.push((c, d));
-        }
-        let mut ring = vec![next[0].0];
-        while ring.len() < next.len() {
-            let last = *ring.last()?;
-            let &(_, d) = next.iter().find(|&&(c, _)| c == last)?;
-            ring.push(d);
-        }
-        let last = *ring.last()?;
-        let closes = next.iter().any(|&(c, d)| c == last && d == ring[0]);
-        let distinct = {
-            let mut s = ring.clone();
-            s.sort_unstable();
-            s.dedup();
-            s.len() == ring.len()
-        };
-        (closes && distinct).then_some(ring)
-    }
-
     /// Remove edge `ab` if a better triangulation of its ring exists.
     fn remove_edge(&mut self, a: u32, b: u32) -> bool {
         let old = self.around(&[a, b]);
@@ -143,7 +150,7 @@ impl<'a> TetMesh<'a> {
         if !(3..=MAX_RING).contains(&n) {
             return false;
         }
-        let Some(r) = self.ring(a, b, &old) else {
+        let Some(r) = edge_ring(self.nodes, &self.tets, a, b, &old) else {
             return false;
         };
         let worst_old = old
@@ -164,7 +171,13 @@ impl<'a> TetMesh<'a> {
                 let j = i + len;
                 best[i][j] = f64::NEG_INFINITY;
                 for k in i + 1..j {
-                    let v = tri_q(i, k, j).min(best[i][k]).min(best[k][j]);
+                    // only triangulations better than the current worst can be
+                    // accepted: skip the evaluation when a side cannot be
+                    let sides = best[i][k].min(best[k][j]);
+                    if sides <= worst_old + MIN_GAIN || sides <= best[i][j] {
+                        continue;
+                    }
+                    let v = tri_q(i, k, j).min(sides);
                     if v > best[i][j] {
                         best[i][j] = v;
                         pick[i][j] = k;

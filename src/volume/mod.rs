@@ -8,6 +8,7 @@
 
 pub mod flips;
 pub mod optimize;
+pub mod split;
 pub mod tetgen;
 
 use std::collections::HashMap;
@@ -183,10 +184,17 @@ pub fn mesh_volumes(model: &Model, mesh: &mut FeMesh) -> Result<()> {
 /// How much larger than the surface's mean edge the interior may grow.
 const GROWTH: f64 = 3.0;
 
-/// The largest tetrahedron volume allowed: that of a regular tetrahedron whose
-/// edge is `GROWTH` times the mean surface edge (or `Mesh.MeshSizeMax`, if
-/// smaller): TetGen grades from the surface size inward up to that, so thick
-/// organs (a liver) do not get surface-sized tetrahedra all through.
+/// TetGen's `-a` bounds every tetrahedron; Delaunay refinement under the bound
+/// leaves them about 3 times smaller on average. So the bound is 3 regular
+/// tetrahedra of the wanted edge, which makes the mean edge match the size:
+/// on the pelvis at `MeshSizeMax` = δ the mean edge is 1.18 δ (Gmsh 4.15:
+/// 1.22 δ; with 1 regular tetrahedron it was 0.88 δ and 2.8 times the tets).
+const VOLUME_BOUND_IN_REGULAR_TETS: f64 = 3.0;
+
+/// The largest tetrahedron volume allowed, for an edge of `GROWTH` times the
+/// mean surface edge (or `Mesh.MeshSizeMax`, if smaller): TetGen grades from
+/// the surface size inward up to that, so thick organs (a liver) do not get
+/// surface-sized tetrahedra all through.
 fn max_tet_volume(model: &Model, nodes: &[Point], tris: &[[u32; 3]]) -> f64 {
     let mut sum = 0.0;
     let mut n = 0usize;
@@ -199,7 +207,7 @@ fn max_tet_volume(model: &Model, nodes: &[Point], tris: &[[u32; 3]]) -> f64 {
     }
     let mean_edge = sum / n.max(1) as f64;
     let size = (GROWTH * mean_edge).min(model.options.num("Mesh.MeshSizeMax"));
-    size.powi(3) / (6.0 * 2f64.sqrt())
+    VOLUME_BOUND_IN_REGULAR_TETS * size.powi(3) / (6.0 * 2f64.sqrt())
 }
 
 /// A surface loop must be closed: every edge shared by exactly two triangles.

@@ -11,42 +11,95 @@ use crate::mesh::vec3::{cross, dot, norm, sub};
 use crate::model::Point;
 
 use super::flips::improve_topology_near;
+use super::split::split_slivers;
 
-/// Tetrahedra below this γ are worked on by the flips.
-const FLIP_BELOW: f64 = 0.6;
+/// Tetrahedra below this γ are worked on by the flips (0.6 gave the same
+/// worst γ and a mean higher by 0.003 on the skull, at 3.5 times the cost).
+const FLIP_BELOW: f64 = 0.5;
+/// Rounds of flips + one smoothing sweep; the sliver repair runs in the second.
+const ROUNDS: usize = 3;
+/// Sweeps of the flips per round (later sweeps only revisit what changed).
+const FLIP_PASSES: usize = 4;
+/// Tetrahedra still below this γ after the rounds get an edge split.
+const SPLIT_BELOW: f64 = 0.3;
 
 /// The whole pass on positively oriented tetrahedra whose nodes `..first_free`
-/// are fixed (the surface): sliver repair by node moves, then rounds of edge
-/// removals / 2-3 flips and smoothing. Returns the new tetrahedra; `nodes` are
-/// moved in place (none is added or removed).
-pub fn optimise(nodes: &mut [Point], tets: Vec<[u32; 4]>, first_free: usize) -> Vec<[u32; 4]> {
+/// are fixed (the surface): rounds of edge removals / 2-3 flips, smoothing and
+/// sliver repair by node moves, then edge splits for the slivers that lie on
+/// the surface, and a last round. Returns the new tetrahedra; `nodes` are
+/// moved in place, and the split nodes appended.
+pub fn optimise(nodes: &mut Vec<Point>, tets: Vec<[u32; 4]>, first_free: usize) -> Vec<[u32; 4]> {
     let mut tets = tets;
-    let clock = std::time::Instant::now();
-    let moved = repair_slivers(nodes, &tets, first_free, 0.3, 6);
-    let t_repair = clock.elapsed().as_secs_f64();
-    let (mut removals, mut flips, mut smoothed) = (0, 0, 0);
-    let (mut t_flip, mut t_smooth) = (0.0, 0.0);
+    let mut stats = Counts::default();
     let mut active = vec![true; nodes.len()];
-    for _ in 0..3 {
-        let clock = std::time::Instant::now();
-        let (next, stats, _) = improve_topology_near(nodes, &tets, FLIP_BELOW, 4, &active);
-        t_flip += clock.elapsed().as_secs_f64();
-        tets = next;
-        removals += stats.edge_removals;
-        flips += stats.face_flips;
-        let clock = std::time::Instant::now();
-        let before: Vec<Point> = nodes.to_vec();
-        smoothed += smooth_interior(nodes, &tets, first_free, 4);
-        active = nodes.iter().zip(&before).map(|(a, b)| a != b).collect();
-        t_smooth += clock.elapsed().as_secs_f64();
-        if stats.edge_removals + stats.face_flips == 0 {
+    for round in 0..ROUNDS {
+        let changes = optimise_round(
+            nodes,
+            &mut tets,
+            first_free,
+            &mut active,
+            round == 1,
+            &mut stats,
+        );
+        if changes == 0 {
             break;
         }
     }
+    let clock = std::time::Instant::now();
+    let (split, splits) = split_slivers(nodes, tets, SPLIT_BELOW);
+    tets = split;
+    stats.t_split = clock.elapsed().as_secs_f64();
+    if splits > 0 {
+        let mut active = vec![true; nodes.len()];
+        optimise_round(nodes, &mut tets, first_free, &mut active, false, &mut stats);
+    }
     log::info(&format!(
-        "tet optimisation: {moved} sliver moves ({t_repair:.2} s), {removals} edge removals and {flips} 2-3 flips ({t_flip:.2} s), {smoothed} smoothing moves ({t_smooth:.2} s)"
+        "tet optimisation: {} edge removals and {} 2-3 flips ({:.2} s), {} smoothing moves ({:.2} s), {} sliver moves ({:.2} s), {splits} edge splits ({:.2} s)",
+        stats.removals, stats.flips, stats.t_flip, stats.smoothed, stats.t_smooth, stats.moved, stats.t_repair, stats.t_split
     ));
     tets
+}
+
+#[derive(Default)]
+struct Counts {
+    removals: usize,
+    flips: usize,
+    smoothed: usize,
+    moved: usize,
+    t_flip: f64,
+    t_smooth: f64,
+    t_repair: f64,
+    t_split: f64,
+}
+
+/// One round: flips near the `active` nodes, optionally the sliver repair, one
+/// smoothing sweep. Updates `active` to the nodes that moved; returns the
+/// number of flips.
+fn optimise_round(
+    nodes: &mut [Point],
+    tets: &mut Vec<[u32; 4]>,
+    first_free: usize,
+    active: &mut Vec<bool>,
+    repair: bool,
+    stats: &mut Counts,
+) -> usize {
+    let before: Vec<Point> = nodes.to_vec();
+    let clock = std::time::Instant::now();
+    let (next, flips, _) = improve_topology_near(nodes, tets, FLIP_BELOW, FLIP_PASSES, active);
+    *tets = next;
+    stats.removals += flips.edge_removals;
+    stats.flips += flips.face_flips;
+    stats.t_flip += clock.elapsed().as_secs_f64();
+    if repair {
+        let clock = std::time::Instant::now();
+        stats.moved += repair_slivers(nodes, tets, first_free, 0.3, 3);
+        stats.t_repair += clock.elapsed().as_secs_f64();
+    }
+    let clock = std::time::Instant::now();
+    stats.smoothed += smooth_interior(nodes, tets, first_free, 1, f64::INFINITY);
+    stats.t_smooth += clock.elapsed().as_secs_f64();
+    *active = nodes.iter().zip(&before).map(|(a, b)| a != b).collect();
+    flips.edge_removals + flips.face_flips
 }
 
 /// The tetrahedra around each node.
@@ -65,6 +118,33 @@ fn tet_gamma(nodes: &[Point], t: [u32; 4]) -> f64 {
     gamma(p[0], p[1], p[2], p[3])
 }
 
+/// The position of `v` that makes tetrahedron `tet` regular on the face
+/// opposite `v`, on v's side of it (None for a degenerate face).
+pub(super) fn ideal_apex(nodes: &[Point], tet: [u32; 4], v: u32) -> Option<Point> {
+    let mut face = [[0.0; 3]; 3];
+    let mut n = 0;
+    for w in tet {
+        if w != v && n < 3 {
+            face[n] = nodes[w as usize];
+            n += 1;
+        }
+    }
+    let centre = [0, 1, 2].map(|i| (face[0][i] + face[1][i] + face[2][i]) / 3.0);
+    let (e1, e2) = (sub(face[1], face[0]), sub(face[2], face[0]));
+    let mut nrm = cross(e1, e2);
+    let len = norm(nrm);
+    if len == 0.0 {
+        return None;
+    }
+    // orient the normal towards the current position of v
+    if dot(nrm, sub(nodes[v as usize], centre)) < 0.0 {
+        nrm = nrm.map(|x| -x);
+    }
+    let edge = (norm(e1) + norm(e2) + norm(sub(face[2], face[1]))) / 3.0;
+    let h = (2.0f64 / 3.0).sqrt() * edge;
+    Some([0, 1, 2].map(|i| centre[i] + h * nrm[i] / len))
+}
+
 /// (worst γ, sum of γ) over a ball of tetrahedra.
 fn ball_score(nodes: &[Point], tets: &[[u32; 4]], ball: &[u32]) -> (f64, f64) {
     ball.iter()
@@ -72,13 +152,15 @@ fn ball_score(nodes: &[Point], tets: &[[u32; 4]], ball: &[u32]) -> (f64, f64) {
         .fold((f64::INFINITY, 0.0), |(w, s), q| (w.min(q), s + q))
 }
 
-/// Smooth the nodes `first_free..` of `nodes` (the others are fixed), `passes` times.
-/// Returns the number of accepted moves.
+/// Smooth the nodes `first_free..` of `nodes` (the others are fixed) whose
+/// worst tetrahedron has γ below `below`, `passes` times. Returns the number
+/// of accepted moves.
 pub fn smooth_interior(
     nodes: &mut [Point],
     tets: &[[u32; 4]],
     first_free: usize,
     passes: usize,
+    below: f64,
 ) -> usize {
     let n = nodes.len();
     let ball = node_balls(tets, n);
@@ -92,31 +174,17 @@ pub fn smooth_interior(
             }
             let score = |nodes: &[Point]| ball_score(nodes, tets, my_ball);
             let (worst_before, sum_before) = score(nodes);
+            if worst_before >= below {
+                continue;
+            }
             // average of the "ideal" positions: for each tet, the apex that
             // would make it regular on its opposite face
             let mut c = [0.0; 3];
             let mut k = 0.0;
             for &t in my_ball {
-                let tet = tets[t as usize];
-                let face: Vec<Point> = tet
-                    .iter()
-                    .filter(|&&w| w as usize != v)
-                    .map(|&w| nodes[w as usize])
-                    .collect();
-                let centre = [0, 1, 2].map(|i| (face[0][i] + face[1][i] + face[2][i]) / 3.0);
-                let (e1, e2) = (sub(face[1], face[0]), sub(face[2], face[0]));
-                let mut nrm = cross(e1, e2);
-                let len = norm(nrm);
-                if len == 0.0 {
+                let Some(ideal) = ideal_apex(nodes, tets[t as usize], v as u32) else {
                     continue;
-                }
-                // orient the normal towards the current position of v
-                if dot(nrm, sub(nodes[v], centre)) < 0.0 {
-                    nrm = nrm.map(|x| -x);
-                }
-                let edge = (norm(e1) + norm(e2) + norm(sub(face[2], face[1]))) / 3.0;
-                let h = (2.0f64 / 3.0).sqrt() * edge;
-                let ideal = [0, 1, 2].map(|i| centre[i] + h * nrm[i] / len);
+                };
                 c = [c[0] + ideal[0], c[1] + ideal[1], c[2] + ideal[2]];
                 k += 1.0;
             }
@@ -276,7 +344,7 @@ mod tests {
         let (mut nodes, tets) = octahedron_around([0.4, 0.2, -0.1]);
         let before = worst(&nodes, &tets);
         let fixed: Vec<Point> = nodes[..6].to_vec();
-        assert!(smooth_interior(&mut nodes, &tets, 6, 20) > 0);
+        assert!(smooth_interior(&mut nodes, &tets, 6, 20, 2.0) > 0);
         assert!(
             worst(&nodes, &tets) > before + 0.1,
             "{before} -> {}",
