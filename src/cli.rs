@@ -292,6 +292,7 @@ fn report_json(
                 "model_edges": s.model_edges,
                 "line_points": s.line_points,
                 "samples": s.samples,
+                "unfold_samples": s.unfold_samples,
                 "initial_triangles": s.initial_triangles,
                 "triangles": s.triangles,
                 "nodes": s.nodes,

@@ -160,3 +160,31 @@ fn uncommented_cad_lines_of_a_peer_script_are_not_supported() {
         "{err}"
     );
 }
+
+/// The hip implant's stem, remeshed at 1 % of the diagonal, used to come out
+/// with (u,v) triangles reversed in 3-D and a surface that intersects itself,
+/// which TetGen refuses; the reversed triangles now get a point at their (u,v)
+/// centroid, and the volume meshes.
+#[test]
+fn the_remeshed_implant_does_not_fold_and_meshes_in_3d() {
+    let out = tempfile::tempdir().unwrap();
+    let geo = out.path().join("implant.geo");
+    std::fs::write(
+        &geo,
+        format!(
+            "Merge \"{}\";\nCompound Surface(100) = {{Surface{{:}}}};\nSurface Loop(1) = {{100}};\nVolume(1) = {{1}};\n",
+            peer().join("2.16/stl/implant.stl").display()
+        ),
+    )
+    .unwrap();
+    let target = out.path().join("i.msh");
+    let o = harmesh()
+        .arg(&geo)
+        .args(["-3", "-clscale", "0.1", "-o"])
+        .arg(&target)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let m = parse_msh(&std::fs::read_to_string(&target).unwrap()).unwrap();
+    assert!(m.tetrahedra.len() > 1000, "{}", m.tetrahedra.len());
+}

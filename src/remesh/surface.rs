@@ -21,6 +21,7 @@ use super::project::{cell_size, SurfaceProjector};
 use super::sampling::{poisson_disk, Sample};
 use super::size::SizeField;
 use super::surface_opt::{OptStats, Optimiser};
+use crate::mesh::vec3::{cross, dot, norm, sub};
 use crate::model::Point;
 
 #[derive(Debug, Clone, Copy)]
@@ -60,6 +61,8 @@ pub struct RemeshReport {
     pub initial_triangles: usize,
     pub triangles: usize,
     pub nodes: usize,
+    /// Samples added where a (u,v) triangle came out reversed in 3-D.
+    pub unfold_samples: usize,
     pub seconds_features: f64,
     pub seconds_atlas: f64,
     /// The atlas's own split of its time, summed over threads.
@@ -224,7 +227,7 @@ pub fn initial_mesh(
     report.seconds_lines = clock.elapsed().as_secs_f64();
 
     let clock = Instant::now();
-    let samples = poisson_disk(nodes, tris, projector, size, &first.points, 0.8);
+    let mut samples = poisson_disk(nodes, tris, projector, size, &first.points, 0.8);
     report.samples = samples.len();
     report.seconds_sampling = clock.elapsed().as_secs_f64();
 
@@ -258,6 +261,7 @@ pub fn initial_mesh(
         })
         .collect();
     let mut lines = first;
+    let mut unfold_rounds = 0;
     for attempt in 0.. {
         const MAX_REFINEMENTS: usize = 6;
         let first_sample = lines.points.len() as u32;
@@ -299,6 +303,29 @@ pub fn initial_mesh(
             let t = r.map_err(|e| format!("chart {c}: {e}"))?;
             tri_chart.extend(std::iter::repeat_n(c, t.len()));
             out_tris.extend(t);
+        }
+        // A (u,v) triangle that spans a region where the surface turns a lot
+        // can come out reversed in 3-D; a point at its (u,v) centroid, lifted
+        // onto the input, splits it, and the charts are triangulated again.
+        if unfold_rounds < MAX_UNFOLD_ROUNDS {
+            let extra = unfold_samples(
+                &atlas,
+                &per_chart,
+                &out_tris,
+                &tri_chart,
+                &lines.points,
+                &samples,
+                nodes,
+                tris,
+                &local_index,
+                projector,
+            );
+            if !extra.is_empty() {
+                report.unfold_samples += extra.len();
+                samples.extend(extra);
+                unfold_rounds += 1;
+                continue;
+            }
         }
         // Two small charts can meet at two separate corners and both choose
         // the chord between them as a diagonal: that edge then has four faces.
@@ -480,6 +507,103 @@ impl SizeField for Scaled<'_> {
     fn size(&self, p: Point) -> f64 {
         self.0.size(p) * self.1
     }
+}
+
+/// Rounds of [`unfold_samples`] before the mesh is taken as it is.
+const MAX_UNFOLD_ROUNDS: usize = 4;
+
+/// For every output triangle whose 3-D normal opposes the input normals at
+/// its corners, a sample at its (u,v) centroid lifted onto the input.
+#[allow(clippy::too_many_arguments)]
+fn unfold_samples(
+    atlas: &Atlas,
+    per_chart: &[ChartPoints],
+    out_tris: &[[u32; 3]],
+    tri_chart: &[usize],
+    line_points: &[Point],
+    samples: &[Sample],
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    local_index: &[HashMap<u32, u32>],
+    projector: &SurfaceProjector,
+) -> Vec<Sample> {
+    let first_sample = line_points.len();
+    let input_normal = |t: u32| {
+        let [a, b, c] = tris[t as usize].map(|v| nodes[v as usize]);
+        cross(sub(b, a), sub(c, a))
+    };
+    let position = |id: u32| {
+        let i = id as usize;
+        if i < first_sample {
+            line_points[i]
+        } else {
+            samples[i - first_sample].point
+        }
+    };
+    let corner_normal = |id: u32| {
+        let i = id as usize;
+        let t = if i < first_sample {
+            projector.project(line_points[i], None).triangle
+        } else {
+            samples[i - first_sample].triangle
+        };
+        let n = input_normal(t);
+        let l = norm(n).max(1e-300);
+        n.map(|x| x / l)
+    };
+    let flipped: Vec<usize> = (0..out_tris.len())
+        .into_par_iter()
+        .filter(|&f| {
+            let t = out_tris[f];
+            let [a, b, c] = t.map(position);
+            let n = cross(sub(b, a), sub(c, a));
+            let reference = t
+                .map(corner_normal)
+                .into_iter()
+                .fold([0.0; 3], |s, m| [s[0] + m[0], s[1] + m[1], s[2] + m[2]]);
+            dot(n, reference) < 0.0
+        })
+        .collect();
+    let mut extra = Vec::new();
+    for f in flipped {
+        let c = tri_chart[f];
+        let cp = &per_chart[c];
+        let uv_of = |id: u32| cp.ids.iter().position(|&x| x == id).map(|k| cp.uv[k]);
+        let Some(corners) = out_tris[f]
+            .map(uv_of)
+            .into_iter()
+            .collect::<Option<Vec<_>>>()
+        else {
+            continue;
+        };
+        let centre = [0, 1].map(|j| (corners[0][j] + corners[1][j] + corners[2][j]) / 3.0);
+        let chart = &atlas.charts[c];
+        let uv = &chart.map.uv;
+        for &t in &chart.triangles {
+            let tri = tris[t as usize];
+            let [p, q, r] = tri.map(|v| uv[local_index[c][&v] as usize]);
+            let area = uv_area(p, q, r);
+            if area == 0.0 {
+                continue;
+            }
+            let bary = [
+                uv_area(centre, q, r) / area,
+                uv_area(p, centre, r) / area,
+                uv_area(p, q, centre) / area,
+            ];
+            if bary.iter().all(|&w| w >= -1e-12) {
+                let [x, y, z] = tri.map(|v| nodes[v as usize]);
+                let point = [0, 1, 2].map(|k| bary[0] * x[k] + bary[1] * y[k] + bary[2] * z[k]);
+                extra.push(Sample {
+                    point,
+                    triangle: t,
+                    bary,
+                });
+                break;
+            }
+        }
+    }
+    extra
 }
 
 /// Each chart's points in its (u,v) plane: its lines' points (located on the
