@@ -16,17 +16,22 @@ use super::split::split_slivers;
 /// Tetrahedra below this γ are worked on by the flips (0.6 gave the same
 /// worst γ and a mean higher by 0.003 on the skull, at 3.5 times the cost).
 const FLIP_BELOW: f64 = 0.5;
-/// Rounds of flips + one smoothing sweep; the sliver repair runs in the second.
+/// Rounds of flips + smoothing sweeps; the sliver repair runs in the second.
 const ROUNDS: usize = 3;
 /// Sweeps of the flips per round (later sweeps only revisit what changed).
 const FLIP_PASSES: usize = 4;
+/// Smoothing sweeps per round.
+const SMOOTH_SWEEPS: usize = 1;
+/// The last round flips up to this γ: it lifts the mean of thin bodies where
+/// most tetrahedra touch the fixed surface (the implant: 0.699 → 0.70x).
+const LAST_FLIP_BELOW: f64 = 0.6;
 /// Tetrahedra still below this γ after the rounds get an edge split.
 const SPLIT_BELOW: f64 = 0.3;
 
 /// The whole pass on positively oriented tetrahedra whose nodes `..first_free`
 /// are fixed (the surface): rounds of edge removals / 2-3 flips, smoothing and
 /// sliver repair by node moves, then edge splits for the slivers that lie on
-/// the surface, and a last round. Returns the new tetrahedra; `nodes` are
+/// the surface, and a last round reaching further. Returns the new tetrahedra; `nodes` are
 /// moved in place, and the split nodes appended.
 pub fn optimise(nodes: &mut Vec<Point>, tets: Vec<[u32; 4]>, first_free: usize) -> Vec<[u32; 4]> {
     let mut tets = tets;
@@ -39,6 +44,7 @@ pub fn optimise(nodes: &mut Vec<Point>, tets: Vec<[u32; 4]>, first_free: usize) 
             first_free,
             &mut active,
             round == 1,
+            FLIP_BELOW,
             &mut stats,
         );
         if changes == 0 {
@@ -49,10 +55,17 @@ pub fn optimise(nodes: &mut Vec<Point>, tets: Vec<[u32; 4]>, first_free: usize) 
     let (split, splits) = split_slivers(nodes, tets, SPLIT_BELOW);
     tets = split;
     stats.t_split = clock.elapsed().as_secs_f64();
-    if splits > 0 {
-        let mut active = vec![true; nodes.len()];
-        optimise_round(nodes, &mut tets, first_free, &mut active, false, &mut stats);
-    }
+    // a last round over everything, with the flips reaching further up
+    let mut active = vec![true; nodes.len()];
+    optimise_round(
+        nodes,
+        &mut tets,
+        first_free,
+        &mut active,
+        false,
+        LAST_FLIP_BELOW,
+        &mut stats,
+    );
     log::info(&format!(
         "tet optimisation: {} edge removals and {} 2-3 flips ({:.2} s), {} smoothing moves ({:.2} s), {} sliver moves ({:.2} s), {splits} edge splits ({:.2} s)",
         stats.removals, stats.flips, stats.t_flip, stats.smoothed, stats.t_smooth, stats.moved, stats.t_repair, stats.t_split
@@ -72,8 +85,8 @@ struct Counts {
     t_split: f64,
 }
 
-/// One round: flips near the `active` nodes, optionally the sliver repair, one
-/// smoothing sweep. Updates `active` to the nodes that moved; returns the
+/// One round: flips below `flip_below` near the `active` nodes, optionally the
+/// sliver repair, the smoothing sweeps. Updates `active` to the nodes that moved; returns the
 /// number of flips.
 fn optimise_round(
     nodes: &mut [Point],
@@ -81,11 +94,12 @@ fn optimise_round(
     first_free: usize,
     active: &mut Vec<bool>,
     repair: bool,
+    flip_below: f64,
     stats: &mut Counts,
 ) -> usize {
     let before: Vec<Point> = nodes.to_vec();
     let clock = std::time::Instant::now();
-    let (next, flips, _) = improve_topology_near(nodes, tets, FLIP_BELOW, FLIP_PASSES, active);
+    let (next, flips, _) = improve_topology_near(nodes, tets, flip_below, FLIP_PASSES, active);
     *tets = next;
     stats.removals += flips.edge_removals;
     stats.flips += flips.face_flips;
@@ -96,7 +110,7 @@ fn optimise_round(
         stats.t_repair += clock.elapsed().as_secs_f64();
     }
     let clock = std::time::Instant::now();
-    stats.smoothed += smooth_interior(nodes, tets, first_free, 1, f64::INFINITY);
+    stats.smoothed += smooth_interior(nodes, tets, first_free, SMOOTH_SWEEPS, f64::INFINITY);
     stats.t_smooth += clock.elapsed().as_secs_f64();
     *active = nodes.iter().zip(&before).map(|(a, b)| a != b).collect();
     flips.edge_removals + flips.face_flips
