@@ -42,6 +42,17 @@ struct TetMesh<'a> {
     touched: Vec<bool>,
 }
 
+/// The tetrahedra around each of `n` nodes.
+pub(super) fn node_balls(tets: &[[u32; 4]], n: usize) -> Vec<Vec<u32>> {
+    let mut ball: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for (ti, t) in tets.iter().enumerate() {
+        for &v in t {
+            ball[v as usize].push(ti as u32);
+        }
+    }
+    ball
+}
+
 pub(super) fn quality(nodes: &[Point], t: [u32; 4]) -> f64 {
     let p = t.map(|i| nodes[i as usize]);
     gamma(p[0], p[1], p[2], p[3])
@@ -94,17 +105,11 @@ pub(super) fn edge_ring(
 
 impl<'a> TetMesh<'a> {
     fn new(nodes: &'a [Point], tets: &[[u32; 4]]) -> Self {
-        let mut ball = vec![Vec::new(); nodes.len()];
-        for (i, t) in tets.iter().enumerate() {
-            for &v in t {
-                ball[v as usize].push(i as u32);
-            }
-        }
         TetMesh {
             nodes,
             tets: tets.to_vec(),
             alive: vec![true; tets.len()],
-            ball,
+            ball: node_balls(tets, nodes.len()),
             touched: vec![false; nodes.len()],
         }
     }

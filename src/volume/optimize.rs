@@ -10,7 +10,7 @@ use crate::mesh::quality::gamma;
 use crate::mesh::vec3::{cross, dot, norm, sub};
 use crate::model::Point;
 
-use super::flips::improve_topology_near;
+use super::flips::{improve_topology_near, node_balls};
 use super::split::split_slivers;
 
 /// Tetrahedra below this γ are worked on by the flips (0.6 gave the same
@@ -114,17 +114,6 @@ fn optimise_round(
     stats.t_smooth += clock.elapsed().as_secs_f64();
     *active = nodes.iter().zip(&before).map(|(a, b)| a != b).collect();
     flips.edge_removals + flips.face_flips
-}
-
-/// The tetrahedra around each node.
-fn node_balls(tets: &[[u32; 4]], n: usize) -> Vec<Vec<u32>> {
-    let mut ball: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for (ti, t) in tets.iter().enumerate() {
-        for &v in t {
-            ball[v as usize].push(ti as u32);
-        }
-    }
-    ball
 }
 
 fn tet_gamma(nodes: &[Point], t: [u32; 4]) -> f64 {

@@ -11,7 +11,7 @@
 //! Input: nodes, positively oriented tetrahedra. Output: the new tetrahedra
 //! (still positive), with the new nodes appended to `nodes`.
 
-use super::flips::{edge_ring, quality};
+use super::flips::{edge_ring, node_balls, quality};
 use super::optimize::ideal_apex;
 use crate::model::Point;
 
@@ -37,12 +37,7 @@ pub fn split_slivers(
 ) -> (Vec<[u32; 4]>, usize) {
     let mut tets = tets;
     let mut alive = vec![true; tets.len()];
-    let mut ball: Vec<Vec<u32>> = vec![Vec::new(); nodes.len()];
-    for (i, t) in tets.iter().enumerate() {
-        for &v in t {
-            ball[v as usize].push(i as u32);
-        }
-    }
+    let mut ball = node_balls(&tets, nodes.len());
     let mut bad: Vec<(f64, u32)> = (0..tets.len())
         .map(|t| (quality(nodes, tets[t]), t as u32))
         .filter(|&(q, _)| q < threshold)
