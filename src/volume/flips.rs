@@ -42,6 +42,9 @@ struct TetMesh<'a> {
     touched: Vec<bool>,
 }
 
+/// The six edges of a tetrahedron, as pairs of corner positions.
+pub(super) const TET_EDGES: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+
 /// The tetrahedra around each of `n` nodes.
 pub(super) fn node_balls(tets: &[[u32; 4]], n: usize) -> Vec<Vec<u32>> {
     let mut ball: Vec<Vec<u32>> = vec![Vec::new(); n];
@@ -257,27 +260,23 @@ pub fn improve_topology(
     passes: usize,
 ) -> (Vec<[u32; 4]>, FlipStats) {
     let everything = vec![true; nodes.len()];
-    let (tets, stats, _) = improve_topology_near(nodes, tets, threshold, passes, &everything);
-    (tets, stats)
+    improve_topology_near(nodes, tets, threshold, passes, &everything)
 }
 
 /// [`improve_topology`] restricted to the tetrahedra with a vertex in `active`
 /// (the nodes that moved since the last call). After the first sweep only the
 /// neighbourhoods that changed are revisited, since a failed attempt can only
-/// succeed once something around it changes. Also returns the nodes whose
-/// neighbourhood changed.
+/// succeed once something around it changes.
 pub fn improve_topology_near(
     nodes: &[Point],
     tets: &[[u32; 4]],
     threshold: f64,
     passes: usize,
     active: &[bool],
-) -> (Vec<[u32; 4]>, FlipStats, Vec<bool>) {
+) -> (Vec<[u32; 4]>, FlipStats) {
     let mut mesh = TetMesh::new(nodes, tets);
     let mut stats = FlipStats::default();
     let mut active = active.to_vec();
-    let mut changed = vec![false; nodes.len()];
-    const EDGES: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
     for _ in 0..passes {
         let mut bad: Vec<(f64, u32)> = (0..mesh.tets.len())
             .filter(|&t| mesh.alive[t] && mesh.tets[t].iter().any(|&v| active[v as usize]))
@@ -291,7 +290,9 @@ pub fn improve_topology_near(
                 continue;
             }
             let tet = mesh.tets[t as usize];
-            let removed = EDGES.iter().any(|&(i, j)| mesh.remove_edge(tet[i], tet[j]));
+            let removed = TET_EDGES
+                .iter()
+                .any(|&(i, j)| mesh.remove_edge(tet[i], tet[j]));
             if removed {
                 stats.edge_removals += 1;
                 continue;
@@ -303,9 +304,6 @@ pub fn improve_topology_near(
             if flipped {
                 stats.face_flips += 1;
             }
-        }
-        for (c, t) in changed.iter_mut().zip(&mesh.touched) {
-            *c |= *t;
         }
         active = std::mem::replace(&mut mesh.touched, vec![false; nodes.len()]);
         if stats == before {
@@ -319,7 +317,7 @@ pub fn improve_topology_near(
         .filter(|(_, &alive)| alive)
         .map(|(&t, _)| t)
         .collect();
-    (tets, stats, changed)
+    (tets, stats)
 }
 
 #[cfg(test)]

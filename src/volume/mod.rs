@@ -142,11 +142,8 @@ pub fn mesh_volumes(model: &Model, mesh: &mut FeMesh) -> Result<()> {
         let mut conn = Vec::with_capacity(tets.len() * 4);
         let mut gammas = Vec::with_capacity(tets.len());
         for t in &tets {
-            let mut g = t.map(map);
-            let p = g.map(|i| mesh.nodes[i as usize]);
-            if quality::tet_volume(p[0], p[1], p[2], p[3]) < 0.0 {
-                g.swap(1, 2);
-            }
+            // positively oriented since before the optimisation, which keeps that
+            let g = t.map(map);
             let p = g.map(|i| mesh.nodes[i as usize]);
             gammas.push(quality::gamma(p[0], p[1], p[2], p[3]));
             conn.extend_from_slice(&g);

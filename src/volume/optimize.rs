@@ -6,11 +6,10 @@
 //! boundary (the surface mesh) never moves.
 
 use crate::log;
-use crate::mesh::quality::gamma;
 use crate::mesh::vec3::{cross, dot, norm, sub};
 use crate::model::Point;
 
-use super::flips::{improve_topology_near, node_balls};
+use super::flips::{improve_topology_near, node_balls, quality};
 use super::split::split_slivers;
 
 /// Tetrahedra below this γ are worked on by the flips (0.6 gave the same
@@ -99,7 +98,7 @@ fn optimise_round(
 ) -> usize {
     let before: Vec<Point> = nodes.to_vec();
     let clock = std::time::Instant::now();
-    let (next, flips, _) = improve_topology_near(nodes, tets, flip_below, FLIP_PASSES, active);
+    let (next, flips) = improve_topology_near(nodes, tets, flip_below, FLIP_PASSES, active);
     *tets = next;
     stats.removals += flips.edge_removals;
     stats.flips += flips.face_flips;
@@ -114,11 +113,6 @@ fn optimise_round(
     stats.t_smooth += clock.elapsed().as_secs_f64();
     *active = nodes.iter().zip(&before).map(|(a, b)| a != b).collect();
     flips.edge_removals + flips.face_flips
-}
-
-fn tet_gamma(nodes: &[Point], t: [u32; 4]) -> f64 {
-    let p = t.map(|i| nodes[i as usize]);
-    gamma(p[0], p[1], p[2], p[3])
 }
 
 /// The position of `v` that makes tetrahedron `tet` regular on the face
@@ -151,7 +145,7 @@ pub(super) fn ideal_apex(nodes: &[Point], tet: [u32; 4], v: u32) -> Option<Point
 /// (worst γ, sum of γ) over a ball of tetrahedra.
 fn ball_score(nodes: &[Point], tets: &[[u32; 4]], ball: &[u32]) -> (f64, f64) {
     ball.iter()
-        .map(|&t| tet_gamma(nodes, tets[t as usize]))
+        .map(|&t| quality(nodes, tets[t as usize]))
         .fold((f64::INFINITY, 0.0), |(w, s), q| (w.min(q), s + q))
 }
 
@@ -231,7 +225,7 @@ pub fn repair_slivers(
     passes: usize,
 ) -> usize {
     let ball = node_balls(tets, nodes.len());
-    let quality = |nodes: &[Point], ti: u32| tet_gamma(nodes, tets[ti as usize]);
+    let quality = |nodes: &[Point], ti: u32| quality(nodes, tets[ti as usize]);
     let score = |nodes: &[Point], v: usize| ball_score(nodes, tets, &ball[v]);
     let mut accepted = 0;
     for _ in 0..passes {

@@ -11,7 +11,7 @@
 //! Input: nodes, positively oriented tetrahedra. Output: the new tetrahedra
 //! (still positive), with the new nodes appended to `nodes`.
 
-use super::flips::{edge_ring, node_balls, quality};
+use super::flips::{edge_ring, node_balls, quality, TET_EDGES};
 use super::optimize::ideal_apex;
 use crate::model::Point;
 
@@ -44,14 +44,13 @@ pub fn split_slivers(
         .collect();
     bad.sort_by(|x, y| x.0.total_cmp(&y.0));
     let mut splits = 0;
-    const EDGES: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
     for (_, t) in bad {
         if !alive[t as usize] {
             continue;
         }
         let tet = tets[t as usize];
         let mut best: Option<Split> = None;
-        for (i, j) in EDGES {
+        for (i, j) in TET_EDGES {
             let (a, b) = (tet[i], tet[j]);
             let around: Vec<u32> = ball[a as usize]
                 .iter()
