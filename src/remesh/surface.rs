@@ -106,7 +106,9 @@ pub fn remesh_surface(
 ) -> Result<Remeshed, String> {
     let mut report = RemeshReport::default();
     let delta0 = size.size(nodes.first().copied().unwrap_or([0.0; 3]));
-    let projector = SurfaceProjector::new(nodes, tris, cell_size(nodes, tris, delta0 / 8.0));
+    let projector = crate::timing::time("remesh: closest-point index", || {
+        SurfaceProjector::new(nodes, tris, cell_size(nodes, tris, delta0 / 8.0))
+    });
     progress("atlas, lines, points, (u,v) triangulations");
     let initial = initial_mesh(nodes, tris, size, opts, &projector, &mut report)?;
     progress("optimisation on the input surface");
@@ -119,12 +121,7 @@ pub fn remesh_surface(
         .iter()
         .map(|&[a, b]| [a.min(b), a.max(b)])
         .collect();
-    let mut opt = Optimiser {
-        mesh,
-        projector: &projector,
-        size,
-        stats: OptStats::default(),
-    };
+    let mut opt = Optimiser::new(mesh, &projector, size);
     if opts.optimise {
         opt.run(opts.rounds);
         for _ in 0..3 {

@@ -14,6 +14,7 @@ use super::project::SurfaceProjector;
 use super::size::SizeField;
 use crate::mesh::vec3::{cross, dist, dot, norm, sub};
 use crate::model::Point;
+use rayon::prelude::*;
 
 /// What the optimiser did, for the report.
 #[derive(Debug, Clone, Default)]
@@ -29,6 +30,11 @@ pub struct Optimiser<'a> {
     pub projector: &'a SurfaceProjector<'a>,
     pub size: &'a dyn SizeField,
     pub stats: OptStats,
+    /// For every node, the unit normal of the input triangle under it: the
+    /// reference a new face is checked against, so that many small
+    /// rotations (each allowed against the face it replaces) cannot add up
+    /// to a face turned over against the input.
+    input_normals: Vec<Point>,
 }
 
 fn mid(a: Point, b: Point) -> Point {
@@ -41,13 +47,69 @@ const SNAP_MIN_KAPPA: f64 = 0.7;
 /// Faces of a new configuration keep (roughly) the orientation of the old.
 const MIN_NORMAL_COS: f64 = 0.5;
 
+/// A new face must also face the way the input does under its corners: the
+/// cosine between its normal and the mean input normal of its corners.
+const MIN_INPUT_NORMAL_COS: f64 = 0.0;
+
 impl<'a> Optimiser<'a> {
+    pub fn new(
+        mesh: EditMesh,
+        projector: &'a SurfaceProjector<'a>,
+        size: &'a dyn SizeField,
+    ) -> Self {
+        let input_normals = mesh
+            .points
+            .iter()
+            .map(|&p| projector.normal(projector.project(p, None).triangle))
+            .collect();
+        Optimiser {
+            mesh,
+            projector,
+            size,
+            stats: OptStats::default(),
+            input_normals,
+        }
+    }
+
+    /// Move node v to p, which lies on the input triangle `triangle`.
+    fn place(&mut self, v: u32, p: Point, triangle: u32) {
+        self.mesh.points[v as usize] = p;
+        self.input_normals[v as usize] = self.projector.normal(triangle);
+    }
+
+    /// Whether triangle (x, y, z) with corners `t` faces the way the input
+    /// does under them; `at` overrides one corner's position and normal.
+    fn agrees_with_input(&self, t: [u32; 3], at: Option<(u32, Point, Point)>) -> bool {
+        let pos = |v: u32| match at {
+            Some((w, p, _)) if w == v => p,
+            _ => self.mesh.pos(v),
+        };
+        let nrm = |v: u32| match at {
+            Some((w, _, n)) if w == v => n,
+            _ => self.input_normals[v as usize],
+        };
+        // a locked node sits on a feature line or the boundary, where the
+        // input's normal jumps: the triangle found under it may belong to
+        // the other side of a sharp crease, so it is no reference
+        let reference = t
+            .into_iter()
+            // (a node being created is not in `locked` yet, and is free)
+            .filter(|&v| !self.mesh.locked.get(v as usize).is_some_and(|&l| l))
+            .map(nrm)
+            .fold([0.0; 3], |s, m| [s[0] + m[0], s[1] + m[1], s[2] + m[2]]);
+        if reference == [0.0; 3] {
+            return true;
+        }
+        let [x, y, z] = t.map(pos);
+        normal_cos(cross(sub(y, x), sub(z, x)), reference) >= MIN_INPUT_NORMAL_COS
+    }
+
     fn delta(&self, a: u32, b: u32) -> f64 {
         self.size.size(mid(self.mesh.pos(a), self.mesh.pos(b)))
     }
 
-    fn project(&self, p: Point, normal: Point) -> Point {
-        self.projector.project(p, Some(normal)).point
+    fn project(&self, p: Point, normal: Point) -> super::project::Foot {
+        self.projector.project(p, Some(normal))
     }
 
     /// The whole schedule: `rounds` of sizing, then quality passes.
@@ -87,7 +149,8 @@ impl<'a> Optimiser<'a> {
                 let (n1, n2) = (self.mesh.face_normal(fs[0]), self.mesh.face_normal(fs[1]));
                 [n1[0] + n2[0], n1[1] + n2[1], n1[2] + n2[2]]
             };
-            let p = self.project(mid(pa, pb), normal);
+            let foot = self.project(mid(pa, pb), normal);
+            let (p, n_in) = (foot.point, self.projector.normal(foot.triangle));
             // the four new faces must keep the orientation of the two old
             // ones: a midpoint that lands on a nearby other part of the
             // surface (two vessels side by side) would build a membrane
@@ -99,6 +162,7 @@ impl<'a> Optimiser<'a> {
                     pair.iter().any(|t| {
                         let [x, y, z] = t.map(pos);
                         normal_cos(cross(sub(y, x), sub(z, x)), old) < MIN_NORMAL_COS
+                            || !self.agrees_with_input(*t, Some((m, p, n_in)))
                     })
                 })
             });
@@ -106,6 +170,7 @@ impl<'a> Optimiser<'a> {
                 continue;
             }
             if self.mesh.split(a, b, p).is_some() {
+                self.input_normals.push(n_in);
                 n += 1;
             }
         }
@@ -120,7 +185,7 @@ impl<'a> Optimiser<'a> {
         &mut self,
         a: u32,
         b: u32,
-        p: Point,
+        (p, n_in): (Point, Point),
         min_quality: f64,
         check_length: bool,
     ) -> bool {
@@ -141,7 +206,9 @@ impl<'a> Optimiser<'a> {
         for (f, t) in &result {
             let [x, y, z] = t.map(pos);
             let n_new = cross(sub(y, x), sub(z, x));
-            if normal_cos(n_new, self.mesh.face_normal(*f)) < MIN_NORMAL_COS {
+            if normal_cos(n_new, self.mesh.face_normal(*f)) < MIN_NORMAL_COS
+                || !self.agrees_with_input(*t, Some((b, p, n_in)))
+            {
                 return false;
             }
             if check_length {
@@ -159,7 +226,9 @@ impl<'a> Optimiser<'a> {
                 continue;
             }
             let [x, y, z] = t.map(pos);
-            if normal_cos(cross(sub(y, x), sub(z, x)), self.mesh.face_normal(f)) < MIN_NORMAL_COS {
+            if normal_cos(cross(sub(y, x), sub(z, x)), self.mesh.face_normal(f)) < MIN_NORMAL_COS
+                || !self.agrees_with_input(t, Some((b, p, n_in)))
+            {
                 return false;
             }
         }
@@ -176,20 +245,23 @@ impl<'a> Optimiser<'a> {
             return false;
         }
         self.mesh.collapse(a, b, p);
+        self.input_normals[b as usize] = n_in;
         true
     }
 
-    /// Where the merged node goes: on a locked end, else the projected midpoint.
-    fn collapse_target(&self, a: u32, b: u32) -> Option<(u32, u32, Point)> {
+    /// Where the merged node goes (with the input normal there): on a
+    /// locked end, else the projected midpoint.
+    fn collapse_target(&self, a: u32, b: u32) -> Option<(u32, u32, (Point, Point))> {
         let (la, lb) = (self.mesh.locked[a as usize], self.mesh.locked[b as usize]);
+        let at = |v: u32| (self.mesh.pos(v), self.input_normals[v as usize]);
         match (la, lb) {
             (true, true) => None,
-            (true, false) => Some((b, a, self.mesh.pos(a))),
-            (false, true) => Some((a, b, self.mesh.pos(b))),
+            (true, false) => Some((b, a, at(a))),
+            (false, true) => Some((a, b, at(b))),
             (false, false) => {
                 let p = mid(self.mesh.pos(a), self.mesh.pos(b));
-                let n = self.mesh.vertex_normal(a);
-                Some((a, b, self.project(p, n)))
+                let foot = self.project(p, self.mesh.vertex_normal(a));
+                Some((a, b, (foot.point, self.projector.normal(foot.triangle))))
             }
         }
     }
@@ -264,7 +336,11 @@ impl<'a> Optimiser<'a> {
         let (n1, n2) = (self.mesh.face_normal(f1), self.mesh.face_normal(f2));
         let (m1, m2) = (normal(t1), normal(t2));
         let avg = [n1[0] + n2[0], n1[1] + n2[1], n1[2] + n2[2]];
-        if normal_cos(m1, avg) < MIN_NORMAL_COS || normal_cos(m2, avg) < MIN_NORMAL_COS {
+        if normal_cos(m1, avg) < MIN_NORMAL_COS
+            || normal_cos(m2, avg) < MIN_NORMAL_COS
+            || !self.agrees_with_input(t1, None)
+            || !self.agrees_with_input(t2, None)
+        {
             return false;
         }
         normal_cos(m1, m2) >= normal_cos(n1, n2).min(0.9)
@@ -290,14 +366,17 @@ impl<'a> Optimiser<'a> {
         n
     }
 
-    /// Star quality of v if it sat at p, or None when a face would fold.
-    fn star_quality(&self, v: u32, p: Point) -> Option<f64> {
+    /// Star quality of v if it sat at p (where the input's normal is
+    /// `n_in`), or None when a face would fold.
+    fn star_quality(&self, v: u32, p: Point, n_in: Point) -> Option<f64> {
         let mut q = 1.0f64;
         for &f in &self.mesh.vfaces[v as usize] {
             let t = self.mesh.tris[f as usize];
             let [x, y, z] = t.map(|w| if w == v { p } else { self.mesh.pos(w) });
             let n_new = cross(sub(y, x), sub(z, x));
-            if normal_cos(n_new, self.mesh.face_normal(f)) < MIN_NORMAL_COS {
+            if normal_cos(n_new, self.mesh.face_normal(f)) < MIN_NORMAL_COS
+                || !self.agrees_with_input(t, Some((v, p, n_in)))
+            {
                 return None;
             }
             q = q.min(crate::mesh::quality::kappa(x, y, z));
@@ -314,7 +393,9 @@ impl<'a> Optimiser<'a> {
                 continue;
             }
             let p = self.mesh.pos(v);
-            let q_old = self.star_quality(v, p).unwrap_or(0.0);
+            let q_old = self
+                .star_quality(v, p, self.input_normals[v as usize])
+                .unwrap_or(0.0);
             if quality_only && q_old >= 0.9 {
                 continue;
             }
@@ -323,7 +404,7 @@ impl<'a> Optimiser<'a> {
             if quality_only {
                 candidates.push(self.ideal_position(v));
             }
-            let mut best: Option<(Point, f64)> = None;
+            let mut best: Option<(Point, u32, f64)> = None;
             for c in candidates {
                 let step = sub(c, p);
                 let tangential = {
@@ -332,21 +413,22 @@ impl<'a> Optimiser<'a> {
                 };
                 for lambda in [1.0, 0.5] {
                     let target = [0, 1, 2].map(|k| p[k] + lambda * tangential[k]);
-                    let q = self.project(target, normal);
-                    let Some(quality) = self.star_quality(v, q) else {
+                    let foot = self.project(target, normal);
+                    let n_in = self.projector.normal(foot.triangle);
+                    let Some(quality) = self.star_quality(v, foot.point, n_in) else {
                         continue;
                     };
-                    if best.is_none_or(|(_, b)| quality > b) {
-                        best = Some((q, quality));
+                    if best.is_none_or(|(_, _, b)| quality > b) {
+                        best = Some((foot.point, foot.triangle, quality));
                     }
                     if !quality_only {
                         break;
                     }
                 }
             }
-            if let Some((q, quality)) = best {
+            if let Some((q, triangle, quality)) = best {
                 if !quality_only || quality > q_old + 1e-4 {
-                    self.mesh.points[v as usize] = q;
+                    self.place(v, q, triangle);
                     n += 1;
                 }
             }
@@ -411,11 +493,16 @@ impl<'a> Optimiser<'a> {
         }
         let cell = super::project::cell_size(&pts, &tris, 0.0);
         let proj = SurfaceProjector::new(&pts, &tris, cell);
+        // most input nodes are close: a cheap yes/no first, in parallel
         let mut far: Vec<(f64, Point, u32)> = input
-            .iter()
+            .par_iter()
             .filter_map(|&p| {
+                let h = self.size.size(p);
+                if proj.within(p, fraction * h) {
+                    return None;
+                }
                 let f = proj.project(p, None);
-                let excess = f.distance / self.size.size(p);
+                let excess = f.distance / h;
                 (excess > fraction).then_some((excess, p, f.triangle))
             })
             .collect();
@@ -429,8 +516,15 @@ impl<'a> Optimiser<'a> {
                 if self.mesh.locked[v as usize] || self.mesh.vfaces[v as usize].is_empty() {
                     continue;
                 }
-                if self.star_quality(v, p).is_some_and(|q| q >= SNAP_MIN_KAPPA) {
-                    self.mesh.points[v as usize] = p;
+                let input_foot = self
+                    .projector
+                    .project(p, Some(self.input_normals[v as usize]));
+                let n_in = self.projector.normal(input_foot.triangle);
+                if self
+                    .star_quality(v, p, n_in)
+                    .is_some_and(|q| q >= SNAP_MIN_KAPPA)
+                {
+                    self.place(v, p, input_foot.triangle);
                     self.mesh.locked[v as usize] = true;
                     n += 1;
                     break;
@@ -469,5 +563,50 @@ impl<'a> Optimiser<'a> {
         }
         self.stats.collapses += n;
         n
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::remesh::size::Uniform;
+
+    /// A face already tilted 70° away from the input (z = 0, normal +z) may
+    /// not be turned a further 50° to 120°: each step alone passes the
+    /// face-to-face check (cos 50° > 0.5), but the result is turned over.
+    #[test]
+    fn a_node_move_that_turns_a_face_over_against_the_input_is_refused() {
+        let plane = vec![
+            [-5.0, -5.0, 0.0],
+            [5.0, -5.0, 0.0],
+            [5.0, 5.0, 0.0],
+            [-5.0, 5.0, 0.0],
+        ];
+        let plane_tris = vec![[0, 1, 2], [0, 2, 3]];
+        let projector = SurfaceProjector::new(&plane, &plane_tris, 1.0);
+        let size = Uniform(1.0);
+        let tilt = |deg: f64| {
+            let a = deg.to_radians();
+            [0.0, a.cos(), a.sin()]
+        };
+        let mesh = EditMesh::new(
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], tilt(70.0)],
+            vec![[0, 1, 2]],
+            vec![true, true, false],
+        );
+        let opt = Optimiser::new(mesh, &projector, &size);
+        let up = [0.0, 0.0, 1.0];
+        assert_eq!(opt.input_normals, vec![up; 3]);
+        // the same face turned 20° more is still fine
+        assert!(opt.star_quality(2, tilt(90.0), up).is_some());
+        let over = tilt(120.0);
+        let f = opt.mesh.face_normal(0);
+        let [x, y, _] = opt.mesh.face_points(0);
+        let turned = cross(sub(y, x), sub(over, x));
+        assert!(
+            normal_cos(turned, f) > MIN_NORMAL_COS,
+            "the old check alone passes"
+        );
+        assert!(opt.star_quality(2, over, up).is_none());
     }
 }
