@@ -261,7 +261,7 @@ fn run_script(a: &RunArgs) -> Result<()> {
     log::info(&format!(
         "Wrote '{}': {} nodes, {} triangles, {} tetrahedra ({:.2} s)",
         out.display(),
-        mesh.nodes.len(),
+        mesh.used_node_count(),
         mesh.count(crate::femesh::ElementType::Triangle3),
         mesh.count(crate::femesh::ElementType::Tetrahedron4),
         started.elapsed().as_secs_f64()

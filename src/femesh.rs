@@ -100,6 +100,18 @@ impl FeMesh {
             .collect()
     }
 
+    /// Nodes that some saved element uses (what a file holds; the merged
+    /// input's nodes stay in `nodes` after remeshing but are not written).
+    pub fn used_node_count(&self) -> usize {
+        let mut used = vec![false; self.nodes.len()];
+        for b in self.saved_blocks() {
+            for &v in &b.conn {
+                used[v as usize] = true;
+            }
+        }
+        used.iter().filter(|&&u| u).count()
+    }
+
     pub fn count(&self, etype: ElementType) -> usize {
         self.blocks
             .iter()

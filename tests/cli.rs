@@ -28,6 +28,10 @@ fn seed_script_meshes_in_2d_and_writes_msh41() {
         .into_iter()
         .fold(1.0, f64::min);
     assert!(kmin >= 0.65, "kappa min {kmin}");
+    // the message counts the nodes written, not the merged input's too
+    let used: std::collections::BTreeSet<u32> = m.triangles.iter().flatten().copied().collect();
+    let said = format!("{} nodes, {} triangles", used.len(), m.triangles.len());
+    assert!(stderr(&o).contains(&said), "{said} not in {}", stderr(&o));
 }
 
 #[test]

@@ -777,7 +777,8 @@ impl Evaluator {
                     .num("Geometry.MinComponentTriangles")
                     .max(0.0) as usize,
             };
-            let (tris, clean_report) = clean::clean(&mut self.model.nodes, tris, opts);
+            let (tris, clean_report) =
+                crate::timing::time("clean", || clean::clean(&mut self.model.nodes, tris, opts));
             let tag = self.model.next_surface_tag();
             let fixes = clean_report.summary();
             if !fixes.is_empty() {

@@ -127,8 +127,8 @@ pub fn clean(
 }
 
 fn drop_degenerate_and_duplicates(tris: Vec<[u32; 3]>, report: &mut CleanReport) -> Vec<[u32; 3]> {
-    let mut seen: std::collections::HashSet<[u32; 3]> =
-        std::collections::HashSet::with_capacity(tris.len());
+    let mut seen: rustc_hash::FxHashSet<[u32; 3]> =
+        rustc_hash::FxHashSet::with_capacity_and_hasher(tris.len(), Default::default());
     let mut out = Vec::with_capacity(tris.len());
     for t in tris {
         if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
@@ -375,7 +375,7 @@ fn orient(nodes: &[Point], tris: &mut [[u32; 3]], report: &mut CleanReport) {
         }
     }
     // outward: closed components with negative enclosed volume are reversed
-    let topo = EdgeTopology::build(tris);
+    // (flips change no edge's triangles, so `topo` still holds)
     let mut closed = vec![true; ncomp];
     for e in 0..topo.edges.len() {
         if topo.valence(e) != 2 {
@@ -408,29 +408,43 @@ fn split_non_manifold_vertices(
     report: &mut CleanReport,
 ) {
     let topo = EdgeTopology::build(tris);
-    let mut corners: HashMap<u32, Vec<usize>> = HashMap::new();
-    for (t, tri) in tris.iter().enumerate() {
+    // the triangles of every vertex, as CSR (vertex-number order, as before)
+    let n = nodes.len();
+    let mut start = vec![0usize; n + 1];
+    for tri in tris.iter() {
         for &v in tri {
-            corners.entry(v).or_default().push(t);
+            start[v as usize + 1] += 1;
         }
     }
-    let mut verts: Vec<u32> = corners.keys().copied().collect();
-    verts.sort_unstable();
-    for v in verts {
-        let ts = &corners[&v];
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut corner_tris = vec![0usize; start[n]];
+    for (t, tri) in tris.iter().enumerate() {
+        for &v in tri {
+            corner_tris[fill[v as usize]] = t;
+            fill[v as usize] += 1;
+        }
+    }
+    fn find(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    let mut parent: Vec<usize> = Vec::new();
+    let mut fan_of: Vec<(usize, u32)> = Vec::new();
+    for v in 0..n as u32 {
+        let ts = &corner_tris[start[v as usize]..start[v as usize + 1]];
         if ts.len() < 2 {
             continue;
         }
-        // union the triangles of v that share an edge incident to v
-        let local: HashMap<usize, usize> = ts.iter().enumerate().map(|(i, &t)| (t, i)).collect();
-        let mut parent: Vec<usize> = (0..ts.len()).collect();
-        fn find(p: &mut [usize], mut x: usize) -> usize {
-            while p[x] != x {
-                p[x] = p[p[x]];
-                x = p[x];
-            }
-            x
-        }
+        // union the triangles of v that share an edge incident to v (a
+        // vertex has a handful of triangles: a linear search beats a map)
+        parent.clear();
+        parent.extend(0..ts.len());
         for (i, &t) in ts.iter().enumerate() {
             for k in 0..3 {
                 let e = topo.tri_edges[t][k] as usize;
@@ -438,31 +452,31 @@ fn split_non_manifold_vertices(
                     continue;
                 }
                 for &o in topo.tris_of(e) {
-                    if let Some(&j) = local.get(&(o as usize)) {
+                    if let Some(j) = ts.iter().position(|&x| x == o as usize) {
                         let (a, b) = (find(&mut parent, i), find(&mut parent, j));
                         parent[a.max(b)] = a.min(b);
                     }
                 }
             }
         }
-        let mut fan_of: HashMap<usize, u32> = HashMap::new();
+        fan_of.clear();
         for i in 0..ts.len() {
             let r = find(&mut parent, i);
-            let next = fan_of.len();
-            fan_of.entry(r).or_insert_with(|| {
-                if next == 0 {
+            if !fan_of.iter().any(|&(x, _)| x == r) {
+                let id = if fan_of.is_empty() {
                     v
                 } else {
                     nodes.push(nodes[v as usize]);
-                    report.non_manifold_vertices_split += usize::from(next == 1);
+                    report.non_manifold_vertices_split += usize::from(fan_of.len() == 1);
                     (nodes.len() - 1) as u32
-                }
-            });
+                };
+                fan_of.push((r, id));
+            }
         }
         if fan_of.len() > 1 {
             for (i, &t) in ts.iter().enumerate() {
                 let r = find(&mut parent, i);
-                let nv = fan_of[&r];
+                let nv = fan_of.iter().find(|&&(x, _)| x == r).expect("fan").1;
                 for c in tris[t].iter_mut() {
                     if *c == v {
                         *c = nv;

@@ -1,8 +1,8 @@
 //! Edge adjacency, boundary loops, connected components and genus of a
 //! triangle mesh.
 //!
-//! Input: triangles as vertex indices. Output: an `EdgeTopology` built in
-//! O(n log n) by sorting half-edges, from which boundary loops (ordered vertex
+//! Input: triangles as vertex indices. Output: an `EdgeTopology` built by
+//! sorting half-edges (a counting sort on the smaller vertex, O(n)), from which boundary loops (ordered vertex
 //! cycles), edge-connected components and G = (2 − V + E − F − N_B)/2 per
 //! component follow.
 
@@ -20,14 +20,7 @@ pub struct EdgeTopology {
 
 impl EdgeTopology {
     pub fn build(tris: &[[u32; 3]]) -> Self {
-        let mut half: Vec<(u32, u32, u32)> = Vec::with_capacity(tris.len() * 3);
-        for (t, tri) in tris.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                half.push((a.min(b), a.max(b), (t as u32) * 3 + k as u32));
-            }
-        }
-        half.sort_unstable();
+        let half = sorted_half_edges(tris);
         let mut edges = Vec::with_capacity(tris.len() * 3 / 2 + 1);
         let mut edge_offsets = Vec::with_capacity(edges.capacity() + 1);
         let mut edge_tris = Vec::with_capacity(half.len());
@@ -72,6 +65,49 @@ impl EdgeTopology {
     pub fn non_manifold_edges(&self) -> impl Iterator<Item = usize> + '_ {
         (0..self.edges.len()).filter(|&e| self.valence(e) > 2)
     }
+}
+
+/// Every half-edge as (smaller vertex, larger vertex, 3 × triangle + corner),
+/// in increasing order. A counting sort on the smaller vertex, then a tiny
+/// sort per vertex: linear, where `sort_unstable` of the 5.3M half-edges of
+/// a 1.8M-triangle input was a fifth of the whole remesh. Subsets with
+/// sparse vertex numbers (far more vertices than half-edges) sort directly.
+fn sorted_half_edges(tris: &[[u32; 3]]) -> Vec<(u32, u32, u32)> {
+    let n_half = tris.len() * 3;
+    let n_vertices = tris
+        .iter()
+        .flat_map(|t| t.iter())
+        .max()
+        .map_or(0, |&m| m as usize + 1);
+    let half_edge = |h: usize| {
+        let (tri, k) = (tris[h / 3], h % 3);
+        let (a, b) = (tri[k], tri[(k + 1) % 3]);
+        (a.min(b), a.max(b), h as u32)
+    };
+    if n_vertices > 2 * n_half {
+        let mut half: Vec<(u32, u32, u32)> = (0..n_half).map(half_edge).collect();
+        half.sort_unstable();
+        return half;
+    }
+    let mut start = vec![0u32; n_vertices + 1];
+    for h in 0..n_half {
+        start[half_edge(h).0 as usize + 1] += 1;
+    }
+    for v in 0..n_vertices {
+        start[v + 1] += start[v];
+    }
+    let mut next = start.clone();
+    let mut half = vec![(0u32, 0u32, 0u32); n_half];
+    for h in 0..n_half {
+        let e = half_edge(h);
+        let slot = &mut next[e.0 as usize];
+        half[*slot as usize] = e;
+        *slot += 1;
+    }
+    for v in 0..n_vertices {
+        half[start[v] as usize..start[v + 1] as usize].sort_unstable();
+    }
+    half
 }
 
 /// Boundary loops as ordered vertex cycles, each following the orientation of
@@ -272,6 +308,33 @@ pub fn non_manifold_vertices(tris: &[[u32; 3]], topo: &EdgeTopology) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn counting_sort_of_half_edges_matches_a_plain_sort() {
+        // a grid with some vertex numbers unused, and a subset with sparse numbers
+        let mut tris = Vec::new();
+        for i in 0..20u32 {
+            for j in 0..20u32 {
+                let v = |a: u32, b: u32| 3 * (a * 21 + b);
+                tris.push([v(i, j), v(i + 1, j), v(i + 1, j + 1)]);
+                tris.push([v(i, j), v(i + 1, j + 1), v(i, j + 1)]);
+            }
+        }
+        for subset in [&tris[..], &tris[100..110]] {
+            let mut plain: Vec<(u32, u32, u32)> = subset
+                .iter()
+                .enumerate()
+                .flat_map(|(t, tri)| {
+                    (0..3).map(move |k| {
+                        let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                        (a.min(b), a.max(b), 3 * t as u32 + k as u32)
+                    })
+                })
+                .collect();
+            plain.sort_unstable();
+            assert_eq!(sorted_half_edges(subset), plain);
+        }
+    }
 
     #[test]
     fn bowtie_vertex_and_flipped_triangle_are_counted() {

@@ -8,8 +8,6 @@
 //! Input: nodes and triangles of one surface. Output: the charts, each with its
 //! triangles (indices into the input), topology, η and map.
 
-use std::collections::HashMap;
-
 use super::harmonic::{map_to_disk, DiskMap, Weights};
 use super::partition;
 use crate::mesh::obb::obb;
@@ -22,6 +20,11 @@ pub struct AtlasOptions {
     pub max_aspect_ratio: f64,
     /// Stop splitting beyond this many charts (a safety net).
     pub max_charts: usize,
+    /// Larger parts are split even when they qualify: the sparse Cholesky of
+    /// a disk map costs about n^1.7 (65k triangles 0.12 s, 590k 3.8–7.6 s),
+    /// so bounded charts keep the atlas linear in the input size, and they
+    /// give the threads more than one chart to share.
+    pub max_chart_triangles: usize,
 }
 
 impl Default for AtlasOptions {
@@ -29,6 +32,7 @@ impl Default for AtlasOptions {
         AtlasOptions {
             max_aspect_ratio: 4.0,
             max_charts: 100_000,
+            max_chart_triangles: 100_000,
         }
     }
 }
@@ -43,7 +47,8 @@ pub struct LocalMesh {
 }
 
 pub fn extract(nodes: &[Point], tris: &[[u32; 3]], subset: &[u32]) -> LocalMesh {
-    let mut map: HashMap<u32, u32> = HashMap::new();
+    let mut map: rustc_hash::FxHashMap<u32, u32> = Default::default();
+    map.reserve(subset.len() / 2 + 3);
     let mut local_nodes = Vec::new();
     let mut local_tris = Vec::with_capacity(subset.len());
     for &t in subset {
@@ -121,7 +126,7 @@ pub fn aspect_ratio(local: &LocalMesh, loops: &[Vec<u32>]) -> f64 {
     }
 }
 
-fn judge(local: &LocalMesh, max_eta: f64) -> (Verdict, f64, usize, f64) {
+fn judge(local: &LocalMesh, opts: &AtlasOptions) -> (Verdict, f64, usize, f64) {
     let topo = EdgeTopology::build(&local.tris);
     let comps = component_topology(&local.tris, &topo);
     let manifold = topo.non_manifold_edges().next().is_none();
@@ -138,6 +143,12 @@ fn judge(local: &LocalMesh, max_eta: f64) -> (Verdict, f64, usize, f64) {
             f64::INFINITY,
         );
     }
+    let n = local.tris.len();
+    if n > opts.max_chart_triangles {
+        let parts = n.div_ceil(opts.max_chart_triangles.max(1)).max(2);
+        return (Verdict::Split(parts), genus, n_loops, f64::INFINITY);
+    }
+    let max_eta = opts.max_aspect_ratio;
     let loops = boundary_loops(&local.tris, &topo);
     let eta = aspect_ratio(local, &loops);
     if eta >= max_eta {
@@ -175,7 +186,7 @@ fn examine(
 ) -> Examined {
     let clock = std::time::Instant::now();
     let local = extract(nodes, tris, &part);
-    let (verdict, genus, n_loops, eta) = judge(&local, opts.max_aspect_ratio);
+    let (verdict, genus, n_loops, eta) = judge(&local, opts);
     timings.judge += clock.elapsed().as_secs_f64();
     if let Verdict::Split(n) = verdict {
         return Examined::Split(part, local, n);
@@ -385,6 +396,21 @@ mod tests {
             "{} charts",
             a.charts.len()
         );
+    }
+
+    #[test]
+    fn charts_above_the_triangle_bound_are_split() {
+        let s = shapes::icosphere(1.0, 4); // 5120 triangles
+        let opts = AtlasOptions {
+            max_chart_triangles: 1000,
+            ..AtlasOptions::default()
+        };
+        let a = build_atlas(&s.nodes, &s.triangles, opts).unwrap();
+        check(&a, s.triangles.len());
+        assert!(a.charts.len() >= 6, "{} charts", a.charts.len());
+        for c in &a.charts {
+            assert!(c.triangles.len() <= 1000, "{}", c.triangles.len());
+        }
     }
 
     #[test]

@@ -34,12 +34,15 @@ pub struct CurvatureSize<'a> {
 const GRADATION: f64 = 0.3;
 
 impl<'a> CurvatureSize<'a> {
-    /// `chordal`: the allowed deviation as a fraction of δ.
+    /// `chordal`: the allowed deviation as a fraction of δ. `min_size`: no
+    /// size below it (Gmsh's `Mesh.MeshSizeMin` bounds every size source,
+    /// curvature included; 0 for none).
     pub fn new(
         nodes: &'a [Point],
         tris: &[[u32; 3]],
         base: &'a dyn SizeField,
         chordal: f64,
+        min_size: f64,
     ) -> Self {
         let n = nodes.len();
         let topo = EdgeTopology::build(tris);
@@ -101,7 +104,10 @@ impl<'a> CurvatureSize<'a> {
                     })
                     .fold(0.0, f64::max);
                 if k > 0.0 {
-                    (8.0 * chordal * d / k).sqrt().clamp(d / 4.0, d)
+                    (8.0 * chordal * d / k)
+                        .sqrt()
+                        .clamp(d / 4.0, d)
+                        .max(min_size.min(d))
                 } else {
                     d
                 }
@@ -184,12 +190,15 @@ mod tests {
         // radius 1, δ = 1, error 0.1 δ: h = √(8 · 0.1 / 1) ≈ 0.894
         let s = shapes::icosphere(1.0, 4);
         let base = Uniform(1.0);
-        let f = CurvatureSize::new(&s.nodes, &s.triangles, &base, 0.1);
+        let f = CurvatureSize::new(&s.nodes, &s.triangles, &base, 0.1, 0.0);
         let h = f.size([0.0, 0.0, 1.0]);
         assert!((h - 0.8944).abs() < 0.05, "{h}");
+        // Mesh.MeshSizeMin bounds it from below
+        let f = CurvatureSize::new(&s.nodes, &s.triangles, &base, 0.1, 0.95);
+        assert_eq!(f.size([0.0, 0.0, 1.0]), 0.95);
         // a large radius is flat at this δ
         let big = shapes::icosphere(100.0, 4);
-        let f = CurvatureSize::new(&big.nodes, &big.triangles, &base, 0.1);
+        let f = CurvatureSize::new(&big.nodes, &big.triangles, &base, 0.1, 0.0);
         assert_eq!(f.size([0.0, 0.0, 100.0]), 1.0);
     }
 }

@@ -63,6 +63,26 @@ pub fn map_to_disk(
     tris: &[[u32; 3]],
     weights: Weights,
 ) -> Result<DiskMap, String> {
+    // a node no triangle uses would be a zero row of the Laplacian: say so
+    // here rather than as a failed Cholesky factorisation
+    let mut used = vec![false; nodes.len()];
+    for t in tris {
+        for &v in t {
+            if v as usize >= nodes.len() {
+                return Err(format!(
+                    "a triangle refers to node {v}, but the chart has {} nodes",
+                    nodes.len()
+                ));
+            }
+            used[v as usize] = true;
+        }
+    }
+    if let Some(v) = used.iter().position(|&u| !u) {
+        return Err(format!(
+            "node {v} of the chart is in no triangle (the map needs every node in one); {} unused",
+            used.iter().filter(|&&u| !u).count()
+        ));
+    }
     let topo = EdgeTopology::build(tris);
     let loops = boundary_loops(tris, &topo);
     if loops.is_empty() {
@@ -356,6 +376,17 @@ mod tests {
                 assert!((r3 - r2).abs() < 1e-9, "{w:?} node {i}: {r3} vs {r2}");
             }
         }
+    }
+
+    #[test]
+    fn a_node_in_no_triangle_is_named_instead_of_a_failed_factorisation() {
+        let (mut nodes, tris) = square(4);
+        nodes.push([9.0, 9.0, 0.0]);
+        let e = map_to_disk(&nodes, &tris, Weights::Harmonic).unwrap_err();
+        assert!(e.contains("node 25") && e.contains("in no triangle"), "{e}");
+        let bad = vec![[0, 1, 99]];
+        let e = map_to_disk(&nodes, &bad, Weights::Harmonic).unwrap_err();
+        assert!(e.contains("node 99"), "{e}");
     }
 
     #[test]

@@ -87,7 +87,9 @@ pub fn remesh_compound(
         .collect();
     // members that are manifold each can still meet at edges of three or
     // more triangles (solids that share a face)
-    let topo = crate::mesh::topology::EdgeTopology::build(&all);
+    let topo = crate::timing::time("remesh: manifold check", || {
+        crate::mesh::topology::EdgeTopology::build(&all)
+    });
     if let Some(e) = topo.non_manifold_edges().next() {
         let [p, q] = topo.edges[e].map(|v| nodes[v as usize]);
         return Err(Error::other(format!(
@@ -105,7 +107,9 @@ pub fn remesh_compound(
         .with_hint("make one compound per closed shell (e.g. Compound Surface{1}; Compound Surface{2};), or leave the shared surfaces out"));
     }
     let subset: Vec<u32> = (0..all.len() as u32).collect();
-    let local = atlas::extract(nodes, &all, &subset);
+    let local = crate::timing::time("remesh: local copy", || {
+        atlas::extract(nodes, &all, &subset)
+    });
     let size = size::for_model(model)?;
     log::info(&format!(
         "Compound Surface {}: mesh size {}",
@@ -127,7 +131,14 @@ pub fn remesh_compound(
     let chordal = model.options.num("Mesh.RemeshChordalError");
     let curved;
     let field: &dyn size::SizeField = if chordal > 0.0 {
-        curved = curvature::CurvatureSize::new(&local.points, &local.tris, size.as_ref(), chordal);
+        let limits = size::SizeLimits::from_model(model);
+        curved = curvature::CurvatureSize::new(
+            &local.points,
+            &local.tris,
+            size.as_ref(),
+            chordal,
+            limits.min * limits.factor,
+        );
         log::info(&format!(
             "Compound Surface {}: curvature refines the size down to {:.6} (chordal error {chordal} x size)",
             compound.tag,

@@ -18,7 +18,10 @@ pub fn split(nodes: &[Point], tris: &[[u32; 3]], nparts: usize) -> Result<Vec<us
     }
     let nparts = nparts.min(n);
     let topo = EdgeTopology::build(tris);
-    let mut adj: Vec<Vec<(i32, f64)>> = vec![Vec::new(); n];
+    // a triangle has at most three manifold neighbours: fixed slots, no
+    // per-triangle allocation (a 1.8M-triangle input has 1.8M of them)
+    let mut adj: Vec<[(i32, f64); 3]> = vec![[(0, 0.0); 3]; n];
+    let mut degree = vec![0u8; n];
     for e in 0..topo.edges.len() {
         let ts = topo.tris_of(e);
         if ts.len() != 2 {
@@ -26,18 +29,25 @@ pub fn split(nodes: &[Point], tris: &[[u32; 3]], nparts: usize) -> Result<Vec<us
         }
         let [a, b] = topo.edges[e].map(|i| nodes[i as usize]);
         let len = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
-        adj[ts[0] as usize].push((ts[1] as i32, len));
-        adj[ts[1] as usize].push((ts[0] as i32, len));
+        for (x, y) in [(ts[0], ts[1]), (ts[1], ts[0])] {
+            let d = &mut degree[x as usize];
+            if (*d as usize) < 3 {
+                adj[x as usize][*d as usize] = (y as i32, len);
+                *d += 1;
+            }
+        }
     }
+    let neighbours = |t: usize| &adj[t][..degree[t] as usize];
     // integer weights: edge lengths scaled so the mean is about 1000
-    let total: f64 = adj.iter().flatten().map(|x| x.1).sum();
-    let count = adj.iter().map(|a| a.len()).sum::<usize>().max(1);
+    let total: f64 = (0..n).flat_map(neighbours).map(|x| x.1).sum();
+    let count = degree.iter().map(|&d| d as usize).sum::<usize>().max(1);
     let scale = 1000.0 / (total / count as f64).max(f64::MIN_POSITIVE);
-    let mut xadj = vec![0i32];
-    let mut adjncy = Vec::new();
-    let mut adjwgt = Vec::new();
-    for a in &adj {
-        for &(j, w) in a {
+    let mut xadj = Vec::with_capacity(n + 1);
+    xadj.push(0i32);
+    let mut adjncy = Vec::with_capacity(count);
+    let mut adjwgt = Vec::with_capacity(count);
+    for t in 0..n {
+        for &(j, w) in neighbours(t) {
             adjncy.push(j);
             adjwgt.push(((w * scale).round() as i32).clamp(1, 1_000_000));
         }

@@ -16,6 +16,10 @@ pub struct SurfaceProjector<'a> {
     nodes: &'a [Point],
     tris: &'a [[u32; 3]],
     normals: Vec<Point>,
+    /// Centroid and circumradius bound of every triangle: a triangle whose
+    /// sphere is farther than the best foot so far cannot beat it, which
+    /// skips most exact tests on a fine input (many triangles per cell).
+    spheres: Vec<(Point, f64)>,
     cell: f64,
     grid: FxHashMap<[i32; 3], Vec<u32>>,
 }
@@ -33,8 +37,15 @@ impl<'a> SurfaceProjector<'a> {
     pub fn new(nodes: &'a [Point], tris: &'a [[u32; 3]], cell: f64) -> Self {
         let mut grid: FxHashMap<[i32; 3], Vec<u32>> = FxHashMap::default();
         let mut normals = Vec::with_capacity(tris.len());
+        let mut spheres = Vec::with_capacity(tris.len());
         for (t, tri) in tris.iter().enumerate() {
             let [a, b, c] = tri.map(|i| nodes[i as usize]);
+            let g = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
+            let radius = [a, b, c]
+                .iter()
+                .map(|&x| norm(sub(x, g)))
+                .fold(0.0, f64::max);
+            spheres.push((g, radius));
             let n = cross(sub(b, a), sub(c, a));
             let l = norm(n);
             normals.push(if l > 0.0 { n.map(|x| x / l) } else { n });
@@ -53,6 +64,7 @@ impl<'a> SurfaceProjector<'a> {
             nodes,
             tris,
             normals,
+            spheres,
             cell,
             grid,
         }
@@ -65,6 +77,35 @@ impl<'a> SurfaceProjector<'a> {
     /// Unit normal of input triangle `t`.
     pub fn normal(&self, t: u32) -> Point {
         self.normals[t as usize]
+    }
+
+    /// Whether some triangle lies within `r` of `p`. Stops at the first one
+    /// found, starting in p's own cell, so on a point near the surface it
+    /// costs a few triangle tests instead of a full projection.
+    pub fn within(&self, p: Point, r: f64) -> bool {
+        if r > self.cell {
+            return self.project(p, None).distance <= r;
+        }
+        let centre = Self::key(p, self.cell);
+        let near = |key: [i32; 3]| {
+            self.grid.get(&key).is_some_and(|list| {
+                list.iter().any(|&t| {
+                    let [a, b, c] = self.tris[t as usize].map(|v| self.nodes[v as usize]);
+                    norm(sub(p, closest_on_triangle(p, a, b, c))) <= r
+                })
+            })
+        };
+        if near(centre) {
+            return true;
+        }
+        // every triangle within r <= cell overlaps one of the 27 cells
+        (-1..=1).any(|i| {
+            (-1..=1).any(|j| {
+                (-1..=1).any(|k| {
+                    (i, j, k) != (0, 0, 0) && near([centre[0] + i, centre[1] + j, centre[2] + k])
+                })
+            })
+        })
     }
 
     /// The closest point of the input surface to `p`; with a `hint` normal,
@@ -98,6 +139,17 @@ impl<'a> SurfaceProjector<'a> {
                             continue;
                         };
                         for &t in list {
+                            let facing =
+                                hint.is_none_or(|h| dot(h, self.normals[t as usize]) > 0.0);
+                            // a lower bound on the distance to t; best_any is
+                            // never farther than best, so a facing triangle
+                            // that cannot beat best cannot beat best_any
+                            let (g, radius) = self.spheres[t as usize];
+                            let bound = norm(sub(p, g)) - radius;
+                            let to_beat = if facing { best } else { best_any };
+                            if to_beat.is_some_and(|f| bound >= f.distance) {
+                                continue;
+                            }
                             let [a, b, c] = self.tris[t as usize].map(|v| self.nodes[v as usize]);
                             let q = closest_on_triangle(p, a, b, c);
                             let d = norm(sub(p, q));
@@ -109,8 +161,6 @@ impl<'a> SurfaceProjector<'a> {
                             if best_any.is_none_or(|f| d < f.distance) {
                                 best_any = Some(foot);
                             }
-                            let facing =
-                                hint.is_none_or(|h| dot(h, self.normals[t as usize]) > 0.0);
                             if facing && best.is_none_or(|f| d < f.distance) {
                                 best = Some(foot);
                             }
@@ -217,6 +267,30 @@ mod tests {
         assert!((q[0] - 0.5).abs() < 1e-12 && (q[1] - 0.5).abs() < 1e-12);
         let q = closest_on_triangle([0.5, -2.0, 1.0], a, b, c);
         assert!(dist(q, [0.5, 0.0, 0.0]) < 1e-12, "{q:?}");
+    }
+
+    #[test]
+    fn within_agrees_with_the_projected_distance() {
+        let s = shapes::icosphere(1.0, 3);
+        let proj = SurfaceProjector::new(&s.nodes, &s.triangles, 0.2);
+        let mut checked = [0, 0];
+        for i in 0..400 {
+            // points on rays through the sphere at radii 0.75 .. 1.25
+            let t = i as f64 * 0.61803;
+            let dir = [
+                t.cos() * (3.0 * t).sin(),
+                t.sin() * (3.0 * t).sin(),
+                (3.0 * t).cos(),
+            ];
+            let radius = 0.75 + 0.5 * ((i * 37) % 100) as f64 / 100.0;
+            let p = dir.map(|x| x * radius);
+            for r in [0.02, 0.1, 0.2, 0.5] {
+                let d = proj.project(p, None).distance;
+                assert_eq!(proj.within(p, r), d <= r, "p {p:?} r {r} distance {d}");
+                checked[(d <= r) as usize] += 1;
+            }
+        }
+        assert!(checked[0] > 100 && checked[1] > 100, "{checked:?}");
     }
 
     #[test]
