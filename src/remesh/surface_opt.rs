@@ -57,10 +57,15 @@ impl<'a> Optimiser<'a> {
         projector: &'a SurfaceProjector<'a>,
         size: &'a dyn SizeField,
     ) -> Self {
-        let input_normals = mesh
-            .points
-            .iter()
-            .map(|&p| projector.normal(projector.project(p, None).triangle))
+        // the input triangle under each node, on the side the mesh faces
+        // (where two sheets of the input are close, the nearest triangle
+        // alone may belong to the other one)
+        let input_normals = (0..mesh.points.len() as u32)
+            .map(|v| {
+                let hint = mesh.vertex_normal(v);
+                let hint = (hint != [0.0; 3]).then_some(hint);
+                projector.normal(projector.project(mesh.pos(v), hint).triangle)
+            })
             .collect();
         Optimiser {
             mesh,
@@ -77,9 +82,10 @@ impl<'a> Optimiser<'a> {
         self.input_normals[v as usize] = self.projector.normal(triangle);
     }
 
-    /// Whether triangle (x, y, z) with corners `t` faces the way the input
-    /// does under them; `at` overrides one corner's position and normal.
-    fn agrees_with_input(&self, t: [u32; 3], at: Option<(u32, Point, Point)>) -> bool {
+    /// The cosine between triangle t's normal and the input's normal under
+    /// its free corners (1 when all are locked); `at` overrides one corner's
+    /// position and normal.
+    fn input_cos(&self, t: [u32; 3], at: Option<(u32, Point, Point)>) -> f64 {
         let pos = |v: u32| match at {
             Some((w, p, _)) if w == v => p,
             _ => self.mesh.pos(v),
@@ -98,10 +104,20 @@ impl<'a> Optimiser<'a> {
             .map(nrm)
             .fold([0.0; 3], |s, m| [s[0] + m[0], s[1] + m[1], s[2] + m[2]]);
         if reference == [0.0; 3] {
-            return true;
+            return 1.0;
         }
         let [x, y, z] = t.map(pos);
-        normal_cos(cross(sub(y, x), sub(z, x)), reference) >= MIN_INPUT_NORMAL_COS
+        normal_cos(cross(sub(y, x), sub(z, x)), reference)
+    }
+
+    /// How far against the input the faces replacing `old` may turn:
+    /// MIN_INPUT_NORMAL_COS, or the worst of `old` where that is already
+    /// turned over (so a fold that came out of the (u,v) meshing can still
+    /// be undone step by step, and nothing gets worse).
+    fn input_floor(&self, old: impl IntoIterator<Item = [u32; 3]>) -> f64 {
+        old.into_iter()
+            .map(|t| self.input_cos(t, None))
+            .fold(MIN_INPUT_NORMAL_COS, f64::min)
     }
 
     fn delta(&self, a: u32, b: u32) -> f64 {
@@ -156,13 +172,14 @@ impl<'a> Optimiser<'a> {
             // surface (two vessels side by side) would build a membrane
             let m = self.mesh.points.len() as u32;
             let pos = |v: u32| if v == m { p } else { self.mesh.pos(v) };
+            let floor = self.input_floor(fs.iter().map(|&f| self.mesh.tris[f as usize]));
             let folds = self.mesh.split_result(a, b, m).is_none_or(|halves| {
                 halves.iter().any(|(f, pair)| {
                     let old = self.mesh.face_normal(*f);
                     pair.iter().any(|t| {
                         let [x, y, z] = t.map(pos);
                         normal_cos(cross(sub(y, x), sub(z, x)), old) < MIN_NORMAL_COS
-                            || !self.agrees_with_input(*t, Some((m, p, n_in)))
+                            || self.input_cos(*t, Some((m, p, n_in))) < floor
                     })
                 })
             });
@@ -203,11 +220,12 @@ impl<'a> Optimiser<'a> {
                 .map(|&f| self.mesh.tris[f as usize]),
         );
         let pos = |v: u32| if v == b { p } else { self.mesh.pos(v) };
+        let floor = self.input_floor(old_faces.iter().copied());
         for (f, t) in &result {
             let [x, y, z] = t.map(pos);
             let n_new = cross(sub(y, x), sub(z, x));
             if normal_cos(n_new, self.mesh.face_normal(*f)) < MIN_NORMAL_COS
-                || !self.agrees_with_input(*t, Some((b, p, n_in)))
+                || self.input_cos(*t, Some((b, p, n_in))) < floor
             {
                 return false;
             }
@@ -227,7 +245,7 @@ impl<'a> Optimiser<'a> {
             }
             let [x, y, z] = t.map(pos);
             if normal_cos(cross(sub(y, x), sub(z, x)), self.mesh.face_normal(f)) < MIN_NORMAL_COS
-                || !self.agrees_with_input(t, Some((b, p, n_in)))
+                || self.input_cos(t, Some((b, p, n_in))) < floor
             {
                 return false;
             }
@@ -336,10 +354,11 @@ impl<'a> Optimiser<'a> {
         let (n1, n2) = (self.mesh.face_normal(f1), self.mesh.face_normal(f2));
         let (m1, m2) = (normal(t1), normal(t2));
         let avg = [n1[0] + n2[0], n1[1] + n2[1], n1[2] + n2[2]];
+        let floor = self.input_floor([f1, f2].map(|f| self.mesh.tris[f as usize]));
         if normal_cos(m1, avg) < MIN_NORMAL_COS
             || normal_cos(m2, avg) < MIN_NORMAL_COS
-            || !self.agrees_with_input(t1, None)
-            || !self.agrees_with_input(t2, None)
+            || self.input_cos(t1, None) < floor
+            || self.input_cos(t2, None) < floor
         {
             return false;
         }
@@ -370,12 +389,17 @@ impl<'a> Optimiser<'a> {
     /// `n_in`), or None when a face would fold.
     fn star_quality(&self, v: u32, p: Point, n_in: Point) -> Option<f64> {
         let mut q = 1.0f64;
+        let floor = self.input_floor(
+            self.mesh.vfaces[v as usize]
+                .iter()
+                .map(|&f| self.mesh.tris[f as usize]),
+        );
         for &f in &self.mesh.vfaces[v as usize] {
             let t = self.mesh.tris[f as usize];
             let [x, y, z] = t.map(|w| if w == v { p } else { self.mesh.pos(w) });
             let n_new = cross(sub(y, x), sub(z, x));
             if normal_cos(n_new, self.mesh.face_normal(f)) < MIN_NORMAL_COS
-                || !self.agrees_with_input(t, Some((v, p, n_in)))
+                || self.input_cos(t, Some((v, p, n_in))) < floor
             {
                 return None;
             }
@@ -608,5 +632,41 @@ mod tests {
             "the old check alone passes"
         );
         assert!(opt.star_quality(2, over, up).is_none());
+    }
+
+    /// A face that is already turned over (130° from the input) may be
+    /// turned back towards it, though it stays over the line at first.
+    #[test]
+    fn a_face_already_turned_over_may_be_turned_back() {
+        let plane = vec![
+            [-5.0, -5.0, 0.0],
+            [5.0, -5.0, 0.0],
+            [5.0, 5.0, 0.0],
+            [-5.0, 5.0, 0.0],
+        ];
+        let plane_tris = vec![[0, 1, 2], [0, 2, 3]];
+        let projector = SurfaceProjector::new(&plane, &plane_tris, 1.0);
+        let size = Uniform(1.0);
+        let tilt = |deg: f64| {
+            let a = deg.to_radians();
+            [0.0, a.cos(), a.sin()]
+        };
+        let mesh = EditMesh::new(
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], tilt(130.0)],
+            vec![[0, 1, 2]],
+            vec![true, true, false],
+        );
+        let mut opt = Optimiser::new(mesh, &projector, &size);
+        let up = [0.0, 0.0, 1.0];
+        opt.input_normals = vec![up; 3];
+        assert!(opt.input_cos([0, 1, 2], None) < 0.0);
+        assert!(
+            opt.star_quality(2, tilt(100.0), up).is_some(),
+            "back towards the input"
+        );
+        assert!(
+            opt.star_quality(2, tilt(160.0), up).is_none(),
+            "further over"
+        );
     }
 }
