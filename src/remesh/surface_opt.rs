@@ -595,78 +595,73 @@ mod tests {
     use super::*;
     use crate::remesh::size::Uniform;
 
-    /// A face already tilted 70° away from the input (z = 0, normal +z) may
-    /// not be turned a further 50° to 120°: each step alone passes the
-    /// face-to-face check (cos 50° > 0.5), but the result is turned over.
-    #[test]
-    fn a_node_move_that_turns_a_face_over_against_the_input_is_refused() {
-        let plane = vec![
-            [-5.0, -5.0, 0.0],
-            [5.0, -5.0, 0.0],
-            [5.0, 5.0, 0.0],
-            [-5.0, 5.0, 0.0],
-        ];
+    /// The input: a square in z = 0 (normal +z).
+    const PLANE: [Point; 4] = [
+        [-5.0, -5.0, 0.0],
+        [5.0, -5.0, 0.0],
+        [5.0, 5.0, 0.0],
+        [-5.0, 5.0, 0.0],
+    ];
+    const UP: Point = [0.0, 0.0, 1.0];
+
+    /// The free corner of a face on the x axis whose normal is `deg` degrees
+    /// from +z.
+    fn tilt(deg: f64) -> Point {
+        let a = deg.to_radians();
+        [0.0, a.cos(), a.sin()]
+    }
+
+    /// Runs `check` on an optimiser over the plane whose mesh is one face,
+    /// (0,0,0) (1,0,0) locked and `tilt(deg)` free.
+    fn with_face_tilted(deg: f64, check: impl FnOnce(&mut Optimiser)) {
         let plane_tris = vec![[0, 1, 2], [0, 2, 3]];
-        let projector = SurfaceProjector::new(&plane, &plane_tris, 1.0);
+        let projector = SurfaceProjector::new(&PLANE, &plane_tris, 1.0);
         let size = Uniform(1.0);
-        let tilt = |deg: f64| {
-            let a = deg.to_radians();
-            [0.0, a.cos(), a.sin()]
-        };
         let mesh = EditMesh::new(
-            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], tilt(70.0)],
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], tilt(deg)],
             vec![[0, 1, 2]],
             vec![true, true, false],
         );
-        let opt = Optimiser::new(mesh, &projector, &size);
-        let up = [0.0, 0.0, 1.0];
-        assert_eq!(opt.input_normals, vec![up; 3]);
-        // the same face turned 20° more is still fine
-        assert!(opt.star_quality(2, tilt(90.0), up).is_some());
-        let over = tilt(120.0);
-        let f = opt.mesh.face_normal(0);
-        let [x, y, _] = opt.mesh.face_points(0);
-        let turned = cross(sub(y, x), sub(over, x));
-        assert!(
-            normal_cos(turned, f) > MIN_NORMAL_COS,
-            "the old check alone passes"
-        );
-        assert!(opt.star_quality(2, over, up).is_none());
+        let mut opt = Optimiser::new(mesh, &projector, &size);
+        check(&mut opt);
+    }
+
+    /// A face already tilted 70° away from the input may not be turned a
+    /// further 50° to 120°: each step alone passes the face-to-face check
+    /// (cos 50° > 0.5), but the result is turned over.
+    #[test]
+    fn a_node_move_that_turns_a_face_over_against_the_input_is_refused() {
+        with_face_tilted(70.0, |opt| {
+            assert_eq!(opt.input_normals, vec![UP; 3]);
+            // the same face turned 20° more is still fine
+            assert!(opt.star_quality(2, tilt(90.0), UP).is_some());
+            let over = tilt(120.0);
+            let f = opt.mesh.face_normal(0);
+            let [x, y, _] = opt.mesh.face_points(0);
+            let turned = cross(sub(y, x), sub(over, x));
+            assert!(
+                normal_cos(turned, f) > MIN_NORMAL_COS,
+                "the old check alone passes"
+            );
+            assert!(opt.star_quality(2, over, UP).is_none());
+        });
     }
 
     /// A face that is already turned over (130° from the input) may be
     /// turned back towards it, though it stays over the line at first.
     #[test]
     fn a_face_already_turned_over_may_be_turned_back() {
-        let plane = vec![
-            [-5.0, -5.0, 0.0],
-            [5.0, -5.0, 0.0],
-            [5.0, 5.0, 0.0],
-            [-5.0, 5.0, 0.0],
-        ];
-        let plane_tris = vec![[0, 1, 2], [0, 2, 3]];
-        let projector = SurfaceProjector::new(&plane, &plane_tris, 1.0);
-        let size = Uniform(1.0);
-        let tilt = |deg: f64| {
-            let a = deg.to_radians();
-            [0.0, a.cos(), a.sin()]
-        };
-        let mesh = EditMesh::new(
-            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], tilt(130.0)],
-            vec![[0, 1, 2]],
-            vec![true, true, false],
-        );
-        let mut opt = Optimiser::new(mesh, &projector, &size);
-        let up = [0.0, 0.0, 1.0];
-        opt.input_normals = vec![up; 3];
-        assert!(opt.input_cos([0, 1, 2], None) < 0.0);
-        assert!(
-            opt.star_quality(2, tilt(100.0), up).is_some(),
-            "back towards the input"
-        );
-        assert!(
-            opt.star_quality(2, tilt(160.0), up).is_none(),
-            "further over"
-        );
+        with_face_tilted(130.0, |opt| {
+            opt.input_normals = vec![UP; 3];
+            assert!(opt.input_cos([0, 1, 2], None) < 0.0);
+            assert!(
+                opt.star_quality(2, tilt(100.0), UP).is_some(),
+                "back towards the input"
+            );
+            assert!(
+                opt.star_quality(2, tilt(160.0), UP).is_none(),
+                "further over"
+            );
+        });
     }
 }
