@@ -47,8 +47,9 @@ const SNAP_MIN_KAPPA: f64 = 0.7;
 /// Faces of a new configuration keep (roughly) the orientation of the old.
 const MIN_NORMAL_COS: f64 = 0.5;
 
-/// A new face must also face the way the input does under its corners: the
-/// cosine between its normal and the mean input normal of its corners.
+/// A new face must also face the way the input does under it: the cosine
+/// between its normal and the summed input normals of its free corners
+/// ([`Optimiser::input_cos`]) may not fall below this (0: not turned over).
 const MIN_INPUT_NORMAL_COS: f64 = 0.0;
 
 impl<'a> Optimiser<'a> {
