@@ -2,9 +2,9 @@
 //! triangle mesh.
 //!
 //! Input: triangles as vertex indices. Output: an `EdgeTopology` built by
-//! sorting half-edges (a counting sort on the smaller vertex, O(n)), from which boundary loops (ordered vertex
-//! cycles), edge-connected components and G = (2 − V + E − F − N_B)/2 per
-//! component follow.
+//! sorting half-edges (a counting sort on the smaller vertex, O(n)), from
+//! which boundary loops (ordered vertex cycles), edge-connected components
+//! and G = (2 − V + E − F − N_B)/2 per component follow.
 
 /// Undirected edges of a triangle mesh and the triangles around each.
 #[derive(Debug, Clone)]

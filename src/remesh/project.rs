@@ -90,6 +90,11 @@ impl<'a> SurfaceProjector<'a> {
         let near = |key: [i32; 3]| {
             self.grid.get(&key).is_some_and(|list| {
                 list.iter().any(|&t| {
+                    // the bounding sphere rules most triangles out cheaply
+                    let (g, radius) = self.spheres[t as usize];
+                    if norm(sub(p, g)) - radius > r {
+                        return false;
+                    }
                     let [a, b, c] = self.tris[t as usize].map(|v| self.nodes[v as usize]);
                     norm(sub(p, closest_on_triangle(p, a, b, c))) <= r
                 })

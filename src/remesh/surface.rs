@@ -21,7 +21,7 @@ use super::project::{cell_size, SurfaceProjector};
 use super::sampling::{poisson_disk, Sample};
 use super::size::SizeField;
 use super::surface_opt::{OptStats, Optimiser};
-use crate::mesh::vec3::{cross, dot, norm, sub};
+use crate::mesh::vec3::{cross, dot, sub};
 use crate::model::Point;
 
 #[derive(Debug, Clone, Copy)]
@@ -525,10 +525,6 @@ fn unfold_samples(
     projector: &SurfaceProjector,
 ) -> Vec<Sample> {
     let first_sample = line_points.len();
-    let input_normal = |t: u32| {
-        let [a, b, c] = tris[t as usize].map(|v| nodes[v as usize]);
-        cross(sub(b, a), sub(c, a))
-    };
     let position = |id: u32| {
         let i = id as usize;
         if i < first_sample {
@@ -544,9 +540,7 @@ fn unfold_samples(
         } else {
             samples[i - first_sample].triangle
         };
-        let n = input_normal(t);
-        let l = norm(n).max(1e-300);
-        n.map(|x| x / l)
+        projector.normal(t)
     };
     let flipped: Vec<usize> = (0..out_tris.len())
         .into_par_iter()
