@@ -180,6 +180,12 @@ const OPTIONS: &[OptionDef] = &[
         "largest chordal deviation from the input, as a fraction of the mesh size; the size is reduced where the surface is curved (down to a quarter); 0 disables (harmesh)",
     ),
     num(
+        "Mesh.RemeshThicknessFactor",
+        1.0,
+        Used,
+        "the size is at most this times the local thickness of a wall thinner than the mesh size (down to a quarter of it), so triangles follow both of its faces; 0 disables (harmesh)",
+    ),
+    num(
         "Mesh.RemeshFeatureAngle",
         60.0,
         Used,

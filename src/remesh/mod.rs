@@ -6,8 +6,8 @@
 //! remeshing"); until they land, a compound's input triangulation is passed
 //! through unchanged, which keeps the rest of the pipeline complete.
 
+pub mod adapted_size;
 pub mod atlas;
-pub mod curvature;
 pub mod edit_mesh;
 pub mod features;
 pub mod harmonic;
@@ -20,6 +20,7 @@ pub mod sampling;
 pub mod size;
 pub mod surface;
 pub mod surface_opt;
+pub mod thickness;
 
 use atlas::AtlasOptions;
 use surface::{RemeshOptions, RemeshReport};
@@ -129,22 +130,24 @@ pub fn remesh_compound(
         ..RemeshOptions::default()
     };
     let chordal = model.options.num("Mesh.RemeshChordalError");
-    let curved;
-    let field: &dyn size::SizeField = if chordal > 0.0 {
+    let thickness = model.options.num("Mesh.RemeshThicknessFactor");
+    let adapted;
+    let field: &dyn size::SizeField = if chordal > 0.0 || thickness > 0.0 {
         let limits = size::SizeLimits::from_model(model);
-        curved = curvature::CurvatureSize::new(
+        adapted = adapted_size::AdaptedSize::new(
             &local.points,
             &local.tris,
             size.as_ref(),
             chordal,
+            thickness,
             limits.min * limits.factor,
         );
         log::info(&format!(
-            "Compound Surface {}: curvature refines the size down to {:.6} (chordal error {chordal} x size)",
+            "Compound Surface {}: curvature and thickness refine the size down to {:.6} (chordal error {chordal} x size, thickness factor {thickness})",
             compound.tag,
-            curved.min()
+            adapted.min()
         ));
-        &curved
+        &adapted
     } else {
         size.as_ref()
     };

@@ -1,6 +1,7 @@
-//! A size field that refines where the surface is curved, so the remeshed
-//! surface stays within a chordal error of the input (the Hausdorff
-//! target: ≤ δ/2).
+//! The size field adapted to the input: δ(x) reduced where the surface is
+//! curved, so the remeshed surface stays within a chordal error of the input
+//! (the Hausdorff target: ≤ δ/2), and where a wall is thinner than δ
+//! (`thickness.rs`), so triangles follow both of its faces.
 //!
 //! A chord of length h on a curve of curvature k deviates from it by about
 //! k h²/8. With the allowed error ε = c·δ (`Mesh.RemeshChordalError` = c),
@@ -11,15 +12,19 @@
 //! vertex normals are averaged over about δ/2 (repeated one-ring averaging)
 //! before k = |n_v − n_w| / |v − w| is taken over the one-ring. Staircase
 //! artefacts of marching cubes, finer than δ, are thus not seen as curvature.
+//!
+//! Thickness: h ≤ f·t, with t the distance inward along the normal to the
+//! wall's other face and f = `Mesh.RemeshThicknessFactor`, also down to δ/4.
 
 use rustc_hash::FxHashMap;
 
 use super::size::SizeField;
+use super::thickness::local_thickness;
 use crate::mesh::topology::EdgeTopology;
 use crate::mesh::vec3::{cross, dist, norm, sub};
 use crate::model::Point;
 
-pub struct CurvatureSize<'a> {
+pub struct AdaptedSize<'a> {
     base: &'a dyn SizeField,
     h: Vec<f64>,
     cell: f64,
@@ -33,15 +38,17 @@ pub struct CurvatureSize<'a> {
 /// Largest growth of the size per unit distance.
 const GRADATION: f64 = 0.3;
 
-impl<'a> CurvatureSize<'a> {
-    /// `chordal`: the allowed deviation as a fraction of δ. `min_size`: no
-    /// size below it (Gmsh's `Mesh.MeshSizeMin` bounds every size source,
-    /// curvature included; 0 for none).
+impl<'a> AdaptedSize<'a> {
+    /// `chordal`: the allowed deviation as a fraction of δ (0: no curvature
+    /// bound). `thickness`: the size as a multiple of the local thickness (0:
+    /// no thickness bound). `min_size`: no size below it (Gmsh's
+    /// `Mesh.MeshSizeMin` bounds every size source; 0 for none).
     pub fn new(
         nodes: &'a [Point],
         tris: &[[u32; 3]],
         base: &'a dyn SizeField,
         chordal: f64,
+        thickness: f64,
         min_size: f64,
     ) -> Self {
         let n = nodes.len();
@@ -103,7 +110,7 @@ impl<'a> CurvatureSize<'a> {
                             / dist(nodes[v], nodes[w as usize]).max(floor)
                     })
                     .fold(0.0, f64::max);
-                if k > 0.0 {
+                if k > 0.0 && chordal > 0.0 {
                     (8.0 * chordal * d / k)
                         .sqrt()
                         .clamp(d / 4.0, d)
@@ -113,6 +120,15 @@ impl<'a> CurvatureSize<'a> {
                 }
             })
             .collect();
+        if thickness > 0.0 {
+            let range: Vec<f64> = delta.iter().map(|&d| d / thickness).collect();
+            let t = local_thickness(nodes, tris, &range);
+            for v in 0..n {
+                let d = delta[v];
+                let cap = (thickness * t[v]).max(d / 4.0).max(min_size.min(d));
+                h[v] = h[v].min(cap);
+            }
+        }
         // gradation: relax h_v ≤ h_w + g |vw| until stable (Dijkstra-like sweeps)
         for _ in 0..100 {
             let mut changed = false;
@@ -137,7 +153,7 @@ impl<'a> CurvatureSize<'a> {
                 .or_insert(f64::INFINITY);
             *e = e.min(hv);
         }
-        CurvatureSize {
+        AdaptedSize {
             base,
             h,
             cell,
@@ -151,7 +167,7 @@ impl<'a> CurvatureSize<'a> {
     }
 }
 
-impl SizeField for CurvatureSize<'_> {
+impl SizeField for AdaptedSize<'_> {
     fn size(&self, p: Point) -> f64 {
         let key = p.map(|x| (x / self.cell).floor() as i32);
         let mut best = self.grid.get(&key).copied();
@@ -190,15 +206,32 @@ mod tests {
         // radius 1, δ = 1, error 0.1 δ: h = √(8 · 0.1 / 1) ≈ 0.894
         let s = shapes::icosphere(1.0, 4);
         let base = Uniform(1.0);
-        let f = CurvatureSize::new(&s.nodes, &s.triangles, &base, 0.1, 0.0);
+        let f = AdaptedSize::new(&s.nodes, &s.triangles, &base, 0.1, 0.0, 0.0);
         let h = f.size([0.0, 0.0, 1.0]);
         assert!((h - 0.8944).abs() < 0.05, "{h}");
         // Mesh.MeshSizeMin bounds it from below
-        let f = CurvatureSize::new(&s.nodes, &s.triangles, &base, 0.1, 0.95);
+        let f = AdaptedSize::new(&s.nodes, &s.triangles, &base, 0.1, 0.0, 0.95);
         assert_eq!(f.size([0.0, 0.0, 1.0]), 0.95);
         // a large radius is flat at this δ
         let big = shapes::icosphere(100.0, 4);
-        let f = CurvatureSize::new(&big.nodes, &big.triangles, &base, 0.1, 0.0);
+        let f = AdaptedSize::new(&big.nodes, &big.triangles, &base, 0.1, 0.0, 0.0);
         assert_eq!(f.size([0.0, 0.0, 100.0]), 1.0);
+    }
+
+    #[test]
+    fn a_wall_thinner_than_delta_caps_the_size_at_its_thickness() {
+        // a 10 × 10 × 0.8 slab at δ = 2: 0.8 on its big faces with the
+        // thickness bound (above δ/4 = 0.5), δ without it
+        let (s, _) = shapes::box_surface([0.0; 3], [10.0, 10.0, 0.8], 20);
+        let base = Uniform(2.0);
+        let centre = [5.0, 5.0, 0.8];
+        let f = AdaptedSize::new(&s.nodes, &s.triangles, &base, 0.0, 1.0, 0.0);
+        assert!((f.size(centre) - 0.8).abs() < 1e-9, "{}", f.size(centre));
+        let f = AdaptedSize::new(&s.nodes, &s.triangles, &base, 0.0, 0.0, 0.0);
+        assert_eq!(f.size(centre), 2.0);
+        // a thinner wall stops at δ/4
+        let (s, _) = shapes::box_surface([0.0; 3], [10.0, 10.0, 0.2], 20);
+        let f = AdaptedSize::new(&s.nodes, &s.triangles, &base, 0.0, 1.0, 0.0);
+        assert_eq!(f.size([5.0, 5.0, 0.2]), 0.5);
     }
 }
