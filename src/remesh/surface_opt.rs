@@ -12,6 +12,7 @@
 use super::edit_mesh::{min_kappa, normal_cos, EditMesh};
 use super::project::SurfaceProjector;
 use super::size::SizeField;
+use crate::mesh::quality::gamma;
 use crate::mesh::vec3::{cross, dist, dot, norm, sub};
 use crate::model::Point;
 use rayon::prelude::*;
@@ -35,6 +36,11 @@ pub struct Optimiser<'a> {
     /// rotations (each allowed against the face it replaces) cannot add up
     /// to a face turned over against the input.
     input_normals: Vec<Point>,
+    /// Nodes pulled onto a far input point by `snap_to_far_input`: that
+    /// point and how far the node may move from it. Tethered instead of
+    /// locked, so they still take part in the quality moves; locking them
+    /// (16 % of the liver's nodes) held its κ mean at 0.951, against 0.972.
+    anchors: Vec<Option<(Point, f64)>>,
 }
 
 fn mid(a: Point, b: Point) -> Point {
@@ -43,6 +49,9 @@ fn mid(a: Point, b: Point) -> Point {
 
 /// A snap to a far input node must leave its star at least this good.
 const SNAP_MIN_KAPPA: f64 = 0.7;
+/// How far (× δ) a snapped node may move from the input point it was pulled
+/// onto: that point then stays within this distance of the mesh.
+const TETHER: f64 = 0.2;
 
 /// Faces of a new configuration keep (roughly) the orientation of the old.
 const MIN_NORMAL_COS: f64 = 0.5;
@@ -51,6 +60,11 @@ const MIN_NORMAL_COS: f64 = 0.5;
 /// between its normal and the summed input normals of its free corners
 /// ([`Optimiser::input_cos`]) may not fall below this (0: not turned over).
 const MIN_INPUT_NORMAL_COS: f64 = 0.0;
+
+/// A node of valence 3 whose tetrahedron with its ring has γ below this is
+/// removed (`remove_valence_three`): above it, TetGen meets the volume
+/// issue's γ ≥ 0.25 with room to spare.
+const SHARP_CORNER_GAMMA: f64 = 0.3;
 
 impl<'a> Optimiser<'a> {
     pub fn new(
@@ -68,10 +82,12 @@ impl<'a> Optimiser<'a> {
                 projector.normal(projector.project(mesh.pos(v), hint).triangle)
             })
             .collect();
+        let anchors = vec![None; mesh.points.len()];
         Optimiser {
             mesh,
             projector,
             size,
+            anchors,
             stats: OptStats::default(),
             input_normals,
         }
@@ -81,6 +97,34 @@ impl<'a> Optimiser<'a> {
     fn place(&mut self, v: u32, p: Point, triangle: u32) {
         self.mesh.points[v as usize] = p;
         self.input_normals[v as usize] = self.projector.normal(triangle);
+    }
+
+    /// Whether v must stay (a locked node) or may only move near its anchor:
+    /// either way it is not collapsed away or merged into another.
+    fn pinned(&self, v: u32) -> bool {
+        self.mesh.locked[v as usize] || self.anchors[v as usize].is_some()
+    }
+
+    /// Whether v may move to p: free, or tethered within reach of its anchor.
+    fn may_move_to(&self, v: u32, p: Point) -> bool {
+        match self.anchors[v as usize] {
+            Some((anchor, reach)) => dist(anchor, p) <= reach,
+            None => !self.mesh.locked[v as usize],
+        }
+    }
+
+    /// `p`, or for a tethered node the point nearest to it within 0.9 × its
+    /// reach (room for the projection onto the input that follows).
+    fn within_tether(&self, v: u32, p: Point) -> Point {
+        let Some((anchor, reach)) = self.anchors[v as usize] else {
+            return p;
+        };
+        let d = dist(anchor, p);
+        if d <= 0.9 * reach {
+            return p;
+        }
+        let s = 0.9 * reach / d;
+        [0, 1, 2].map(|k| anchor[k] + s * (p[k] - anchor[k]))
     }
 
     /// The cosine between triangle t's normal and the input's normal under
@@ -144,7 +188,10 @@ impl<'a> Optimiser<'a> {
     /// Flips, node moves and collapses until nothing improves (at most 8 rounds).
     pub fn improve_quality(&mut self) {
         for _ in 0..8 {
-            let changed = self.flip_quality() + self.smooth(true) + self.collapse_bad(0.5);
+            let changed = self.remove_valence_three()
+                + self.flip_quality()
+                + self.smooth(true)
+                + self.collapse_bad(0.5);
             if changed == 0 {
                 break;
             }
@@ -189,6 +236,7 @@ impl<'a> Optimiser<'a> {
             }
             if self.mesh.split(a, b, p).is_some() {
                 self.input_normals.push(n_in);
+                self.anchors.push(None);
                 n += 1;
             }
         }
@@ -207,7 +255,7 @@ impl<'a> Optimiser<'a> {
         min_quality: f64,
         check_length: bool,
     ) -> bool {
-        if self.mesh.locked[a as usize] || !self.mesh.link_condition(a, b) {
+        if self.pinned(a) || !self.mesh.link_condition(a, b) {
             return false;
         }
         let result = self.mesh.collapse_result(a, b);
@@ -271,7 +319,7 @@ impl<'a> Optimiser<'a> {
     /// Where the merged node goes (with the input normal there): on a
     /// locked end, else the projected midpoint.
     fn collapse_target(&self, a: u32, b: u32) -> Option<(u32, u32, (Point, Point))> {
-        let (la, lb) = (self.mesh.locked[a as usize], self.mesh.locked[b as usize]);
+        let (la, lb) = (self.pinned(a), self.pinned(b));
         let at = |v: u32| (self.mesh.pos(v), self.input_normals[v as usize]);
         match (la, lb) {
             (true, true) => None,
@@ -373,6 +421,13 @@ impl<'a> Optimiser<'a> {
             let Some((t1, t2, f1, f2)) = self.mesh.flip_result(a, b) else {
                 continue;
             };
+            // a corner of valence 3 is what `remove_valence_three` takes away
+            let corner = |v: u32| {
+                self.mesh.vfaces[v as usize].len() <= 4 && !self.mesh.is_boundary_vertex(v)
+            };
+            if corner(a) || corner(b) {
+                continue;
+            }
             let q_old = self.mesh.face_kappa(f1).min(self.mesh.face_kappa(f2));
             let q_new = min_kappa(&[t1, t2], |v| self.mesh.pos(v));
             if q_new > q_old + 1e-3
@@ -417,6 +472,10 @@ impl<'a> Optimiser<'a> {
             if self.mesh.locked[v as usize] || self.mesh.vfaces[v as usize].is_empty() {
                 continue;
             }
+            // sizing moves would drag a tethered node away from its anchor
+            if !quality_only && self.anchors[v as usize].is_some() {
+                continue;
+            }
             let p = self.mesh.pos(v);
             let q_old = self
                 .star_quality(v, p, self.input_normals[v as usize])
@@ -437,8 +496,12 @@ impl<'a> Optimiser<'a> {
                     [0, 1, 2].map(|k| step[k] - s * normal[k])
                 };
                 for lambda in [1.0, 0.5] {
-                    let target = [0, 1, 2].map(|k| p[k] + lambda * tangential[k]);
+                    let target =
+                        self.within_tether(v, [0, 1, 2].map(|k| p[k] + lambda * tangential[k]));
                     let foot = self.project(target, normal);
+                    if !self.may_move_to(v, foot.point) {
+                        continue;
+                    }
                     let n_in = self.projector.normal(foot.triangle);
                     let Some(quality) = self.star_quality(v, foot.point, n_in) else {
                         continue;
@@ -510,7 +573,8 @@ impl<'a> Optimiser<'a> {
     /// Fidelity: input nodes farther than `fraction` × δ from the mesh (a
     /// bump or crest that the chords cut off) pull the nearest free node of
     /// the face above them onto themselves, when its star stays unfolded
-    /// with κ ≥ SNAP_MIN_KAPPA; that node is then locked. Returns the nodes moved.
+    /// with κ ≥ SNAP_MIN_KAPPA; that node is then tethered to the point
+    /// (it may move up to TETHER × δ from it). Returns the nodes moved.
     pub fn snap_to_far_input(&mut self, input: &[Point], fraction: f64) -> usize {
         let (pts, tris, old) = self.mesh.compact();
         if tris.is_empty() {
@@ -538,7 +602,7 @@ impl<'a> Optimiser<'a> {
             candidates
                 .sort_by(|&a, &b| dist(self.mesh.pos(a), p).total_cmp(&dist(self.mesh.pos(b), p)));
             for v in candidates {
-                if self.mesh.locked[v as usize] || self.mesh.vfaces[v as usize].is_empty() {
+                if self.pinned(v) || self.mesh.vfaces[v as usize].is_empty() {
                     continue;
                 }
                 let input_foot = self
@@ -550,13 +614,62 @@ impl<'a> Optimiser<'a> {
                     .is_some_and(|q| q >= SNAP_MIN_KAPPA)
                 {
                     self.place(v, p, input_foot.triangle);
-                    self.mesh.locked[v as usize] = true;
+                    self.anchors[v as usize] = Some((p, TETHER * self.size.size(p)));
                     n += 1;
                     break;
                 }
             }
         }
         self.stats.moves += n;
+        n
+    }
+
+    /// Remove interior nodes with three faces whose cone is sharp, replacing
+    /// them by the one face on their neighbours. No flip can raise a valence
+    /// of 3, and such a node is a corner of the surface: the volume mesh must
+    /// hold the tetrahedron of the node and its ring, with three faces on the
+    /// boundary (the liver's worst, γ 0.21, sat under one on a one-voxel
+    /// fin). Only nodes whose tetrahedron has γ < `SHARP_CORNER_GAMMA` go,
+    /// and only when the node stands within δ/2 of its neighbours' plane (the
+    /// Hausdorff budget), the new face does not turn against the input and
+    /// its κ is at least min(0.5, the old worst).
+    pub fn remove_valence_three(&mut self) -> usize {
+        let mut n = 0;
+        for v in 0..self.mesh.points.len() as u32 {
+            let faces = &self.mesh.vfaces[v as usize];
+            if faces.len() != 3 || self.pinned(v) || self.mesh.is_boundary_vertex(v) {
+                continue;
+            }
+            let old: Vec<[u32; 3]> = faces.iter().map(|&f| self.mesh.tris[f as usize]).collect();
+            let ring = self.mesh.neighbours(v);
+            let Some(&w) = ring.iter().find(|&&w| self.mesh.link_condition(v, w)) else {
+                continue;
+            };
+            let [(_, t)] = self.mesh.collapse_result(v, w)[..] else {
+                continue;
+            };
+            let [x, y, z] = t.map(|u| self.mesh.pos(u));
+            let m = cross(sub(y, x), sub(z, x));
+            let area2 = norm(m);
+            if area2 == 0.0 {
+                continue;
+            }
+            let p = self.mesh.pos(v);
+            let height = dot(sub(p, x), m).abs() / area2;
+            if gamma(p, x, y, z).abs() >= SHARP_CORNER_GAMMA || height > 0.5 * self.size.size(p) {
+                continue;
+            }
+            let floor = self.input_floor(old.iter().copied());
+            let q_old = min_kappa(&old, |u| self.mesh.pos(u));
+            if self.input_cos(t, None) < floor
+                || min_kappa(&[t], |u| self.mesh.pos(u)) < q_old.min(0.5)
+            {
+                continue;
+            }
+            self.mesh.collapse(v, w, self.mesh.pos(w));
+            n += 1;
+        }
+        self.stats.collapses += n;
         n
     }
 
@@ -664,5 +777,95 @@ mod tests {
                 "further over"
             );
         });
+    }
+
+    /// A closed triangular bipyramid: equator of radius 1 in z = 0, apex
+    /// `top` above it (node 3) and a tall one at z = −5 below (node 4).
+    fn bipyramid(top: f64) -> (Vec<Point>, Vec<[u32; 3]>) {
+        let ring: Vec<Point> = (0..3)
+            .map(|k| {
+                let a = k as f64 * 2.0 * std::f64::consts::PI / 3.0;
+                [a.cos(), a.sin(), 0.0]
+            })
+            .collect();
+        let mut nodes = ring;
+        nodes.push([0.0, 0.0, top]);
+        nodes.push([0.0, 0.0, -5.0]);
+        let tris = vec![
+            [0, 1, 3],
+            [1, 2, 3],
+            [2, 0, 3],
+            [1, 0, 4],
+            [2, 1, 4],
+            [0, 2, 4],
+        ];
+        (nodes, tris)
+    }
+
+    fn valence_three_removed(top: f64, delta: f64) -> bool {
+        let (nodes, tris) = bipyramid(top);
+        // the input: the plane of the ring (the corner sits over it)
+        let plane_tris = vec![[0, 1, 2], [0, 2, 3]];
+        let projector = SurfaceProjector::new(&PLANE, &plane_tris, 1.0);
+        let size = Uniform(delta);
+        let mesh = EditMesh::new(nodes.clone(), tris.clone(), vec![false; 5]);
+        let mut opt = Optimiser::new(mesh, &projector, &size);
+        let removed = opt.remove_valence_three();
+        let (_, left, _) = opt.mesh.compact();
+        assert_eq!(left.len(), if removed == 1 { 4 } else { 6 });
+        removed == 1 && opt.mesh.vfaces[3].is_empty()
+    }
+
+    /// Only a flat corner goes: a sharp cone within δ/2 of its ring's plane
+    /// (its tetrahedron would be a sliver); not a well-shaped corner (γ ≥
+    /// 0.3), not a real tip that stands out more than δ/2.
+    #[test]
+    fn a_flat_corner_of_valence_three_is_removed_and_real_corners_stay() {
+        assert!(valence_three_removed(0.15, 4.0), "flat: γ 0.21");
+        assert!(!valence_three_removed(0.3, 4.0), "γ 0.39");
+        assert!(
+            !valence_three_removed(1.4, 4.0),
+            "a regular tetrahedron's corner"
+        );
+        assert!(
+            !valence_three_removed(0.15, 0.25),
+            "0.15 above the ring, δ/2 = 0.125"
+        );
+        let (nodes, _) = bipyramid(0.15);
+        let g = crate::mesh::quality::gamma(nodes[3], nodes[0], nodes[1], nodes[2]).abs();
+        assert!(g < SHARP_CORNER_GAMMA, "{g}");
+    }
+
+    /// A node snapped onto a far input point may still improve its star, but
+    /// only within TETHER × δ of that point; a free node goes all the way.
+    #[test]
+    fn a_snapped_node_moves_only_within_its_tether() {
+        let plane_tris = vec![[0, 1, 2], [0, 2, 3]];
+        let projector = SurfaceProjector::new(&PLANE, &plane_tris, 1.0);
+        let size = Uniform(1.0);
+        let mut points: Vec<Point> = (0..6)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::PI / 3.0;
+                [a.cos(), a.sin(), 0.0]
+            })
+            .collect();
+        let start = [0.6, 0.0, 0.0];
+        points.push(start);
+        let tris: Vec<[u32; 3]> = (0..6).map(|k| [6, k, (k + 1) % 6]).collect();
+        let mut locked = vec![true; 6];
+        locked.push(false);
+        let moved = |anchor: Option<(Point, f64)>| {
+            let mesh = EditMesh::new(points.clone(), tris.clone(), locked.clone());
+            let mut opt = Optimiser::new(mesh, &projector, &size);
+            opt.anchors[6] = anchor;
+            for _ in 0..20 {
+                opt.smooth(true);
+            }
+            dist(opt.mesh.pos(6), start)
+        };
+        let free = moved(None);
+        assert!(free > 0.4, "{free}");
+        let tethered = moved(Some((start, TETHER)));
+        assert!(tethered > 0.0 && tethered <= TETHER + 1e-12, "{tethered}");
     }
 }
