@@ -38,8 +38,9 @@ pub struct Optimiser<'a> {
     input_normals: Vec<Point>,
     /// Nodes pulled onto a far input point by `snap_to_far_input`: that
     /// point and how far the node may move from it. Tethered instead of
-    /// locked, so they still take part in the quality moves; locking them
-    /// (16 % of the liver's nodes) held its κ mean at 0.951, against 0.972.
+    /// locked, so they still take part in the quality moves: locking them
+    /// (16 % of the nodes of the liver at uniform δ) held its κ mean at
+    /// 0.951; tethered within 0.2 δ it is 0.962.
     anchors: Vec<Option<(Point, f64)>>,
 }
 
