@@ -30,3 +30,19 @@ pub fn norm(a: Point) -> f64 {
 pub fn dist(a: Point, b: Point) -> f64 {
     norm(sub(a, b))
 }
+
+/// Per node, the sum of the (twice-area-scaled) normals of its triangles:
+/// the area-weighted vertex normal, not yet unit.
+pub fn area_weighted_normals(nodes: &[Point], tris: &[[u32; 3]]) -> Vec<Point> {
+    let mut normal = vec![[0.0; 3]; nodes.len()];
+    for t in tris {
+        let [a, b, c] = t.map(|v| nodes[v as usize]);
+        let m = cross(sub(b, a), sub(c, a));
+        for &v in t {
+            for k in 0..3 {
+                normal[v as usize][k] += m[k];
+            }
+        }
+    }
+    normal
+}

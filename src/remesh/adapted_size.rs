@@ -21,7 +21,7 @@ use rustc_hash::FxHashMap;
 use super::size::SizeField;
 use super::thickness::local_thickness;
 use crate::mesh::topology::EdgeTopology;
-use crate::mesh::vec3::{cross, dist, norm, sub};
+use crate::mesh::vec3::{area_weighted_normals, dist, norm, sub};
 use crate::model::Point;
 
 pub struct AdaptedSize<'a> {
@@ -63,17 +63,7 @@ impl<'a> AdaptedSize<'a> {
         mean_edge /= topo.edges.len().max(1) as f64;
         let delta: Vec<f64> = nodes.iter().map(|&p| base.size(p)).collect();
         let delta_min = delta.iter().copied().fold(f64::INFINITY, f64::min);
-        // area-weighted vertex normals
-        let mut normal = vec![[0.0; 3]; n];
-        for t in tris {
-            let [a, b, c] = t.map(|v| nodes[v as usize]);
-            let m = cross(sub(b, a), sub(c, a));
-            for &v in t {
-                for k in 0..3 {
-                    normal[v as usize][k] += m[k];
-                }
-            }
-        }
+        let normal = area_weighted_normals(nodes, tris);
         let unit = |v: Point| {
             let l = norm(v);
             if l > 0.0 {

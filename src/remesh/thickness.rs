@@ -25,7 +25,7 @@
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
-use crate::mesh::vec3::{cross, dot, norm, sub};
+use crate::mesh::vec3::{area_weighted_normals, cross, dot, norm, sub};
 use crate::model::Point;
 
 /// Hits on triangles whose normal makes cos > this with the node's normal
@@ -36,17 +36,12 @@ const FACING_BACK_COS: f64 = -0.5;
 /// facing back at it, searched up to `range[v]`; `f64::INFINITY` if none.
 pub fn local_thickness(nodes: &[Point], tris: &[[u32; 3]], range: &[f64]) -> Vec<f64> {
     let n = nodes.len();
-    let mut normal = vec![[0.0; 3]; n];
+    let normal = area_weighted_normals(nodes, tris);
     let mut face_normal = Vec::with_capacity(tris.len());
     let mut edge_sum = 0.0;
     for t in tris {
         let [a, b, c] = t.map(|v| nodes[v as usize]);
         let m = cross(sub(b, a), sub(c, a));
-        for &v in t {
-            for k in 0..3 {
-                normal[v as usize][k] += m[k];
-            }
-        }
         let l = norm(m);
         face_normal.push(if l > 0.0 { m.map(|x| x / l) } else { m });
         edge_sum += norm(sub(b, a)) + norm(sub(c, b)) + norm(sub(a, c));
