@@ -35,10 +35,10 @@ pub struct Foot {
 impl<'a> SurfaceProjector<'a> {
     /// Index `tris` with grid cells of size `cell` (use about the mesh size δ).
     pub fn new(nodes: &'a [Point], tris: &'a [[u32; 3]], cell: f64) -> Self {
-        let mut grid: FxHashMap<[i32; 3], Vec<u32>> = FxHashMap::default();
+        let grid = bin_triangles(nodes, tris, cell);
         let mut normals = Vec::with_capacity(tris.len());
         let mut spheres = Vec::with_capacity(tris.len());
-        for (t, tri) in tris.iter().enumerate() {
+        for tri in tris {
             let [a, b, c] = tri.map(|i| nodes[i as usize]);
             let g = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
             let radius = [a, b, c]
@@ -49,16 +49,6 @@ impl<'a> SurfaceProjector<'a> {
             let n = cross(sub(b, a), sub(c, a));
             let l = norm(n);
             normals.push(if l > 0.0 { n.map(|x| x / l) } else { n });
-            let lo = [0, 1, 2].map(|k| a[k].min(b[k]).min(c[k]));
-            let hi = [0, 1, 2].map(|k| a[k].max(b[k]).max(c[k]));
-            let (l0, h0) = (Self::key(lo, cell), Self::key(hi, cell));
-            for i in l0[0]..=h0[0] {
-                for j in l0[1]..=h0[1] {
-                    for k in l0[2]..=h0[2] {
-                        grid.entry([i, j, k]).or_default().push(t as u32);
-                    }
-                }
-            }
         }
         SurfaceProjector {
             nodes,
@@ -193,6 +183,30 @@ impl<'a> SurfaceProjector<'a> {
             distance: 0.0,
         })
     }
+}
+
+/// Every triangle listed in the grid cells (of size `cell`, keyed by
+/// floor(x / cell)) that its bounding box overlaps.
+pub fn bin_triangles(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    cell: f64,
+) -> FxHashMap<[i32; 3], Vec<u32>> {
+    let key = |p: Point| p.map(|x| (x / cell).floor() as i32);
+    let mut grid: FxHashMap<[i32; 3], Vec<u32>> = FxHashMap::default();
+    for (t, tri) in tris.iter().enumerate() {
+        let [a, b, c] = tri.map(|i| nodes[i as usize]);
+        let lo = key([0, 1, 2].map(|k| a[k].min(b[k]).min(c[k])));
+        let hi = key([0, 1, 2].map(|k| a[k].max(b[k]).max(c[k])));
+        for i in lo[0]..=hi[0] {
+            for j in lo[1]..=hi[1] {
+                for k in lo[2]..=hi[2] {
+                    grid.entry([i, j, k]).or_default().push(t as u32);
+                }
+            }
+        }
+    }
+    grid
 }
 
 /// A grid cell size for `SurfaceProjector` over `tris`: twice the mean edge

@@ -25,6 +25,7 @@
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
+use super::project::bin_triangles;
 use crate::mesh::vec3::{area_weighted_normals, cross, dot, norm, sub};
 use crate::model::Point;
 
@@ -79,24 +80,11 @@ struct Grid<'a> {
 
 impl<'a> Grid<'a> {
     fn new(nodes: &'a [Point], tris: &'a [[u32; 3]], cell: f64) -> Self {
-        let mut cells: FxHashMap<[i32; 3], Vec<u32>> = FxHashMap::default();
-        for (t, tri) in tris.iter().enumerate() {
-            let [a, b, c] = tri.map(|i| nodes[i as usize]);
-            let lo = [0, 1, 2].map(|k| ((a[k].min(b[k]).min(c[k])) / cell).floor() as i32);
-            let hi = [0, 1, 2].map(|k| ((a[k].max(b[k]).max(c[k])) / cell).floor() as i32);
-            for i in lo[0]..=hi[0] {
-                for j in lo[1]..=hi[1] {
-                    for k in lo[2]..=hi[2] {
-                        cells.entry([i, j, k]).or_default().push(t as u32);
-                    }
-                }
-            }
-        }
         Grid {
             nodes,
             tris,
             cell,
-            cells,
+            cells: bin_triangles(nodes, tris, cell),
         }
     }
 
