@@ -501,3 +501,30 @@ fn a_compound_over_solids_that_share_faces_is_refused_with_a_hint() {
     assert!(err.contains("one compound per closed shell"), "{err}");
     assert!(!dir.path().join("two.msh").exists());
 }
+
+/// A 10 × 10 × 0.6 slab at the default size (0.1 × diagonal ≈ 1.4): its
+/// big faces are meshed at about the wall's thickness, unless
+/// `Mesh.RemeshThicknessFactor = 0` turns the bound off; the slab stays a
+/// closed genus-0 surface either way.
+#[test]
+fn a_thin_wall_is_meshed_at_its_thickness_unless_the_option_is_off() {
+    let dir = tempfile::tempdir().unwrap();
+    let (slab, _) = harmesh::mesh::shapes::box_surface([0.0; 3], [10.0, 10.0, 0.6], 20);
+    write_shape(&dir.path().join("slab.stl"), &slab);
+    let count = |extra: &str| {
+        let geo = format!("{extra}Merge \"slab.stl\";\nCompound Surface(100) = {{1}};\n");
+        std::fs::write(dir.path().join("slab.geo"), geo).unwrap();
+        let o = run_cli(&["slab.geo", "-2", "-o", "out.stl"], dir.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let o = run_cli(&["stats", "out.stl", "--json"], dir.path());
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        assert_eq!(v["genus"], 0.0);
+        assert_eq!(v["boundary_loops"], 0);
+        v["triangles"].as_f64().unwrap()
+    };
+    let bounded = count("");
+    let unbounded = count("Mesh.RemeshThicknessFactor = 0;\n");
+    // area 224: 224 / (√3/4 h²) ≈ 1,440 triangles at h = 0.6, 260 at 1.415
+    // (1,286 and 260 when written)
+    assert!(bounded > 3.0 * unbounded, "{bounded} against {unbounded}");
+}
