@@ -63,55 +63,18 @@ impl<'a> AdaptedSize<'a> {
         mean_edge /= topo.edges.len().max(1) as f64;
         let delta: Vec<f64> = nodes.iter().map(|&p| base.size(p)).collect();
         let delta_min = delta.iter().copied().fold(f64::INFINITY, f64::min);
-        let normal = area_weighted_normals(nodes, tris);
-        let unit = |v: Point| {
-            let l = norm(v);
-            if l > 0.0 {
-                v.map(|x| x / l)
-            } else {
-                v
-            }
+        let mut h = if chordal > 0.0 {
+            curvature_sizes(nodes, tris, &nbrs, &delta, mean_edge, chordal, min_size)
+        } else {
+            delta.clone()
         };
-        let mut normal: Vec<Point> = normal.into_iter().map(unit).collect();
-        // averaging over ≈ δ/2: each pass reaches one ring further
-        let passes = ((0.5 * delta_min / mean_edge.max(1e-300)).ceil() as usize).clamp(1, 20);
-        for _ in 0..passes {
-            normal = (0..n)
-                .map(|v| {
-                    let mut s = normal[v];
-                    for &w in &nbrs[v] {
-                        for k in 0..3 {
-                            s[k] += normal[w as usize][k];
-                        }
-                    }
-                    unit(s)
-                })
-                .collect();
-        }
-        let mut h: Vec<f64> = (0..n)
-            .map(|v| {
-                let d = delta[v];
-                // the short edges of slivers would turn noise into curvature
-                let floor = mean_edge;
-                let k = nbrs[v]
-                    .iter()
-                    .map(|&w| {
-                        norm(sub(normal[v], normal[w as usize]))
-                            / dist(nodes[v], nodes[w as usize]).max(floor)
-                    })
-                    .fold(0.0, f64::max);
-                if k > 0.0 && chordal > 0.0 {
-                    (8.0 * chordal * d / k)
-                        .sqrt()
-                        .clamp(d / 4.0, d)
-                        .max(min_size.min(d))
-                } else {
-                    d
-                }
-            })
-            .collect();
         if thickness > 0.0 {
-            let range: Vec<f64> = delta.iter().map(|&d| d / thickness).collect();
+            // where Mesh.MeshSizeMin ≥ δ the cap cannot bind: no ray there
+            // (the benchmark's MeshSizeMin = MeshSizeMax = δ)
+            let range: Vec<f64> = delta
+                .iter()
+                .map(|&d| if min_size >= d { 0.0 } else { d / thickness })
+                .collect();
             let t = local_thickness(nodes, tris, &range);
             for v in 0..n {
                 let d = delta[v];
@@ -155,6 +118,68 @@ impl<'a> AdaptedSize<'a> {
     pub fn min(&self) -> f64 {
         self.h.iter().copied().fold(f64::INFINITY, f64::min)
     }
+}
+
+/// Per node, the size at which chords of the input stay within `chordal` × δ
+/// (δ/4 ≤ h ≤ δ, not below `min_size`), from normals averaged over ≈ δ/2.
+fn curvature_sizes(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    nbrs: &[Vec<u32>],
+    delta: &[f64],
+    mean_edge: f64,
+    chordal: f64,
+    min_size: f64,
+) -> Vec<f64> {
+    let n = nodes.len();
+    let delta_min = delta.iter().copied().fold(f64::INFINITY, f64::min);
+    let normal = area_weighted_normals(nodes, tris);
+    let unit = |v: Point| {
+        let l = norm(v);
+        if l > 0.0 {
+            v.map(|x| x / l)
+        } else {
+            v
+        }
+    };
+    let mut normal: Vec<Point> = normal.into_iter().map(unit).collect();
+    // averaging over ≈ δ/2: each pass reaches one ring further
+    let passes = ((0.5 * delta_min / mean_edge.max(1e-300)).ceil() as usize).clamp(1, 20);
+    for _ in 0..passes {
+        normal = (0..n)
+            .map(|v| {
+                let mut s = normal[v];
+                for &w in &nbrs[v] {
+                    for k in 0..3 {
+                        s[k] += normal[w as usize][k];
+                    }
+                }
+                unit(s)
+            })
+            .collect();
+    }
+    (0..n)
+        .map(|v| {
+            let d = delta[v];
+            // the short edges of slivers would turn noise into curvature
+            let floor = mean_edge;
+            let k = nbrs[v]
+                .iter()
+                .map(|&w| {
+                    norm(sub(normal[v], normal[w as usize]))
+                        / dist(nodes[v], nodes[w as usize]).max(floor)
+                })
+                .fold(0.0, f64::max);
+            if k > 0.0 {
+                (8.0 * chordal * d / k)
+                    .sqrt()
+                    .clamp(d / 4.0, d)
+                    .max(min_size.min(d))
+            } else {
+                d
+            }
+        })
+        .collect()
 }
 
 impl SizeField for AdaptedSize<'_> {
