@@ -1,6 +1,8 @@
-//! The triangle-mesh core: welding, adjacency and topology, quality measures.
+//! The triangle-mesh core: welding, adjacency and topology, quality measures,
+//! self-intersections.
 
 pub mod clean;
+pub mod intersect;
 pub mod obb;
 pub mod quality;
 pub mod shapes;
