@@ -296,6 +296,7 @@ fn report_json(
                 "initial_triangles": s.initial_triangles,
                 "triangles": s.triangles,
                 "nodes": s.nodes,
+                "crossing_faces": s.crossing_faces,
                 "kappa": {"min": r.kappa_min, "mean": r.kappa_mean},
                 "optimiser": {
                     "splits": s.optimiser.splits,

@@ -63,6 +63,9 @@ pub struct RemeshReport {
     pub nodes: usize,
     /// Samples added where a (u,v) triangle came out reversed in 3-D.
     pub unfold_samples: usize,
+    /// Faces of the result that still cross another (0 unless the input is
+    /// thinner than the mesh size somewhere and `untangle` could not help).
+    pub crossing_faces: usize,
     pub seconds_features: f64,
     pub seconds_atlas: f64,
     /// The atlas's own split of its time, summed over threads.
@@ -84,6 +87,9 @@ pub struct Remeshed {
 
 /// Input nodes farther than this × δ from the optimised mesh are snapped to.
 const SNAP_FRACTION: f64 = 0.3;
+
+/// Rounds of `Optimiser::untangle` (each splits the crossing faces' edges).
+const UNTANGLE_ROUNDS: usize = 4;
 
 /// The stitched mesh before optimisation: points (line points first, then
 /// samples), triangles of every chart, and which points must not move.
@@ -130,6 +136,16 @@ pub fn remesh_surface(
             }
             opt.improve_quality();
         }
+        let crossing = opt.untangle(UNTANGLE_ROUNDS);
+        if let Some(&f) = crossing.first() {
+            let [a, b, c] = opt.mesh.face_points(f);
+            let at = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
+            crate::log::warn(&format!(
+                "the remeshed surface crosses itself at {} face(s), the first near ({:.6}, {:.6}, {:.6}): a part of the input thinner than the mesh size; a smaller size there (Mesh.MeshSizeMin / a size field) resolves it, and a volume mesh of it will fail",
+                crossing.len(), at[0], at[1], at[2]
+            ));
+        }
+        report.crossing_faces = crossing.len();
     }
     let (points, tris_out, _) = opt.mesh.compact();
     report.optimiser = opt.stats.clone();

@@ -12,6 +12,7 @@
 use super::edit_mesh::{min_kappa, normal_cos, EditMesh};
 use super::project::SurfaceProjector;
 use super::size::SizeField;
+use crate::mesh::intersect::crossing_pairs;
 use crate::mesh::quality::gamma;
 use crate::mesh::vec3::{cross, dist, dot, norm, sub};
 use crate::model::Point;
@@ -66,6 +67,12 @@ const MIN_INPUT_NORMAL_COS: f64 = 0.0;
 /// removed (`remove_valence_three`): above it, TetGen meets the volume
 /// issue's γ ≥ 0.25 with room to spare.
 const SHARP_CORNER_GAMMA: f64 = 0.3;
+
+/// Below this star κ, quality smoothing also tries moving a node towards
+/// the apex that makes its worst face equilateral. (Above it, those moves
+/// trade the other faces for the worst: on the liver at 1 %, κ mean fell
+/// from 0.952 to 0.948 with the limit at 0.9.)
+const WORST_FACE_KAPPA: f64 = 0.7;
 
 impl<'a> Optimiser<'a> {
     pub fn new(
@@ -203,46 +210,53 @@ impl<'a> Optimiser<'a> {
         let mut n = 0;
         for [a, b] in self.mesh.edges() {
             let (pa, pb) = (self.mesh.pos(a), self.mesh.pos(b));
-            if dist(pa, pb) <= 4.0 / 3.0 * self.delta(a, b) {
-                continue;
-            }
-            let fs = self.mesh.edge_faces(a, b);
-            if fs.len() != 2 || self.mesh.is_fixed(a, b) {
-                continue; // boundary and feature lines keep their discretisation
-            }
-            let normal = {
-                let (n1, n2) = (self.mesh.face_normal(fs[0]), self.mesh.face_normal(fs[1]));
-                [n1[0] + n2[0], n1[1] + n2[1], n1[2] + n2[2]]
-            };
-            let foot = self.project(mid(pa, pb), normal);
-            let (p, n_in) = (foot.point, self.projector.normal(foot.triangle));
-            // the four new faces must keep the orientation of the two old
-            // ones: a midpoint that lands on a nearby other part of the
-            // surface (two vessels side by side) would build a membrane
-            let m = self.mesh.points.len() as u32;
-            let pos = |v: u32| if v == m { p } else { self.mesh.pos(v) };
-            let floor = self.input_floor(fs.iter().map(|&f| self.mesh.tris[f as usize]));
-            let folds = self.mesh.split_result(a, b, m).is_none_or(|halves| {
-                halves.iter().any(|(f, pair)| {
-                    let old = self.mesh.face_normal(*f);
-                    pair.iter().any(|t| {
-                        let [x, y, z] = t.map(pos);
-                        normal_cos(cross(sub(y, x), sub(z, x)), old) < MIN_NORMAL_COS
-                            || self.input_cos(*t, Some((m, p, n_in))) < floor
-                    })
-                })
-            });
-            if folds {
-                continue;
-            }
-            if self.mesh.split(a, b, p).is_some() {
-                self.input_normals.push(n_in);
-                self.anchors.push(None);
+            if dist(pa, pb) > 4.0 / 3.0 * self.delta(a, b) && self.try_split(a, b) {
                 n += 1;
             }
         }
         self.stats.splits += n;
         n
+    }
+
+    /// Split edge ab at its midpoint projected onto the input, unless it is
+    /// on a boundary or feature line or the new faces would fold.
+    fn try_split(&mut self, a: u32, b: u32) -> bool {
+        let (pa, pb) = (self.mesh.pos(a), self.mesh.pos(b));
+        let fs = self.mesh.edge_faces(a, b);
+        if fs.len() != 2 || self.mesh.is_fixed(a, b) {
+            return false; // boundary and feature lines keep their discretisation
+        }
+        let normal = {
+            let (n1, n2) = (self.mesh.face_normal(fs[0]), self.mesh.face_normal(fs[1]));
+            [n1[0] + n2[0], n1[1] + n2[1], n1[2] + n2[2]]
+        };
+        let foot = self.project(mid(pa, pb), normal);
+        let (p, n_in) = (foot.point, self.projector.normal(foot.triangle));
+        // the four new faces must keep the orientation of the two old
+        // ones: a midpoint that lands on a nearby other part of the
+        // surface (two vessels side by side) would build a membrane
+        let m = self.mesh.points.len() as u32;
+        let pos = |v: u32| if v == m { p } else { self.mesh.pos(v) };
+        let floor = self.input_floor(fs.iter().map(|&f| self.mesh.tris[f as usize]));
+        let folds = self.mesh.split_result(a, b, m).is_none_or(|halves| {
+            halves.iter().any(|(f, pair)| {
+                let old = self.mesh.face_normal(*f);
+                pair.iter().any(|t| {
+                    let [x, y, z] = t.map(pos);
+                    normal_cos(cross(sub(y, x), sub(z, x)), old) < MIN_NORMAL_COS
+                        || self.input_cos(*t, Some((m, p, n_in))) < floor
+                })
+            })
+        });
+        if folds {
+            return false;
+        }
+        if self.mesh.split(a, b, p).is_some() {
+            self.input_normals.push(n_in);
+            self.anchors.push(None);
+            return true;
+        }
+        false
     }
 
     /// Try merging a into b at p; accepted when the new faces keep their
@@ -470,24 +484,49 @@ impl<'a> Optimiser<'a> {
     pub fn smooth(&mut self, quality_only: bool) -> usize {
         let mut n = 0;
         for v in 0..self.mesh.points.len() as u32 {
+            if self.relax(v, quality_only) {
+                n += 1;
+            }
+        }
+        self.stats.moves += n;
+        n
+    }
+
+    /// Move free node v towards the centroid of its ring, along the surface
+    /// (with `quality_only`: to the best of a few candidates, and only when
+    /// that raises its star's worst κ). Whether it moved.
+    fn relax(&mut self, v: u32, quality_only: bool) -> bool {
+        {
             if self.mesh.locked[v as usize] || self.mesh.vfaces[v as usize].is_empty() {
-                continue;
+                return false;
             }
             // sizing moves would drag a tethered node away from its anchor
             if !quality_only && self.anchors[v as usize].is_some() {
-                continue;
+                return false;
             }
             let p = self.mesh.pos(v);
             let q_old = self
                 .star_quality(v, p, self.input_normals[v as usize])
                 .unwrap_or(0.0);
             if quality_only && q_old >= 0.9 {
-                continue;
+                return false;
             }
             let normal = self.mesh.vertex_normal(v);
             let mut candidates = vec![self.centroid(v)];
             if quality_only {
                 candidates.push(self.ideal_position(v));
+                // the worst face alone: where a bad star is limited by one
+                // face (two of its corners on a locked line), part of the
+                // way towards its equilateral apex may be best
+                let worst = self.mesh.vfaces[v as usize]
+                    .iter()
+                    .copied()
+                    .min_by(|&f, &g| self.mesh.face_kappa(f).total_cmp(&self.mesh.face_kappa(g)));
+                if q_old < WORST_FACE_KAPPA {
+                    if let Some(apex) = worst.and_then(|f| self.equilateral_apex(f, v)) {
+                        candidates.push(apex);
+                    }
+                }
             }
             let mut best: Option<(Point, u32, f64)> = None;
             for c in candidates {
@@ -496,7 +535,7 @@ impl<'a> Optimiser<'a> {
                     let s = dot(step, normal);
                     [0, 1, 2].map(|k| step[k] - s * normal[k])
                 };
-                for lambda in [1.0, 0.5] {
+                for lambda in [1.0, 0.5, 0.25] {
                     let target =
                         self.within_tether(v, [0, 1, 2].map(|k| p[k] + lambda * tangential[k]));
                     let foot = self.project(target, normal);
@@ -518,12 +557,11 @@ impl<'a> Optimiser<'a> {
             if let Some((q, triangle, quality)) = best {
                 if !quality_only || quality > q_old + 1e-4 {
                     self.place(v, q, triangle);
-                    n += 1;
+                    return true;
                 }
             }
         }
-        self.stats.moves += n;
-        n
+        false
     }
 
     /// Area-weighted centroid of the one-ring's face centroids.
@@ -547,28 +585,35 @@ impl<'a> Optimiser<'a> {
         let mut c = [0.0; 3];
         let mut count = 0.0;
         for &f in &self.mesh.vfaces[v as usize] {
-            let t = self.mesh.tris[f as usize];
-            let k = t.iter().position(|&w| w == v).expect("v in face");
-            let (x, y) = (self.mesh.pos(t[(k + 1) % 3]), self.mesh.pos(t[(k + 2) % 3]));
-            let n = self.mesh.face_normal(f);
-            let ln = norm(n);
-            if ln == 0.0 {
-                continue;
+            if let Some(apex) = self.equilateral_apex(f, v) {
+                for k in 0..3 {
+                    c[k] += apex[k];
+                }
+                count += 1.0;
             }
-            let e = sub(y, x);
-            // in-plane direction from edge xy towards v (faces are (v, x, y) counter-clockwise)
-            let perp = cross(n.map(|a| a / ln), e);
-            let m = mid(x, y);
-            let h = 3f64.sqrt() / 2.0;
-            for k in 0..3 {
-                c[k] += m[k] + h * perp[k];
-            }
-            count += 1.0;
         }
         if count == 0.0 {
             return self.mesh.pos(v);
         }
         c.map(|x| x / count)
+    }
+
+    /// Where v would make face f equilateral on its opposite edge, in the
+    /// face's plane (None for a degenerate face).
+    fn equilateral_apex(&self, f: u32, v: u32) -> Option<Point> {
+        let t = self.mesh.tris[f as usize];
+        let k = t.iter().position(|&w| w == v).expect("v in face");
+        let (x, y) = (self.mesh.pos(t[(k + 1) % 3]), self.mesh.pos(t[(k + 2) % 3]));
+        let n = self.mesh.face_normal(f);
+        let ln = norm(n);
+        if ln == 0.0 {
+            return None;
+        }
+        // in-plane direction from edge xy towards v (faces are (v, x, y) counter-clockwise)
+        let perp = cross(n.map(|a| a / ln), sub(y, x));
+        let m = mid(x, y);
+        let h = 3f64.sqrt() / 2.0;
+        Some([0, 1, 2].map(|k| m[k] + h * perp[k]))
     }
 
     /// Fidelity: input nodes farther than `fraction` × δ from the mesh (a
@@ -672,6 +717,84 @@ impl<'a> Optimiser<'a> {
         }
         self.stats.collapses += n;
         n
+    }
+
+    /// Faces that cross another face of the mesh (a thin fin or spike of the
+    /// input, narrower than the chords across it).
+    pub fn crossing_faces(&self) -> Vec<u32> {
+        let pairs = crossing_pairs(&self.mesh.points, &self.mesh.tris, |f| !self.mesh.alive[f]);
+        let mut faces: Vec<u32> = pairs.into_iter().flat_map(|(f, g)| [f, g]).collect();
+        faces.sort_unstable();
+        faces.dedup();
+        faces
+    }
+
+    /// Take crossing faces apart (they come from a pit or fin of the input
+    /// narrower than the mesh size, where a snapped node reached into it):
+    /// release the snaps of their nodes and relax them along the surface;
+    /// where faces still cross, collapse their shortest edge. At most
+    /// `rounds` times; returns the faces still crossing.
+    pub fn untangle(&mut self, rounds: usize) -> Vec<u32> {
+        let mut crossing = self.crossing_faces();
+        for _ in 0..rounds {
+            if crossing.is_empty() {
+                break;
+            }
+            let mut nodes: Vec<u32> = crossing
+                .iter()
+                .flat_map(|&f| self.mesh.tris[f as usize])
+                .collect();
+            nodes.sort_unstable();
+            nodes.dedup();
+            for &v in &nodes {
+                self.anchors[v as usize] = None;
+            }
+            for &v in &nodes {
+                if self.relax(v, false) {
+                    self.stats.moves += 1;
+                }
+            }
+            crossing = self.crossing_faces();
+            // a node of valence 3 in a tangle is a pocket's tip: its ring's
+            // one face replaces it
+            for &f in &crossing {
+                for v in self.mesh.tris[f as usize] {
+                    if !self.mesh.alive[f as usize]
+                        || self.mesh.vfaces[v as usize].len() != 3
+                        || self.mesh.locked[v as usize]
+                        || self.mesh.is_boundary_vertex(v)
+                    {
+                        continue;
+                    }
+                    let ring = self.mesh.neighbours(v);
+                    if let Some(&w) = ring.iter().find(|&&w| self.mesh.link_condition(v, w)) {
+                        self.mesh.collapse(v, w, self.mesh.pos(w));
+                        self.stats.collapses += 1;
+                    }
+                }
+            }
+            crossing = self.crossing_faces();
+            for &f in &crossing {
+                if !self.mesh.alive[f as usize] {
+                    continue;
+                }
+                let t = self.mesh.tris[f as usize];
+                let [a, b] = (0..3)
+                    .map(|k| [t[k], t[(k + 1) % 3]])
+                    .min_by(|x, y| {
+                        let len = |e: &[u32; 2]| dist(self.mesh.pos(e[0]), self.mesh.pos(e[1]));
+                        len(x).total_cmp(&len(y))
+                    })
+                    .expect("three edges");
+                if let Some((from, to, p)) = self.collapse_target(a, b) {
+                    if self.try_collapse(from, to, p, 0.0, false) {
+                        self.stats.collapses += 1;
+                    }
+                }
+            }
+            crossing = self.crossing_faces();
+        }
+        crossing
     }
 
     /// Collapse the shortest edge of faces with κ below `threshold` when that
@@ -868,5 +991,65 @@ mod tests {
         assert!(free > 0.4, "{free}");
         let tethered = moved(Some((start, TETHER)));
         assert!(tethered > 0.0 && tethered <= TETHER + 1e-12, "{tethered}");
+    }
+
+    /// A star whose worst face stands on a short locked edge: the centroid
+    /// and the mean equilateral apex leave that face thin, part of the way
+    /// to its own equilateral apex is better.
+    #[test]
+    fn a_bad_star_moves_towards_its_worst_faces_apex() {
+        let plane_tris = vec![[0, 1, 2], [0, 2, 3]];
+        let projector = SurfaceProjector::new(&PLANE, &plane_tris, 1.0);
+        let size = Uniform(1.0);
+        let mut points: Vec<Point> = vec![
+            [0.0, 0.0, 0.0],
+            [0.5, 0.0, 0.0],
+            [2.0, 1.5, 0.0],
+            [0.25, 3.0, 0.0],
+            [-1.5, 1.5, 0.0],
+        ];
+        points.push([0.25, 1.5, 0.0]);
+        let tris: Vec<[u32; 3]> = (0..5).map(|k| [5, k, (k + 1) % 5]).collect();
+        let mut locked = vec![true; 5];
+        locked.push(false);
+        let mesh = EditMesh::new(points, tris.clone(), locked);
+        let mut opt = Optimiser::new(mesh, &projector, &size);
+        let before = min_kappa(&tris, |v| opt.mesh.pos(v));
+        for _ in 0..20 {
+            opt.smooth(true);
+        }
+        let after = min_kappa(&tris, |v| opt.mesh.pos(v));
+        // 0.549 at the start; the centroid and mean apex alone stop at 0.649
+        assert!(before < 0.55 && after > 0.7, "{before} -> {after}");
+    }
+
+    /// A cone (apex and ring locked) with a node of valence 3 on face
+    /// (apex, 0, 1) pulled out through the far side of the cone: its faces
+    /// cross the cone's, and `untangle` takes the pocket away.
+    #[test]
+    fn a_pocket_through_the_surface_is_untangled() {
+        let mut points: Vec<Point> = (0..6)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::PI / 3.0;
+                [a.cos(), a.sin(), 0.0]
+            })
+            .collect();
+        points.push([0.0, 0.0, 1.0]);
+        let cone: Vec<[u32; 3]> = (0..6).map(|k| [6, k, (k + 1) % 6]).collect();
+        let projector = SurfaceProjector::new(&points, &cone, 1.0);
+        let size = Uniform(1.0);
+        let mut tris: Vec<[u32; 3]> = cone[1..].to_vec();
+        tris.extend([[7, 6, 0], [7, 0, 1], [7, 1, 6]]);
+        let mut mesh_points = points.clone();
+        mesh_points.push([-0.9, 0.52, 0.53]);
+        let mut locked = vec![true; 7];
+        locked.push(false);
+        let mut opt = Optimiser::new(EditMesh::new(mesh_points, tris, locked), &projector, &size);
+        assert!(
+            !opt.crossing_faces().is_empty(),
+            "the test's pocket crosses the cone"
+        );
+        assert!(opt.untangle(4).is_empty());
+        assert!(opt.crossing_faces().is_empty());
     }
 }
