@@ -49,6 +49,13 @@ fn mid(a: Point, b: Point) -> Point {
     [0, 1, 2].map(|k| (a[k] + b[k]) / 2.0)
 }
 
+/// An input point this far (× δ) from the mesh that no node can be snapped
+/// to gets a node nearer by: the face above it is split (the Hausdorff
+/// budget is δ/2)...
+const SPLIT_FOR_FAR_INPUT: f64 = 0.45;
+/// ... for at most this many such points per mesh face and round.
+const FAR_SPLITS_PER_FACE: f64 = 0.0005;
+
 /// A snap to a far input node must leave its star at least this good.
 const SNAP_MIN_KAPPA: f64 = 0.7;
 /// How far (× δ) a snapped node may move from the input point it was pulled
@@ -197,6 +204,7 @@ impl<'a> Optimiser<'a> {
     pub fn improve_quality(&mut self) {
         for _ in 0..8 {
             let changed = self.remove_valence_three()
+                + self.split_flat_cliques()
                 + self.flip_quality()
                 + self.smooth(true)
                 + self.collapse_bad(0.5);
@@ -643,10 +651,16 @@ impl<'a> Optimiser<'a> {
             .collect();
         far.sort_by(|a, b| b.0.total_cmp(&a.0));
         let mut n = 0;
-        for (_, p, t) in far {
-            let mut candidates: Vec<u32> = tris[t as usize].map(|v| old[v as usize]).to_vec();
+        // a budget, farthest first: splits everywhere the chords cut a corner
+        // off (1,257 on the marching-cubes liver) cost κ more than they gain
+        let max_splits = (FAR_SPLITS_PER_FACE * tris.len() as f64).ceil() as usize;
+        let mut far_splits = 0;
+        for (excess, p, t) in far {
+            let corners = tris[t as usize].map(|v| old[v as usize]);
+            let mut candidates: Vec<u32> = corners.to_vec();
             candidates
                 .sort_by(|&a, &b| dist(self.mesh.pos(a), p).total_cmp(&dist(self.mesh.pos(b), p)));
+            let mut snapped = false;
             for v in candidates {
                 if self.pinned(v) || self.mesh.vfaces[v as usize].is_empty() {
                     continue;
@@ -662,7 +676,26 @@ impl<'a> Optimiser<'a> {
                     self.place(v, p, input_foot.triangle);
                     self.anchors[v as usize] = Some((p, TETHER * self.size.size(p)));
                     n += 1;
+                    snapped = true;
                     break;
+                }
+            }
+            // beyond the Hausdorff budget and no node could come: split the
+            // face's longest edge, so the next round has a node closer by
+            if !snapped && excess > SPLIT_FOR_FAR_INPUT && far_splits < max_splits {
+                let longest = (0..3)
+                    .map(|k| [corners[k], corners[(k + 1) % 3]])
+                    .filter(|&[a, b]| self.mesh.edge_faces(a, b).len() == 2)
+                    .max_by(|x, y| {
+                        let len = |e: &[u32; 2]| dist(self.mesh.pos(e[0]), self.mesh.pos(e[1]));
+                        len(x).total_cmp(&len(y))
+                    });
+                if let Some([a, b]) = longest {
+                    if self.try_split(a, b) {
+                        self.stats.splits += 1;
+                        far_splits += 1;
+                        n += 1;
+                    }
                 }
             }
         }
@@ -795,6 +828,29 @@ impl<'a> Optimiser<'a> {
             crossing = self.crossing_faces();
         }
         crossing
+    }
+
+    /// Split edges ab whose two apexes c, d are joined by an edge of their
+    /// own, when the tetrahedron abcd is flat (γ < `SHARP_CORNER_GAMMA`): all
+    /// six of its edges are on the surface, so no flip can remove it and the
+    /// volume mesh must keep it as an element (the liver's worst, γ 0.234,
+    /// was one, at a fold). A node on ab breaks the four-clique.
+    pub fn split_flat_cliques(&mut self) -> usize {
+        let mut n = 0;
+        for [a, b] in self.mesh.edges() {
+            let Some((_, c, _, d)) = self.mesh.apexes(a, b) else {
+                continue;
+            };
+            if !self.mesh.neighbours(c).contains(&d) {
+                continue;
+            }
+            let [pa, pb, pc, pd] = [a, b, c, d].map(|v| self.mesh.pos(v));
+            if gamma(pa, pb, pc, pd).abs() < SHARP_CORNER_GAMMA && self.try_split(a, b) {
+                n += 1;
+            }
+        }
+        self.stats.splits += n;
+        n
     }
 
     /// Collapse the shortest edge of faces with κ below `threshold` when that
@@ -1051,5 +1107,89 @@ mod tests {
         );
         assert!(opt.untangle(4).is_empty());
         assert!(opt.crossing_faces().is_empty());
+    }
+
+    /// The surface of a tetrahedron, every face turned outward.
+    fn tetrahedron(points: [Point; 4]) -> Vec<[u32; 3]> {
+        let centre = [0, 1, 2].map(|k| points.iter().map(|p| p[k]).sum::<f64>() / 4.0);
+        [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]
+            .map(|[a, b, c]: [u32; 3]| {
+                let [x, y, z] = [a, b, c].map(|v| points[v as usize]);
+                let n = cross(sub(y, x), sub(z, x));
+                if dot(n, sub(x, centre)) > 0.0 {
+                    [a, b, c]
+                } else {
+                    [a, c, b]
+                }
+            })
+            .to_vec()
+    }
+
+    /// Every edge of a tetrahedron's surface has its apexes joined: a flat
+    /// one (γ ≈ 0.1) is split, a regular one is left alone.
+    #[test]
+    fn a_flat_four_clique_is_split_and_a_regular_one_kept() {
+        let splits = |points: [Point; 4]| {
+            let tris = tetrahedron(points);
+            let projector = SurfaceProjector::new(&points, &tris, 1.0);
+            let size = Uniform(1.0);
+            let mesh = EditMesh::new(points.to_vec(), tris.clone(), vec![false; 4]);
+            let mut opt = Optimiser::new(mesh, &projector, &size);
+            opt.split_flat_cliques()
+        };
+        let flat = [
+            [0.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [1.0, 1.5, 0.15],
+            [1.0, -1.5, 0.15],
+        ];
+        assert!(gamma(flat[0], flat[1], flat[2], flat[3]).abs() < 0.2);
+        assert!(splits(flat) >= 1);
+        let h = (2.0f64 / 3.0).sqrt();
+        let regular = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.5, 3f64.sqrt() / 2.0, 0.0],
+            [0.5, 3f64.sqrt() / 6.0, h],
+        ];
+        assert_eq!(splits(regular), 0);
+    }
+
+    /// A pyramid's apex 0.8 δ above a mesh whose nodes are all pinned: no
+    /// node can be snapped to it, so the face under it is split, the new
+    /// node lands on the input near the apex (and would be snapped onto it
+    /// if the apex were still more than 0.3 δ away).
+    #[test]
+    fn a_far_input_point_no_node_can_reach_gets_a_new_node() {
+        let input: Vec<Point> = vec![
+            [-2.0, -2.0, 0.0],
+            [2.0, -2.0, 0.0],
+            [2.0, 2.0, 0.0],
+            [-2.0, 2.0, 0.0],
+            [0.0, 0.0, 0.8],
+        ];
+        let sides: Vec<[u32; 3]> = (0..4).map(|k| [k, (k + 1) % 4, 4]).collect();
+        let projector = SurfaceProjector::new(&input, &sides, 1.0);
+        let size = Uniform(1.0);
+        let mesh = EditMesh::new(
+            input[..4].to_vec(),
+            vec![[0, 1, 2], [0, 2, 3]],
+            vec![true; 4],
+        );
+        let mut opt = Optimiser::new(mesh, &projector, &size);
+        for _ in 0..2 {
+            opt.snap_to_far_input(&input, 0.3);
+        }
+        let nearest = opt
+            .mesh
+            .points
+            .iter()
+            .map(|&p| dist(p, input[4]))
+            .fold(f64::INFINITY, f64::min);
+        // the corners, the only nodes before, are 2.94 away
+        assert!(
+            nearest < SPLIT_FOR_FAR_INPUT,
+            "the apex is {nearest} from the nearest node"
+        );
     }
 }
