@@ -188,6 +188,16 @@ impl<'a> Optimiser<'a> {
         self.projector.project(p, Some(normal))
     }
 
+    /// The three edges of triangle t, shortest first.
+    fn edges_by_length(&self, t: [u32; 3]) -> [[u32; 2]; 3] {
+        let mut edges = [0, 1, 2].map(|k| [t[k], t[(k + 1) % 3]]);
+        edges.sort_by(|x, y| {
+            let len = |e: &[u32; 2]| dist(self.mesh.pos(e[0]), self.mesh.pos(e[1]));
+            len(x).total_cmp(&len(y))
+        });
+        edges
+    }
+
     /// The whole schedule: `rounds` of sizing, then quality passes.
     pub fn run(&mut self, rounds: usize) {
         for _ in 0..rounds {
@@ -504,69 +514,67 @@ impl<'a> Optimiser<'a> {
     /// (with `quality_only`: to the best of a few candidates, and only when
     /// that raises its star's worst κ). Whether it moved.
     fn relax(&mut self, v: u32, quality_only: bool) -> bool {
-        {
-            if self.mesh.locked[v as usize] || self.mesh.vfaces[v as usize].is_empty() {
-                return false;
-            }
-            // sizing moves would drag a tethered node away from its anchor
-            if !quality_only && self.anchors[v as usize].is_some() {
-                return false;
-            }
-            let p = self.mesh.pos(v);
-            let q_old = self
-                .star_quality(v, p, self.input_normals[v as usize])
-                .unwrap_or(0.0);
-            if quality_only && q_old >= 0.9 {
-                return false;
-            }
-            let normal = self.mesh.vertex_normal(v);
-            let mut candidates = vec![self.centroid(v)];
-            if quality_only {
-                candidates.push(self.ideal_position(v));
-                // the worst face alone: where a bad star is limited by one
-                // face (two of its corners on a locked line), part of the
-                // way towards its equilateral apex may be best
-                let worst = self.mesh.vfaces[v as usize]
-                    .iter()
-                    .copied()
-                    .min_by(|&f, &g| self.mesh.face_kappa(f).total_cmp(&self.mesh.face_kappa(g)));
-                if q_old < WORST_FACE_KAPPA {
-                    if let Some(apex) = worst.and_then(|f| self.equilateral_apex(f, v)) {
-                        candidates.push(apex);
-                    }
+        if self.mesh.locked[v as usize] || self.mesh.vfaces[v as usize].is_empty() {
+            return false;
+        }
+        // sizing moves would drag a tethered node away from its anchor
+        if !quality_only && self.anchors[v as usize].is_some() {
+            return false;
+        }
+        let p = self.mesh.pos(v);
+        let q_old = self
+            .star_quality(v, p, self.input_normals[v as usize])
+            .unwrap_or(0.0);
+        if quality_only && q_old >= 0.9 {
+            return false;
+        }
+        let normal = self.mesh.vertex_normal(v);
+        let mut candidates = vec![self.centroid(v)];
+        if quality_only {
+            candidates.push(self.ideal_position(v));
+            // the worst face alone: where a bad star is limited by one
+            // face (two of its corners on a locked line), part of the
+            // way towards its equilateral apex may be best
+            let worst = self.mesh.vfaces[v as usize]
+                .iter()
+                .copied()
+                .min_by(|&f, &g| self.mesh.face_kappa(f).total_cmp(&self.mesh.face_kappa(g)));
+            if q_old < WORST_FACE_KAPPA {
+                if let Some(apex) = worst.and_then(|f| self.equilateral_apex(f, v)) {
+                    candidates.push(apex);
                 }
             }
-            let mut best: Option<(Point, u32, f64)> = None;
-            for c in candidates {
-                let step = sub(c, p);
-                let tangential = {
-                    let s = dot(step, normal);
-                    [0, 1, 2].map(|k| step[k] - s * normal[k])
+        }
+        let mut best: Option<(Point, u32, f64)> = None;
+        for c in candidates {
+            let step = sub(c, p);
+            let tangential = {
+                let s = dot(step, normal);
+                [0, 1, 2].map(|k| step[k] - s * normal[k])
+            };
+            for lambda in [1.0, 0.5, 0.25] {
+                let target =
+                    self.within_tether(v, [0, 1, 2].map(|k| p[k] + lambda * tangential[k]));
+                let foot = self.project(target, normal);
+                if !self.may_move_to(v, foot.point) {
+                    continue;
+                }
+                let n_in = self.projector.normal(foot.triangle);
+                let Some(quality) = self.star_quality(v, foot.point, n_in) else {
+                    continue;
                 };
-                for lambda in [1.0, 0.5, 0.25] {
-                    let target =
-                        self.within_tether(v, [0, 1, 2].map(|k| p[k] + lambda * tangential[k]));
-                    let foot = self.project(target, normal);
-                    if !self.may_move_to(v, foot.point) {
-                        continue;
-                    }
-                    let n_in = self.projector.normal(foot.triangle);
-                    let Some(quality) = self.star_quality(v, foot.point, n_in) else {
-                        continue;
-                    };
-                    if best.is_none_or(|(_, _, b)| quality > b) {
-                        best = Some((foot.point, foot.triangle, quality));
-                    }
-                    if !quality_only {
-                        break;
-                    }
+                if best.is_none_or(|(_, _, b)| quality > b) {
+                    best = Some((foot.point, foot.triangle, quality));
+                }
+                if !quality_only {
+                    break;
                 }
             }
-            if let Some((q, triangle, quality)) = best {
-                if !quality_only || quality > q_old + 1e-4 {
-                    self.place(v, q, triangle);
-                    return true;
-                }
+        }
+        if let Some((q, triangle, quality)) = best {
+            if !quality_only || quality > q_old + 1e-4 {
+                self.place(v, q, triangle);
+                return true;
             }
         }
         false
@@ -683,13 +691,10 @@ impl<'a> Optimiser<'a> {
             // beyond the Hausdorff budget and no node could come: split the
             // face's longest edge, so the next round has a node closer by
             if !snapped && excess > SPLIT_FOR_FAR_INPUT && far_splits < max_splits {
-                let longest = (0..3)
-                    .map(|k| [corners[k], corners[(k + 1) % 3]])
-                    .filter(|&[a, b]| self.mesh.edge_faces(a, b).len() == 2)
-                    .max_by(|x, y| {
-                        let len = |e: &[u32; 2]| dist(self.mesh.pos(e[0]), self.mesh.pos(e[1]));
-                        len(x).total_cmp(&len(y))
-                    });
+                let longest = self
+                    .edges_by_length(corners)
+                    .into_iter()
+                    .rfind(|&[a, b]| self.mesh.edge_faces(a, b).len() == 2);
                 if let Some([a, b]) = longest {
                     if self.try_split(a, b) {
                         self.stats.splits += 1;
@@ -792,6 +797,7 @@ impl<'a> Optimiser<'a> {
             // one face replaces it
             for &f in &crossing {
                 for v in self.mesh.tris[f as usize] {
+                    // (f dies with the first of its corners removed)
                     if !self.mesh.alive[f as usize]
                         || self.mesh.vfaces[v as usize].len() != 3
                         || self.mesh.locked[v as usize]
@@ -811,14 +817,7 @@ impl<'a> Optimiser<'a> {
                 if !self.mesh.alive[f as usize] {
                     continue;
                 }
-                let t = self.mesh.tris[f as usize];
-                let [a, b] = (0..3)
-                    .map(|k| [t[k], t[(k + 1) % 3]])
-                    .min_by(|x, y| {
-                        let len = |e: &[u32; 2]| dist(self.mesh.pos(e[0]), self.mesh.pos(e[1]));
-                        len(x).total_cmp(&len(y))
-                    })
-                    .expect("three edges");
+                let [a, b] = self.edges_by_length(self.mesh.tris[f as usize])[0];
                 if let Some((from, to, p)) = self.collapse_target(a, b) {
                     if self.try_collapse(from, to, p, 0.0, false) {
                         self.stats.collapses += 1;
@@ -861,21 +860,11 @@ impl<'a> Optimiser<'a> {
             if !self.mesh.alive[f as usize] || self.mesh.face_kappa(f) >= threshold {
                 continue;
             }
-            let t = self.mesh.tris[f as usize];
-            let mut edges: Vec<(f64, u32, u32)> = (0..3)
-                .map(|k| {
-                    let (a, b) = (t[k], t[(k + 1) % 3]);
-                    (dist(self.mesh.pos(a), self.mesh.pos(b)), a, b)
-                })
-                .collect();
-            edges.sort_by(|x, y| x.0.total_cmp(&y.0));
+            let [a, b] = self.edges_by_length(self.mesh.tris[f as usize])[0];
             let q = self.mesh.face_kappa(f);
-            for &(_, a, b) in &edges[..1] {
-                if let Some((from, to, p)) = self.collapse_target(a, b) {
-                    if self.try_collapse(from, to, p, q + 1e-3, false) {
-                        n += 1;
-                        break;
-                    }
+            if let Some((from, to, p)) = self.collapse_target(a, b) {
+                if self.try_collapse(from, to, p, q + 1e-3, false) {
+                    n += 1;
                 }
             }
         }
