@@ -7,6 +7,7 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 use harmesh::io::stl::parse_stl;
+use harmesh::mesh::grid::cell_size;
 use harmesh::mesh::shapes::{icosphere, to_stl_bytes, Shape};
 use harmesh::mesh::weld::weld;
 use harmesh::model::Point;
@@ -14,7 +15,7 @@ use harmesh::remesh::harmonic::{map_to_disk, Weights};
 use harmesh::remesh::linsolve::{solve, Kind};
 use harmesh::remesh::partition::split;
 use harmesh::remesh::planar::{triangulate, ChartPoints};
-use harmesh::remesh::project::{cell_size, SurfaceProjector};
+use harmesh::remesh::project::SurfaceProjector;
 
 /// The lower half of an icosphere: a topological disk (nodes renumbered, as
 /// the atlas hands charts to the map).

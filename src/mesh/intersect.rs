@@ -12,6 +12,7 @@
 
 use rayon::prelude::*;
 
+use crate::mesh::grid::{bin_triangles, cell_key, cell_size, triangle_bounds};
 use crate::mesh::vec3::{cross, dot, norm, sub};
 use crate::model::Point;
 
@@ -81,45 +82,24 @@ pub fn crossing_pairs(
     if live.len() < 2 {
         return Vec::new();
     }
+    let live_tris: Vec<[u32; 3]> = live.iter().map(|&i| tris[i as usize]).collect();
     // cells of about twice the mean edge: a face meets a few dozen others
-    let mut sum = 0.0;
-    for &i in &live {
-        let t = tris[i as usize];
-        for k in 0..3 {
-            sum += norm(sub(points[t[k] as usize], points[t[(k + 1) % 3] as usize]));
-        }
-    }
-    let cell = (2.0 * sum / (3 * live.len()) as f64).max(f64::MIN_POSITIVE);
-    let key = |p: Point| p.map(|x| (x / cell).floor() as i64);
-    let bounds = |i: u32| {
-        let [a, b, c] = tris[i as usize].map(|v| points[v as usize]);
-        let lo = [0, 1, 2].map(|k| a[k].min(b[k]).min(c[k]));
-        let hi = [0, 1, 2].map(|k| a[k].max(b[k]).max(c[k]));
-        (lo, hi)
-    };
-    let mut grid: rustc_hash::FxHashMap<[i64; 3], Vec<u32>> = Default::default();
-    for &i in &live {
-        let (lo, hi) = bounds(i);
-        let (lo, hi) = (key(lo), key(hi));
-        for x in lo[0]..=hi[0] {
-            for y in lo[1]..=hi[1] {
-                for z in lo[2]..=hi[2] {
-                    grid.entry([x, y, z]).or_default().push(i);
-                }
-            }
-        }
-    }
-    let mut pairs: Vec<(u32, u32)> = live
-        .par_iter()
-        .flat_map_iter(|&i| {
+    let cell = cell_size(points, &live_tris, f64::MIN_POSITIVE);
+    let grid = bin_triangles(points, &live_tris, cell);
+
+    let (live, live_tris) = (&live, &live_tris);
+    let bounds = |i: usize| triangle_bounds(points, live_tris[i]);
+    let mut pairs: Vec<(u32, u32)> = (0..live_tris.len())
+        .into_par_iter()
+        .flat_map_iter(|i| {
             let (lo, hi) = bounds(i);
-            let (klo, khi) = (key(lo), key(hi));
+            let (klo, khi) = (cell_key(lo, cell), cell_key(hi, cell));
             let mut seen: Vec<u32> = Vec::new();
             for x in klo[0]..=khi[0] {
                 for y in klo[1]..=khi[1] {
                     for z in klo[2]..=khi[2] {
                         if let Some(list) = grid.get(&[x, y, z]) {
-                            seen.extend(list.iter().copied().filter(|&j| j > i));
+                            seen.extend(list.iter().copied().filter(|&j| j as usize > i));
                         }
                     }
                 }
@@ -128,11 +108,11 @@ pub fn crossing_pairs(
             seen.dedup();
             seen.into_iter()
                 .filter(move |&j| {
-                    let (l2, h2) = bounds(j);
+                    let (l2, h2) = bounds(j as usize);
                     (0..3).all(|k| l2[k] <= hi[k] && lo[k] <= h2[k])
-                        && faces_cross(points, tris[i as usize], tris[j as usize])
+                        && faces_cross(points, live_tris[i], live_tris[j as usize])
                 })
-                .map(move |j| (i, j))
+                .map(move |j| (live[i], live[j as usize]))
                 .collect::<Vec<_>>()
         })
         .collect();

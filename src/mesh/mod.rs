@@ -1,7 +1,8 @@
 //! The triangle-mesh core: welding, adjacency and topology, quality measures,
-//! self-intersections.
+//! a triangle grid, self-intersections.
 
 pub mod clean;
+pub mod grid;
 pub mod intersect;
 pub mod obb;
 pub mod quality;

@@ -20,6 +20,7 @@ use rustc_hash::FxHashMap;
 
 use super::size::SizeField;
 use super::thickness::local_thickness;
+use crate::mesh::grid::cell_key;
 use crate::mesh::topology::EdgeTopology;
 use crate::mesh::vec3::{area_weighted_normals, dist, norm, sub};
 use crate::model::Point;
@@ -101,9 +102,7 @@ impl<'a> AdaptedSize<'a> {
         let cell = (delta_min / 2.0).max(mean_edge);
         let mut grid: FxHashMap<[i32; 3], f64> = FxHashMap::default();
         for (p, &hv) in nodes.iter().zip(&h) {
-            let e = grid
-                .entry(p.map(|x| (x / cell).floor() as i32))
-                .or_insert(f64::INFINITY);
+            let e = grid.entry(cell_key(*p, cell)).or_insert(f64::INFINITY);
             *e = e.min(hv);
         }
         AdaptedSize {
@@ -184,7 +183,7 @@ fn curvature_sizes(
 
 impl SizeField for AdaptedSize<'_> {
     fn size(&self, p: Point) -> f64 {
-        let key = p.map(|x| (x / self.cell).floor() as i32);
+        let key = cell_key(p, self.cell);
         let mut best = self.grid.get(&key).copied();
         // off the input's cells (a point between far-apart nodes): the rings around
         let mut ring = 1i32;

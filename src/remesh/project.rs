@@ -9,6 +9,7 @@
 
 use rustc_hash::FxHashMap;
 
+use crate::mesh::grid::{bin_triangles, cell_key};
 use crate::mesh::vec3::{cross, dot, norm, sub};
 use crate::model::Point;
 
@@ -60,10 +61,6 @@ impl<'a> SurfaceProjector<'a> {
         }
     }
 
-    fn key(p: Point, cell: f64) -> [i32; 3] {
-        p.map(|x| (x / cell).floor() as i32)
-    }
-
     /// Unit normal of input triangle `t`.
     pub fn normal(&self, t: u32) -> Point {
         self.normals[t as usize]
@@ -76,7 +73,7 @@ impl<'a> SurfaceProjector<'a> {
         if r > self.cell {
             return self.project(p, None).distance <= r;
         }
-        let centre = Self::key(p, self.cell);
+        let centre = cell_key(p, self.cell);
         let near = |key: [i32; 3]| {
             self.grid.get(&key).is_some_and(|list| {
                 list.iter().any(|&t| {
@@ -107,7 +104,7 @@ impl<'a> SurfaceProjector<'a> {
     /// the closest among triangles facing the same way (dot > 0), if any.
     /// Searches outward ring by ring until something is found.
     pub fn project(&self, p: Point, hint: Option<Point>) -> Foot {
-        let centre = Self::key(p, self.cell);
+        let centre = cell_key(p, self.cell);
         // distance from p to the walls of its own cell
         let wall = (0..3)
             .map(|k| {
@@ -183,43 +180,6 @@ impl<'a> SurfaceProjector<'a> {
             distance: 0.0,
         })
     }
-}
-
-/// Every triangle listed in the grid cells (of size `cell`, keyed by
-/// floor(x / cell)) that its bounding box overlaps.
-pub fn bin_triangles(
-    nodes: &[Point],
-    tris: &[[u32; 3]],
-    cell: f64,
-) -> FxHashMap<[i32; 3], Vec<u32>> {
-    let key = |p: Point| p.map(|x| (x / cell).floor() as i32);
-    let mut grid: FxHashMap<[i32; 3], Vec<u32>> = FxHashMap::default();
-    for (t, tri) in tris.iter().enumerate() {
-        let [a, b, c] = tri.map(|i| nodes[i as usize]);
-        let lo = key([0, 1, 2].map(|k| a[k].min(b[k]).min(c[k])));
-        let hi = key([0, 1, 2].map(|k| a[k].max(b[k]).max(c[k])));
-        for i in lo[0]..=hi[0] {
-            for j in lo[1]..=hi[1] {
-                for k in lo[2]..=hi[2] {
-                    grid.entry([i, j, k]).or_default().push(t as u32);
-                }
-            }
-        }
-    }
-    grid
-}
-
-/// A grid cell size for `SurfaceProjector` over `tris`: twice the mean edge
-/// length (a few triangles per cell), but not below `floor`.
-pub fn cell_size(nodes: &[Point], tris: &[[u32; 3]], floor: f64) -> f64 {
-    let mut sum = 0.0;
-    for t in tris {
-        for k in 0..3 {
-            sum += norm(sub(nodes[t[k] as usize], nodes[t[(k + 1) % 3] as usize]));
-        }
-    }
-    let mean = sum / (3 * tris.len()).max(1) as f64;
-    (2.0 * mean).max(floor)
 }
 
 /// The point of triangle abc closest to p (Ericson's region tests).

@@ -13,6 +13,7 @@ use rustc_hash::FxHashMap;
 
 use super::project::SurfaceProjector;
 use super::size::SizeField;
+use crate::mesh::grid::cell_key;
 use crate::mesh::quality::triangle_area;
 use crate::mesh::vec3::{dist, dot};
 use crate::model::Point;
@@ -44,7 +45,7 @@ pub fn poisson_disk(
         .or(nodes.first())
         .map(|&p| size.size(p) * spacing)
         .unwrap_or(1.0);
-    let key = |p: Point| p.map(|x| (x / cell).floor() as i32);
+    let key = |p: Point| cell_key(p, cell);
     // accepted points: position and normal (None for fixed points)
     let mut grid: FxHashMap<[i32; 3], Vec<(Point, Option<Point>)>> = FxHashMap::default();
     for &p in fixed {

@@ -17,10 +17,11 @@ use super::features::{feature_patches, MAX_FEATURE_COVER};
 use super::harmonic::uv_area;
 use super::lines::{discretise_at_least, discretise_exact, model_edges, Discretisation, ModelEdge};
 use super::planar::{triangulate, ChartPoints, PlanarError};
-use super::project::{cell_size, SurfaceProjector};
+use super::project::SurfaceProjector;
 use super::sampling::{poisson_disk, Sample};
 use super::size::SizeField;
 use super::surface_opt::{OptStats, Optimiser};
+use crate::mesh::grid::cell_size;
 use crate::mesh::vec3::{cross, dot, sub};
 use crate::model::Point;
 

@@ -642,7 +642,7 @@ impl<'a> Optimiser<'a> {
         if tris.is_empty() {
             return 0;
         }
-        let cell = super::project::cell_size(&pts, &tris, 0.0);
+        let cell = crate::mesh::grid::cell_size(&pts, &tris, 0.0);
         let proj = SurfaceProjector::new(&pts, &tris, cell);
         // most input nodes are close: a cheap yes/no first, in parallel
         let mut far: Vec<(f64, Point, u32)> = input

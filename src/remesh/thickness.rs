@@ -25,7 +25,7 @@
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
-use super::project::bin_triangles;
+use crate::mesh::grid::{bin_triangles, cell_key};
 use crate::mesh::vec3::{area_weighted_normals, cross, dot, norm, sub};
 use crate::model::Point;
 
@@ -91,7 +91,7 @@ impl<'a> Grid<'a> {
     /// Distance to the first triangle accepted by `accept` that the ray
     /// p + s·dir (unit dir, 0 < s ≤ range) crosses; ∞ if none.
     fn first_hit(&self, p: Point, dir: Point, range: f64, accept: &dyn Fn(u32) -> bool) -> f64 {
-        let mut key = p.map(|x| (x / self.cell).floor() as i32);
+        let mut key = cell_key(p, self.cell);
         let step = dir.map(|d| if d > 0.0 { 1 } else { -1 });
         // ray parameter at which the next cell wall is crossed, per axis
         let mut next = [0.0; 3];

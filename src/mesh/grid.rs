@@ -1,0 +1,57 @@
+//! A uniform hash grid over triangles, the spatial index every search here
+//! uses (closest points, thickness rays, self-crossings): cells of size
+//! `cell` keyed by floor(x / cell), each listing the triangles whose bounding
+//! box overlaps it.
+
+use rustc_hash::FxHashMap;
+
+use crate::mesh::vec3::{norm, sub};
+use crate::model::Point;
+
+/// The cell of point p.
+pub fn cell_key(p: Point, cell: f64) -> [i32; 3] {
+    p.map(|x| (x / cell).floor() as i32)
+}
+
+/// Lowest and highest corner of triangle t's bounding box.
+pub fn triangle_bounds(nodes: &[Point], t: [u32; 3]) -> (Point, Point) {
+    let [a, b, c] = t.map(|i| nodes[i as usize]);
+    (
+        [0, 1, 2].map(|k| a[k].min(b[k]).min(c[k])),
+        [0, 1, 2].map(|k| a[k].max(b[k]).max(c[k])),
+    )
+}
+
+/// Every triangle listed in the grid cells that its bounding box overlaps.
+pub fn bin_triangles(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    cell: f64,
+) -> FxHashMap<[i32; 3], Vec<u32>> {
+    let mut grid: FxHashMap<[i32; 3], Vec<u32>> = FxHashMap::default();
+    for (t, &tri) in tris.iter().enumerate() {
+        let (lo, hi) = triangle_bounds(nodes, tri);
+        let (lo, hi) = (cell_key(lo, cell), cell_key(hi, cell));
+        for i in lo[0]..=hi[0] {
+            for j in lo[1]..=hi[1] {
+                for k in lo[2]..=hi[2] {
+                    grid.entry([i, j, k]).or_default().push(t as u32);
+                }
+            }
+        }
+    }
+    grid
+}
+
+/// A grid cell size over `tris`: twice the mean edge length (a few
+/// triangles per cell), but not below `floor`.
+pub fn cell_size(nodes: &[Point], tris: &[[u32; 3]], floor: f64) -> f64 {
+    let mut sum = 0.0;
+    for t in tris {
+        for k in 0..3 {
+            sum += norm(sub(nodes[t[k] as usize], nodes[t[(k + 1) % 3] as usize]));
+        }
+    }
+    let mean = sum / (3 * tris.len()).max(1) as f64;
+    (2.0 * mean).max(floor)
+}
