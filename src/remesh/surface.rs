@@ -89,6 +89,10 @@ pub struct Remeshed {
 /// Input nodes farther than this × δ from the optimised mesh are snapped to.
 const SNAP_FRACTION: f64 = 0.3;
 
+/// The mesh keeps to the input as it would at δ = this × the input's
+/// bounding-box diagonal where δ is larger ([`Optimiser::fidelity_size`]).
+const FIDELITY_DIAGONAL_FRACTION: f64 = 0.01;
+
 /// Rounds of `Optimiser::untangle` (each splits the crossing faces' edges).
 const UNTANGLE_ROUNDS: usize = 4;
 
@@ -129,10 +133,13 @@ pub fn remesh_surface(
         .map(|&[a, b]| [a.min(b), a.max(b)])
         .collect();
     let mut opt = Optimiser::new(mesh, &projector, size);
+    opt.fidelity_size = FIDELITY_DIAGONAL_FRACTION * crate::mesh::weld::bbox_diagonal(nodes.iter());
     if opts.optimise {
         opt.run(opts.rounds);
         for _ in 0..3 {
-            if opt.snap_to_far_input(nodes, SNAP_FRACTION) == 0 {
+            let snapped = opt.snap_to_far_input(nodes, SNAP_FRACTION);
+            let split = opt.split_deviating_faces();
+            if snapped + split == 0 {
                 break;
             }
             opt.improve_quality();

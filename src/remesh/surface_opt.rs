@@ -43,6 +43,12 @@ pub struct Optimiser<'a> {
     /// (16 % of the nodes of the liver at uniform δ) held its κ mean at
     /// 0.951; tethered within 0.2 δ it is 0.962.
     anchors: Vec<Option<(Point, f64)>>,
+    /// The largest size `split_deviating_faces` measures distances against
+    /// (infinite: δ alone). The Hausdorff target is min(δ/2, 0.5 % of the diagonal):
+    /// where a script asks for δ above 1 % of the diagonal (Gmsh's 2.16
+    /// skull and implant scripts, at 2 %), δ/2 alone would let the mesh cut
+    /// the input's creases by up to 1 %.
+    pub fidelity_size: f64,
 }
 
 fn mid(a: Point, b: Point) -> Point {
@@ -55,6 +61,14 @@ fn mid(a: Point, b: Point) -> Point {
 const SPLIT_FOR_FAR_INPUT: f64 = 0.45;
 /// ... for at most this many such points per mesh face and round.
 const FAR_SPLITS_PER_FACE: f64 = 0.0005;
+
+/// ... and so do faces whose centroid or edge midpoints stand this far
+/// (× δ) off the input (`split_deviating_faces`), at most this many per
+/// face and round.
+const SPLIT_FOR_DEVIATION: f64 = 0.45;
+const DEVIATION_SPLITS_PER_FACE: f64 = 0.01;
+/// ... when the split's new faces keep at least this κ.
+const DEVIATION_SPLIT_MIN_KAPPA: f64 = 0.3;
 
 /// A snap to a far input node must leave its star at least this good.
 const SNAP_MIN_KAPPA: f64 = 0.7;
@@ -105,6 +119,7 @@ impl<'a> Optimiser<'a> {
             anchors,
             stats: OptStats::default(),
             input_normals,
+            fidelity_size: f64::INFINITY,
         }
     }
 
@@ -239,6 +254,11 @@ impl<'a> Optimiser<'a> {
     /// Split edge ab at its midpoint projected onto the input, unless it is
     /// on a boundary or feature line or the new faces would fold.
     fn try_split(&mut self, a: u32, b: u32) -> bool {
+        self.try_split_keeping(a, b, 0.0)
+    }
+
+    /// `try_split`, refused when a new face's κ would fall below `min_kappa`.
+    fn try_split_keeping(&mut self, a: u32, b: u32, min_kappa: f64) -> bool {
         let (pa, pb) = (self.mesh.pos(a), self.mesh.pos(b));
         let fs = self.mesh.edge_faces(a, b);
         if fs.len() != 2 || self.mesh.is_fixed(a, b) {
@@ -268,6 +288,13 @@ impl<'a> Optimiser<'a> {
         });
         if folds {
             return false;
+        }
+        if min_kappa > 0.0 {
+            let halves = self.mesh.split_result(a, b, m).unwrap_or_default();
+            let new: Vec<[u32; 3]> = halves.iter().flat_map(|(_, pair)| *pair).collect();
+            if super::edit_mesh::min_kappa(&new, pos) < min_kappa {
+                return false;
+            }
         }
         if self.mesh.split(a, b, p).is_some() {
             self.input_normals.push(n_in);
@@ -705,6 +732,54 @@ impl<'a> Optimiser<'a> {
             }
         }
         self.stats.moves += n;
+        n
+    }
+
+    /// Split the longest interior edge of faces that stand off the input by
+    /// more than `SPLIT_FOR_DEVIATION` × min(δ, `fidelity_size`) at their
+    /// centroid or an edge midpoint: the other half of the Hausdorff
+    /// distance (`snap_to_far_input` brings the mesh to the input's nodes;
+    /// this brings it to the input's creases and bulges between them,
+    /// where a coarse faceted input has no node to snap to). Farthest
+    /// first, within a budget per round; the new node lies on the input.
+    pub fn split_deviating_faces(&mut self) -> usize {
+        let mesh = &self.mesh;
+        let mut far: Vec<(f64, u32)> = (0..mesh.tris.len() as u32)
+            .into_par_iter()
+            .filter(|&f| mesh.alive[f as usize])
+            .filter_map(|f| {
+                let [a, b, c] = mesh.face_points(f);
+                let g = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
+                let h = self.size.size(g).min(self.fidelity_size);
+                let off = [g, mid(a, b), mid(b, c), mid(c, a)]
+                    .into_iter()
+                    .map(|p| self.projector.project(p, None).distance)
+                    .fold(0.0, f64::max);
+                (off > SPLIT_FOR_DEVIATION * h).then_some((off / h, f))
+            })
+            .collect();
+        far.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let alive = self.mesh.alive.iter().filter(|&&x| x).count();
+        let budget = (DEVIATION_SPLITS_PER_FACE * alive as f64).ceil() as usize;
+        let mut n = 0;
+        for (_, f) in far {
+            if n >= budget {
+                break;
+            }
+            if !self.mesh.alive[f as usize] {
+                continue;
+            }
+            let longest = self
+                .edges_by_length(self.mesh.tris[f as usize])
+                .into_iter()
+                .rfind(|&[a, b]| self.mesh.edge_faces(a, b).len() == 2);
+            if let Some([a, b]) = longest {
+                if self.try_split_keeping(a, b, DEVIATION_SPLIT_MIN_KAPPA) {
+                    n += 1;
+                }
+            }
+        }
+        self.stats.splits += n;
         n
     }
 
@@ -1180,5 +1255,48 @@ mod tests {
             nearest < SPLIT_FOR_FAR_INPUT,
             "the apex is {nearest} from the nearest node"
         );
+    }
+
+    /// A roof whose ridge runs between the mesh's nodes: the two faces pass
+    /// 0.74 under it (at δ = 1 the limit is 0.45). Their shared edge is
+    /// split, the new node lies on the input and the ridge comes within 0.3
+    /// of the mesh. At δ = 10 the faces are within the limit, unless the
+    /// fidelity size caps δ at 1.
+    #[test]
+    fn faces_cutting_under_a_ridge_are_split_onto_it() {
+        let input: Vec<Point> = vec![
+            [-2.0, -2.0, 0.0],
+            [0.0, -2.0, 0.8],
+            [2.0, -2.0, 0.0],
+            [-2.0, 2.0, 0.0],
+            [0.0, 2.0, 0.8],
+            [2.0, 2.0, 0.0],
+        ];
+        let roof = vec![[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]];
+        let projector = SurfaceProjector::new(&input, &roof, 1.0);
+        let corners = vec![input[0], input[2], input[5], input[3]];
+        let coarse = || EditMesh::new(corners.clone(), vec![[0, 1, 2], [0, 2, 3]], vec![true; 4]);
+        // how far the middle of the ridge is from the mesh
+        let ridge_gap = |opt: &Optimiser| {
+            let (pts, tris, _) = opt.mesh.compact();
+            SurfaceProjector::new(&pts, &tris, 1.0)
+                .project([0.0, 0.0, 0.8], None)
+                .distance
+        };
+        let size = Uniform(1.0);
+        let mut opt = Optimiser::new(coarse(), &projector, &size);
+        let before = ridge_gap(&opt);
+        assert!(before > 0.7, "{before}");
+        assert_eq!(opt.split_deviating_faces(), 1);
+        let new_node = opt.mesh.points[4];
+        assert!(projector.project(new_node, None).distance < 1e-9);
+        let after = ridge_gap(&opt);
+        assert!(after < 0.3, "the ridge is {after} from the mesh");
+
+        let large = Uniform(10.0);
+        let mut opt = Optimiser::new(coarse(), &projector, &large);
+        assert_eq!(opt.split_deviating_faces(), 0);
+        opt.fidelity_size = 1.0;
+        assert_eq!(opt.split_deviating_faces(), 1);
     }
 }
