@@ -7,6 +7,7 @@ use crate::mesh::quality::kappa;
 use crate::mesh::vec3::{cross, dot, norm, sub};
 use crate::model::Point;
 
+#[derive(Clone)]
 pub struct EditMesh {
     pub points: Vec<Point>,
     pub tris: Vec<[u32; 3]>,

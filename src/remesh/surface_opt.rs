@@ -70,6 +70,13 @@ const DEVIATION_SPLITS_PER_FACE: f64 = 0.01;
 /// ... when the split's new faces keep at least this κ.
 const DEVIATION_SPLIT_MIN_KAPPA: f64 = 0.3;
 
+/// `dissolve_crossings`: how many forced collapses it may try, and the κ
+/// the merged node's faces must keep.
+const DISSOLVE_ATTEMPTS: usize = 40;
+const DISSOLVE_MIN_KAPPA: f64 = 0.2;
+/// How far (× δ) the nodes around a dissolved crossing may move afterwards.
+const DISSOLVE_TETHER: f64 = 0.05;
+
 /// A snap to a far input node must leave its star at least this good.
 const SNAP_MIN_KAPPA: f64 = 0.7;
 /// How far (× δ) a snapped node may move from the input point it was pulled
@@ -846,7 +853,8 @@ impl<'a> Optimiser<'a> {
     /// narrower than the mesh size, where a snapped node reached into it):
     /// release the snaps of their nodes and relax them along the surface;
     /// where faces still cross, collapse their shortest edge. At most
-    /// `rounds` times; returns the faces still crossing.
+    /// `rounds` times, then the last resort, `dissolve_crossings`; returns
+    /// the faces still crossing.
     pub fn untangle(&mut self, rounds: usize) -> Vec<u32> {
         let mut crossing = self.crossing_faces();
         for _ in 0..rounds {
@@ -900,6 +908,79 @@ impl<'a> Optimiser<'a> {
                 }
             }
             crossing = self.crossing_faces();
+        }
+        if !crossing.is_empty() {
+            let before = self.stats.collapses;
+            crossing = self.dissolve_crossings(crossing);
+            if self.stats.collapses > before {
+                // the merged nodes' stars are only ≥ DISSOLVE_MIN_KAPPA
+                self.improve_quality();
+                crossing = self.crossing_faces();
+            }
+        }
+        crossing
+    }
+
+    /// The last resort of `untangle`: collapse an edge of a face that still
+    /// crosses, whatever the orientation checks say (in a fold they judge
+    /// against the folded faces themselves), and keep the collapse only
+    /// when the surface then crosses at fewer faces and the merged node's
+    /// faces keep κ ≥ `DISSOLVE_MIN_KAPPA`; otherwise the mesh is restored.
+    /// At most `DISSOLVE_ATTEMPTS` collapses are tried (each tries the
+    /// whole mesh for crossings).
+    fn dissolve_crossings(&mut self, mut crossing: Vec<u32>) -> Vec<u32> {
+        let mut attempts = 0;
+        let mut given_up: Vec<u32> = Vec::new();
+        'faces: while attempts < DISSOLVE_ATTEMPTS {
+            let Some(&f) = crossing
+                .iter()
+                .find(|&&f| self.mesh.alive[f as usize] && !given_up.contains(&f))
+            else {
+                break;
+            };
+            for [a, b] in self.edges_by_length(self.mesh.tris[f as usize]) {
+                for (from, to) in [(a, b), (b, a)] {
+                    if self.mesh.locked[from as usize]
+                        || self.mesh.is_boundary_vertex(from)
+                        || !self.mesh.link_condition(from, to)
+                        || attempts >= DISSOLVE_ATTEMPTS
+                    {
+                        continue;
+                    }
+                    attempts += 1;
+                    let saved = (
+                        self.mesh.clone(),
+                        self.anchors.clone(),
+                        self.input_normals.clone(),
+                    );
+                    self.mesh.collapse(from, to, self.mesh.pos(to));
+                    for w in self.mesh.neighbours(to) {
+                        self.anchors[w as usize] = None;
+                        self.relax(w, false);
+                    }
+                    let now = self.crossing_faces();
+                    let star: Vec<[u32; 3]> = self.mesh.vfaces[to as usize]
+                        .iter()
+                        .map(|&g| self.mesh.tris[g as usize])
+                        .collect();
+                    if now.len() < crossing.len()
+                        && min_kappa(&star, |v| self.mesh.pos(v)) >= DISSOLVE_MIN_KAPPA
+                    {
+                        self.stats.collapses += 1;
+                        crossing = now;
+                        // held near where they are now: the quality moves
+                        // after this would slide them back into the fold
+                        for v in std::iter::once(to).chain(self.mesh.neighbours(to)) {
+                            let p = self.mesh.pos(v);
+                            self.anchors[v as usize] =
+                                Some((p, DISSOLVE_TETHER * self.size.size(p)));
+                        }
+                        continue 'faces;
+                    }
+                    (self.mesh, self.anchors, self.input_normals) = saved;
+                }
+            }
+            given_up.push(f);
         }
         crossing
     }
@@ -1143,11 +1224,10 @@ mod tests {
         assert!(before < 0.55 && after > 0.7, "{before} -> {after}");
     }
 
-    /// A cone (apex and ring locked) with a node of valence 3 on face
-    /// (apex, 0, 1) pulled out through the far side of the cone: its faces
-    /// cross the cone's, and `untangle` takes the pocket away.
-    #[test]
-    fn a_pocket_through_the_surface_is_untangled() {
+    /// A cone (apex and ring locked; the input) and a mesh of it whose face
+    /// (apex, 0, 1) has a node of valence 3 pulled out through the far
+    /// side of the cone: its faces cross the cone's.
+    fn cone_with_pocket() -> (Vec<Point>, Vec<[u32; 3]>, EditMesh) {
         let mut points: Vec<Point> = (0..6)
             .map(|k| {
                 let a = k as f64 * std::f64::consts::PI / 3.0;
@@ -1156,21 +1236,46 @@ mod tests {
             .collect();
         points.push([0.0, 0.0, 1.0]);
         let cone: Vec<[u32; 3]> = (0..6).map(|k| [6, k, (k + 1) % 6]).collect();
-        let projector = SurfaceProjector::new(&points, &cone, 1.0);
-        let size = Uniform(1.0);
         let mut tris: Vec<[u32; 3]> = cone[1..].to_vec();
         tris.extend([[7, 6, 0], [7, 0, 1], [7, 1, 6]]);
         let mut mesh_points = points.clone();
         mesh_points.push([-0.9, 0.52, 0.53]);
         let mut locked = vec![true; 7];
         locked.push(false);
-        let mut opt = Optimiser::new(EditMesh::new(mesh_points, tris, locked), &projector, &size);
+        let mesh = EditMesh::new(mesh_points, tris, locked);
+        (points, cone, mesh)
+    }
+
+    /// `untangle` takes the pocket away.
+    #[test]
+    fn a_pocket_through_the_surface_is_untangled() {
+        let (points, cone, mesh) = cone_with_pocket();
+        let projector = SurfaceProjector::new(&points, &cone, 1.0);
+        let size = Uniform(1.0);
+        let mut opt = Optimiser::new(mesh, &projector, &size);
         assert!(
             !opt.crossing_faces().is_empty(),
             "the test's pocket crosses the cone"
         );
         assert!(opt.untangle(4).is_empty());
         assert!(opt.crossing_faces().is_empty());
+    }
+
+    /// The same pocket given straight to the last resort: the forced
+    /// collapse of its tip into a ring node restores the cone's face (a
+    /// collapse that left the surface crossing would have been undone).
+    #[test]
+    fn the_last_resort_dissolves_a_pocket() {
+        let (points, cone, mesh) = cone_with_pocket();
+        let projector = SurfaceProjector::new(&points, &cone, 1.0);
+        let size = Uniform(1.0);
+        let mut opt = Optimiser::new(mesh, &projector, &size);
+        let crossing = opt.crossing_faces();
+        assert!(!crossing.is_empty());
+        assert!(opt.dissolve_crossings(crossing).is_empty());
+        assert!(opt.crossing_faces().is_empty());
+        assert!(opt.mesh.vfaces[7].is_empty(), "the tip is gone");
+        assert_eq!(opt.stats.collapses, 1);
     }
 
     /// The surface of a tetrahedron, every face turned outward.
