@@ -69,6 +69,9 @@ const SPLIT_FOR_DEVIATION: f64 = 0.45;
 const DEVIATION_SPLITS_PER_FACE: f64 = 0.01;
 /// ... when the split's new faces keep at least this κ.
 const DEVIATION_SPLIT_MIN_KAPPA: f64 = 0.3;
+/// ... and meet their neighbours at no wedge sharper than 60° (the cosine
+/// of the angle between the normals of two faces that share an edge).
+const SHARP_WEDGE_COS: f64 = -0.5;
 
 /// `dissolve_crossings`: how many forced collapses it may try, and the κ
 /// the merged node's faces must keep.
@@ -299,7 +302,9 @@ impl<'a> Optimiser<'a> {
         if min_kappa > 0.0 {
             let halves = self.mesh.split_result(a, b, m).unwrap_or_default();
             let new: Vec<[u32; 3]> = halves.iter().flat_map(|(_, pair)| *pair).collect();
-            if super::edit_mesh::min_kappa(&new, pos) < min_kappa {
+            if super::edit_mesh::min_kappa(&new, pos) < min_kappa
+                || self.folds_sharply(&new, &fs, pos)
+            {
                 return false;
             }
         }
@@ -309,6 +314,36 @@ impl<'a> Optimiser<'a> {
             return true;
         }
         false
+    }
+
+    /// Whether faces `new` (replacing `old`) meet one another, or the faces
+    /// around them, at a wedge sharper than `SHARP_WEDGE_COS`: a node put
+    /// on a thin fin of the input makes one, and the volume mesh must then
+    /// hold a flat tetrahedron on its two faces (the liver's γ 0.086, at a
+    /// wedge of 6.5°).
+    fn folds_sharply(&self, new: &[[u32; 3]], old: &[u32], pos: impl Fn(u32) -> Point) -> bool {
+        let normal = |t: [u32; 3]| {
+            let [x, y, z] = t.map(&pos);
+            cross(sub(y, x), sub(z, x))
+        };
+        new.iter().enumerate().any(|(i, &t)| {
+            (0..3).any(|k| {
+                let (u, w) = (t[k], t[(k + 1) % 3]);
+                let beside = new
+                    .iter()
+                    .enumerate()
+                    .find(|&(j, s)| j != i && s.contains(&u) && s.contains(&w))
+                    .map(|(_, &s)| normal(s))
+                    .or_else(|| {
+                        self.mesh
+                            .edge_faces(u, w)
+                            .into_iter()
+                            .find(|f| !old.contains(f))
+                            .map(|f| normal(self.mesh.tris[f as usize]))
+                    });
+                beside.is_some_and(|n| normal_cos(normal(t), n) < SHARP_WEDGE_COS)
+            })
+        })
     }
 
     /// Try merging a into b at p; accepted when the new faces keep their
@@ -1403,5 +1438,36 @@ mod tests {
         assert_eq!(opt.split_deviating_faces(), 0);
         opt.fidelity_size = 1.0;
         assert_eq!(opt.split_deviating_faces(), 1);
+    }
+
+    /// Two faces on an edge, folded to a 6.5° wedge (the liver's flat
+    /// tetrahedron) or opened to 90°: only the wedge is sharp.
+    #[test]
+    fn a_razor_wedge_is_a_sharp_fold() {
+        let wedge = |degrees: f64| {
+            let t = degrees.to_radians();
+            let points = vec![
+                [0.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [1.0, 0.5, 0.0],
+                [t.cos(), 0.5, t.sin()],
+                [-1.0, 0.5, 0.0],
+            ];
+            // faces 0 (0,1,2) and 1 (1,0,3) share the edge 0-1; face 2 is a
+            // stand-in for the faces a split replaces
+            let mesh = EditMesh::new(points, vec![[0, 1, 2], [1, 0, 4]], vec![true; 5]);
+            let input = mesh.points.clone();
+            (mesh, input)
+        };
+        for (degrees, sharp) in [(6.5, true), (90.0, false)] {
+            let (mesh, input) = wedge(degrees);
+            let projector = SurfaceProjector::new(&input, &[[0, 1, 2]], 1.0);
+            let size = Uniform(1.0);
+            let opt = Optimiser::new(mesh, &projector, &size);
+            // a new face (1, 0, 3) next to the kept face (0, 1, 2); face 1 is replaced
+            let new = [[1, 0, 3]];
+            let pos = |v: u32| opt.mesh.pos(v);
+            assert_eq!(opt.folds_sharply(&new, &[1], pos), sharp, "{degrees}°");
+        }
     }
 }
