@@ -43,11 +43,12 @@ pub struct Optimiser<'a> {
     /// (16 % of the nodes of the liver at uniform δ) held its κ mean at
     /// 0.951; tethered within 0.2 δ it is 0.962.
     anchors: Vec<Option<(Point, f64)>>,
-    /// The largest size `split_deviating_faces` measures distances against
-    /// (infinite: δ alone). The Hausdorff target is min(δ/2, 0.5 % of the diagonal):
-    /// where a script asks for δ above 1 % of the diagonal (Gmsh's 2.16
-    /// skull and implant scripts, at 2 %), δ/2 alone would let the mesh cut
-    /// the input's creases by up to 1 %.
+    /// Where δ exceeds this, `split_deviating_faces` keeps the mesh to the
+    /// input as it would be kept at this size (infinite: never). The
+    /// Hausdorff target is min(δ/2, 0.5 % of the diagonal): where a script
+    /// asks for δ above 1 % of the diagonal (Gmsh's 2.16 skull and implant
+    /// scripts, at 2 %), δ/2 alone would let the mesh cut the input's
+    /// creases by up to 1 %.
     pub fidelity_size: f64,
 }
 
@@ -63,10 +64,12 @@ const SPLIT_FOR_FAR_INPUT: f64 = 0.45;
 const FAR_SPLITS_PER_FACE: f64 = 0.0005;
 
 /// ... and so do faces whose centroid or edge midpoints stand this far
-/// (× δ) off the input (`split_deviating_faces`), at most this many per
-/// face and round.
+/// (× the fidelity size, where δ exceeds it) off the input
+/// (`split_deviating_faces`), at most this many per face and round.
 const SPLIT_FOR_DEVIATION: f64 = 0.45;
 const DEVIATION_SPLITS_PER_FACE: f64 = 0.01;
+/// ... only where δ exceeds the fidelity size by this factor ...
+const FIDELITY_MARGIN: f64 = 1.1;
 /// ... when the split's new faces keep at least this κ.
 const DEVIATION_SPLIT_MIN_KAPPA: f64 = 0.3;
 /// ... and meet their neighbours at no wedge sharper than 60° (the cosine
@@ -777,13 +780,16 @@ impl<'a> Optimiser<'a> {
         n
     }
 
-    /// Split the longest interior edge of faces that stand off the input by
-    /// more than `SPLIT_FOR_DEVIATION` × min(δ, `fidelity_size`) at their
-    /// centroid or an edge midpoint: the other half of the Hausdorff
-    /// distance (`snap_to_far_input` brings the mesh to the input's nodes;
-    /// this brings it to the input's creases and bulges between them,
-    /// where a coarse faceted input has no node to snap to). Farthest
-    /// first, within a budget per round; the new node lies on the input.
+    /// Where δ exceeds `fidelity_size`, split the longest interior edge of
+    /// faces that stand off the input by more than `SPLIT_FOR_DEVIATION` ×
+    /// `fidelity_size` at their centroid or an edge midpoint: the other half
+    /// of the Hausdorff distance (`snap_to_far_input` brings the mesh to the
+    /// input's nodes; this brings it to the input's creases and bulges
+    /// between them, where a coarse faceted input has no node to snap to).
+    /// Farthest first, within a budget per round; the new node lies on the
+    /// input. Not where δ ≤ `fidelity_size`: there the splits at 0.45 δ
+    /// chase voxel-scale folds (the large intestine's tetrahedra fell from
+    /// γ min 0.347 to 0.208 at the wedges they made).
     pub fn split_deviating_faces(&mut self) -> usize {
         let mesh = &self.mesh;
         let mut far: Vec<(f64, u32)> = (0..mesh.tris.len() as u32)
@@ -792,7 +798,13 @@ impl<'a> Optimiser<'a> {
             .filter_map(|f| {
                 let [a, b, c] = mesh.face_points(f);
                 let g = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
-                let h = self.size.size(g).min(self.fidelity_size);
+                // at δ ≤ the fidelity size the δ-relative passes suffice
+                // (with a margin: `-clscale 0.1` gives δ = 1 % of the
+                // model's diagonal, equal to the fidelity size but for rounding)
+                if self.size.size(g) <= FIDELITY_MARGIN * self.fidelity_size {
+                    return None;
+                }
+                let h = self.fidelity_size;
                 let off = [g, mid(a, b), mid(b, c), mid(c, a)]
                     .into_iter()
                     .map(|p| self.projector.project(p, None).distance)
@@ -1398,10 +1410,10 @@ mod tests {
     }
 
     /// A roof whose ridge runs between the mesh's nodes: the two faces pass
-    /// 0.74 under it (at δ = 1 the limit is 0.45). Their shared edge is
-    /// split, the new node lies on the input and the ridge comes within 0.3
-    /// of the mesh. At δ = 10 the faces are within the limit, unless the
-    /// fidelity size caps δ at 1.
+    /// 0.74 under it. At δ = 10 with a fidelity size of 1 (the limit is
+    /// 0.45) their shared edge is split, the new node lies on the input and
+    /// the ridge comes within 0.3 of the mesh. Without the fidelity size,
+    /// or at δ = 1 (not above it), nothing is split.
     #[test]
     fn faces_cutting_under_a_ridge_are_split_onto_it() {
         let input: Vec<Point> = vec![
@@ -1423,8 +1435,9 @@ mod tests {
                 .project([0.0, 0.0, 0.8], None)
                 .distance
         };
-        let size = Uniform(1.0);
+        let size = Uniform(10.0);
         let mut opt = Optimiser::new(coarse(), &projector, &size);
+        opt.fidelity_size = 1.0;
         let before = ridge_gap(&opt);
         assert!(before > 0.7, "{before}");
         assert_eq!(opt.split_deviating_faces(), 1);
@@ -1433,11 +1446,12 @@ mod tests {
         let after = ridge_gap(&opt);
         assert!(after < 0.3, "the ridge is {after} from the mesh");
 
-        let large = Uniform(10.0);
-        let mut opt = Optimiser::new(coarse(), &projector, &large);
+        let mut opt = Optimiser::new(coarse(), &projector, &size);
         assert_eq!(opt.split_deviating_faces(), 0);
+        let small = Uniform(1.0);
+        let mut opt = Optimiser::new(coarse(), &projector, &small);
         opt.fidelity_size = 1.0;
-        assert_eq!(opt.split_deviating_faces(), 1);
+        assert_eq!(opt.split_deviating_faces(), 0);
     }
 
     /// Two faces on an edge, folded to a 6.5° wedge (the liver's flat
