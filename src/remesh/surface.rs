@@ -93,7 +93,8 @@ const SNAP_FRACTION: f64 = 0.3;
 /// bounding-box diagonal where δ is larger ([`Optimiser::fidelity_size`]).
 const FIDELITY_DIAGONAL_FRACTION: f64 = 0.01;
 
-/// Rounds of `Optimiser::untangle` (each splits the crossing faces' edges).
+/// Rounds of `Optimiser::untangle` (each relaxes the crossing faces' nodes,
+/// removes pocket tips and collapses their short edges).
 const UNTANGLE_ROUNDS: usize = 4;
 
 /// The stitched mesh before optimisation: points (line points first, then

@@ -270,7 +270,9 @@ impl<'a> Optimiser<'a> {
         self.try_split_keeping(a, b, 0.0)
     }
 
-    /// `try_split`, refused when a new face's κ would fall below `min_kappa`.
+    /// `try_split`, also refused when a new face's κ would fall below
+    /// `min_kappa` or a new face would meet a neighbour at a sharp wedge
+    /// (`folds_sharply`); `min_kappa` 0 checks neither.
     fn try_split_keeping(&mut self, a: u32, b: u32, min_kappa: f64) -> bool {
         let (pa, pb) = (self.mesh.pos(a), self.mesh.pos(b));
         let fs = self.mesh.edge_faces(a, b);
@@ -289,21 +291,21 @@ impl<'a> Optimiser<'a> {
         let m = self.mesh.points.len() as u32;
         let pos = |v: u32| if v == m { p } else { self.mesh.pos(v) };
         let floor = self.input_floor(fs.iter().map(|&f| self.mesh.tris[f as usize]));
-        let folds = self.mesh.split_result(a, b, m).is_none_or(|halves| {
-            halves.iter().any(|(f, pair)| {
-                let old = self.mesh.face_normal(*f);
-                pair.iter().any(|t| {
-                    let [x, y, z] = t.map(pos);
-                    normal_cos(cross(sub(y, x), sub(z, x)), old) < MIN_NORMAL_COS
-                        || self.input_cos(*t, Some((m, p, n_in))) < floor
-                })
+        let Some(halves) = self.mesh.split_result(a, b, m) else {
+            return false;
+        };
+        let folds = halves.iter().any(|(f, pair)| {
+            let old = self.mesh.face_normal(*f);
+            pair.iter().any(|t| {
+                let [x, y, z] = t.map(pos);
+                normal_cos(cross(sub(y, x), sub(z, x)), old) < MIN_NORMAL_COS
+                    || self.input_cos(*t, Some((m, p, n_in))) < floor
             })
         });
         if folds {
             return false;
         }
         if min_kappa > 0.0 {
-            let halves = self.mesh.split_result(a, b, m).unwrap_or_default();
             let new: Vec<[u32; 3]> = halves.iter().flat_map(|(_, pair)| *pair).collect();
             if super::edit_mesh::min_kappa(&new, pos) < min_kappa
                 || self.folds_sharply(&new, &fs, pos)
