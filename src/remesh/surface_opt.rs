@@ -764,18 +764,14 @@ impl<'a> Optimiser<'a> {
             }
             // beyond the Hausdorff budget and no node could come: split the
             // face's longest edge, so the next round has a node closer by
-            if !snapped && excess > SPLIT_FOR_FAR_INPUT && far_splits < max_splits {
-                let longest = self
-                    .edges_by_length(corners)
-                    .into_iter()
-                    .rfind(|&[a, b]| self.mesh.edge_faces(a, b).len() == 2);
-                if let Some([a, b]) = longest {
-                    if self.try_split(a, b) {
-                        self.stats.splits += 1;
-                        far_splits += 1;
-                        n += 1;
-                    }
-                }
+            if !snapped
+                && excess > SPLIT_FOR_FAR_INPUT
+                && far_splits < max_splits
+                && self.split_longest_interior_edge(corners, 0.0)
+            {
+                self.stats.splits += 1;
+                far_splits += 1;
+                n += 1;
             }
         }
         self.stats.moves += n;
@@ -825,18 +821,25 @@ impl<'a> Optimiser<'a> {
             if !self.mesh.alive[f as usize] {
                 continue;
             }
-            let longest = self
-                .edges_by_length(self.mesh.tris[f as usize])
-                .into_iter()
-                .rfind(|&[a, b]| self.mesh.edge_faces(a, b).len() == 2);
-            if let Some([a, b]) = longest {
-                if self.try_split_keeping(a, b, DEVIATION_SPLIT_MIN_KAPPA) {
-                    n += 1;
-                }
+            if self
+                .split_longest_interior_edge(self.mesh.tris[f as usize], DEVIATION_SPLIT_MIN_KAPPA)
+            {
+                n += 1;
             }
         }
         self.stats.splits += n;
         n
+    }
+
+    /// Split the longest edge of triangle t that has a face on both sides
+    /// (`try_split_keeping` with `min_kappa`), for the passes that bring a
+    /// node nearer to the input under a face.
+    fn split_longest_interior_edge(&mut self, t: [u32; 3], min_kappa: f64) -> bool {
+        let longest = self
+            .edges_by_length(t)
+            .into_iter()
+            .rfind(|&[a, b]| self.mesh.edge_faces(a, b).len() == 2);
+        longest.is_some_and(|[a, b]| self.try_split_keeping(a, b, min_kappa))
     }
 
     /// Remove interior nodes with three faces whose cone is sharp, replacing
