@@ -297,6 +297,7 @@ fn report_json(
                 "triangles": s.triangles,
                 "nodes": s.nodes,
                 "crossing_faces": s.crossing_faces,
+                "fidelity_passes": r.fidelity_passes,
                 "kappa": {"min": r.kappa_min, "mean": r.kappa_mean},
                 "optimiser": {
                     "splits": s.optimiser.splits,

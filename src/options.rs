@@ -186,6 +186,12 @@ const OPTIONS: &[OptionDef] = &[
         "the size is at most this times the local thickness of a wall thinner than the mesh size (down to a quarter of it), so triangles follow both of its faces; 0 disables (harmesh)",
     ),
     num(
+        "Mesh.RemeshFidelityPasses",
+        3.0,
+        Used,
+        "at most this many remeshings of a compound with a smaller size (down to a quarter) where the input stands off the mesh by more than min(size/2, 0.5 % of the diagonal); each pass costs about one remeshing; 0 disables (harmesh)",
+    ),
+    num(
         "Mesh.RemeshFeatureAngle",
         60.0,
         Used,

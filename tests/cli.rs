@@ -522,8 +522,10 @@ fn a_thin_wall_is_meshed_at_its_thickness_unless_the_option_is_off() {
         assert_eq!(v["boundary_loops"], 0);
         v["triangles"].as_f64().unwrap()
     };
-    let bounded = count("");
-    let unbounded = count("Mesh.RemeshThicknessFactor = 0;\n");
+    // without the fidelity passes, which would refine the unbounded slab
+    // where its mesh cuts through the wall
+    let bounded = count("Mesh.RemeshFidelityPasses = 0;\n");
+    let unbounded = count("Mesh.RemeshFidelityPasses = 0;\nMesh.RemeshThicknessFactor = 0;\n");
     // area 224: 224 / (√3/4 h²) ≈ 1,440 triangles at h = 0.6, 260 at 1.415
     // (1,286 and 260 when written)
     assert!(bounded > 3.0 * unbounded, "{bounded} against {unbounded}");

@@ -27,7 +27,12 @@ use crate::model::Point;
 
 pub struct AdaptedSize<'a> {
     base: &'a dyn SizeField,
+    nodes: &'a [Point],
+    nbrs: Vec<Vec<u32>>,
+    /// Per input node: the size, and the least it may become (δ/4, not
+    /// below `Mesh.MeshSizeMin`).
     h: Vec<f64>,
+    floor: Vec<f64>,
     cell: f64,
     /// The smallest node size in each grid cell: one lookup per query, which
     /// matters since the optimiser asks for a size at every edge it visits.
@@ -38,6 +43,10 @@ pub struct AdaptedSize<'a> {
 
 /// Largest growth of the size per unit distance.
 const GRADATION: f64 = 0.3;
+
+/// `shrink_at` changes a node only when the size drops below this × the
+/// current one (a smaller step would remesh for nothing).
+const SHRINK_AT_LEAST: f64 = 0.95;
 
 impl<'a> AdaptedSize<'a> {
     /// `chordal`: the allowed deviation as a fraction of δ (0: no curvature
@@ -83,11 +92,31 @@ impl<'a> AdaptedSize<'a> {
                 h[v] = h[v].min(cap);
             }
         }
-        // gradation: relax h_v ≤ h_w + g |vw| until stable (Dijkstra-like sweeps)
+        let floor = delta
+            .iter()
+            .map(|&d| (d / 4.0).max(min_size.min(d)))
+            .collect();
+        let mut field = AdaptedSize {
+            base,
+            nodes,
+            nbrs,
+            h,
+            floor,
+            cell: (delta_min / 2.0).max(mean_edge),
+            grid: FxHashMap::default(),
+        };
+        field.grade_and_bin();
+        field
+    }
+
+    /// Gradation (h_v ≤ h_w + g |vw|, relaxed until stable), then the grid
+    /// of per-cell minima that `size` reads.
+    fn grade_and_bin(&mut self) {
+        let (nodes, h) = (self.nodes, &mut self.h);
         for _ in 0..100 {
             let mut changed = false;
-            for v in 0..n {
-                for &w in &nbrs[v] {
+            for v in 0..nodes.len() {
+                for &w in &self.nbrs[v] {
                     let bound = h[w as usize] + GRADATION * dist(nodes[v], nodes[w as usize]);
                     if bound < h[v] {
                         h[v] = bound;
@@ -99,18 +128,37 @@ impl<'a> AdaptedSize<'a> {
                 break;
             }
         }
-        let cell = (delta_min / 2.0).max(mean_edge);
-        let mut grid: FxHashMap<[i32; 3], f64> = FxHashMap::default();
-        for (p, &hv) in nodes.iter().zip(&h) {
-            let e = grid.entry(cell_key(*p, cell)).or_insert(f64::INFINITY);
+        self.grid.clear();
+        for (p, &hv) in nodes.iter().zip(h.iter()) {
+            let e = self
+                .grid
+                .entry(cell_key(*p, self.cell))
+                .or_insert(f64::INFINITY);
             *e = e.min(hv);
         }
-        AdaptedSize {
-            base,
-            h,
-            cell,
-            grid,
+    }
+
+    /// Whether some node's size can still go down.
+    pub fn can_shrink(&self) -> bool {
+        self.h.iter().zip(&self.floor).any(|(h, f)| f < h)
+    }
+
+    /// Lower the size at input nodes to the wanted values (not below their
+    /// floor), then grade again. Returns how many nodes got smaller.
+    pub fn shrink_at(&mut self, wanted: &[(u32, f64)]) -> usize {
+        let mut changed = 0;
+        for &(v, w) in wanted {
+            let v = v as usize;
+            let w = w.max(self.floor[v]);
+            if w < SHRINK_AT_LEAST * self.h[v] {
+                self.h[v] = w;
+                changed += 1;
+            }
         }
+        if changed > 0 {
+            self.grade_and_bin();
+        }
+        changed
     }
 
     /// The smallest size, for reports.
@@ -230,6 +278,33 @@ mod tests {
         let big = shapes::icosphere(100.0, 4);
         let f = AdaptedSize::new(&big.nodes, &big.triangles, &base, 0.1, 0.0, 0.0);
         assert_eq!(f.size([0.0, 0.0, 100.0]), 1.0);
+    }
+
+    #[test]
+    fn shrinking_at_a_node_grades_around_it_and_stops_at_a_quarter_of_delta() {
+        let big = shapes::icosphere(100.0, 4);
+        let base = Uniform(8.0);
+        let mut f = AdaptedSize::new(&big.nodes, &big.triangles, &base, 0.0, 0.0, 0.0);
+        assert!(f.can_shrink());
+        let top = (0..big.nodes.len())
+            .max_by(|&a, &b| big.nodes[a][2].total_cmp(&big.nodes[b][2]))
+            .unwrap();
+        // 1 asked, 2 = δ/4 given; the far side keeps δ
+        assert_eq!(f.shrink_at(&[(top as u32, 1.0)]), 1);
+        assert_eq!(f.size(big.nodes[top]), 2.0);
+        assert_eq!(f.size([0.0, 0.0, -100.0]), 8.0);
+        // graded: 10 away (a few input edges) at most 2 + 0.3 × 10
+        let near = (0..big.nodes.len())
+            .filter(|&v| (dist(big.nodes[v], big.nodes[top]) - 10.0).abs() < 3.0)
+            .map(|v| f.h[v])
+            .fold(0.0, f64::max);
+        assert!(near > 2.0 && near <= 2.0 + 0.3 * 13.0, "{near}");
+        // at its floor, or asked for a size no smaller, nothing changes
+        assert_eq!(f.shrink_at(&[(top as u32, 1.0)]), 0);
+        assert_eq!(f.shrink_at(&[(0, 8.0)]), 0);
+        // Mesh.MeshSizeMin = δ: nothing can shrink
+        let f = AdaptedSize::new(&big.nodes, &big.triangles, &base, 0.0, 0.0, 8.0);
+        assert!(!f.can_shrink());
     }
 
     #[test]

@@ -10,6 +10,7 @@ pub mod adapted_size;
 pub mod atlas;
 pub mod edit_mesh;
 pub mod features;
+pub mod fidelity_refine;
 pub mod harmonic;
 pub mod lines;
 pub mod linsolve;
@@ -49,6 +50,9 @@ pub struct CompoundReport {
     pub size: Option<f64>,
     pub kappa_min: f64,
     pub kappa_mean: f64,
+    /// Remeshings after the first, with a smaller size where it missed the
+    /// input (`fidelity_refine.rs`).
+    pub fidelity_passes: usize,
     pub stages: RemeshReport,
 }
 
@@ -131,10 +135,9 @@ pub fn remesh_compound(
     };
     let chordal = model.options.num("Mesh.RemeshChordalError");
     let thickness = model.options.num("Mesh.RemeshThicknessFactor");
-    let adapted;
-    let field: &dyn size::SizeField = if chordal > 0.0 || thickness > 0.0 {
+    let mut adapted = (chordal > 0.0 || thickness > 0.0).then(|| {
         let limits = size::SizeLimits::from_model(model);
-        adapted = adapted_size::AdaptedSize::new(
+        let adapted = adapted_size::AdaptedSize::new(
             &local.points,
             &local.tris,
             size.as_ref(),
@@ -147,19 +150,42 @@ pub fn remesh_compound(
             compound.tag,
             adapted.min()
         ));
-        &adapted
-    } else {
-        size.as_ref()
-    };
+        adapted
+    });
     // a spinner on stderr, drawn only when stderr is a terminal
     let bar = indicatif::ProgressBar::new_spinner();
     bar.enable_steady_tick(std::time::Duration::from_millis(120));
     let tag = compound.tag;
     let progress = |stage: &str| bar.set_message(format!("Compound Surface {tag}: {stage}"));
-    let result = surface::remesh_surface(&local.points, &local.tris, field, &opts, &progress);
+    let remesh = |field: &dyn size::SizeField| {
+        surface::remesh_surface(&local.points, &local.tris, field, &opts, &progress)
+            .map_err(|e| Error::other(format!("Compound Surface {}: {e}", compound.tag)))
+    };
+    let mut out = remesh(adapted.as_ref().map_or(size.as_ref(), |a| a as _))?;
+    let mut fidelity_passes = 0;
+    if let Some(adapted) = adapted.as_mut() {
+        // where the mesh misses the input by more than the Hausdorff target:
+        // a smaller size there, and once more (`fidelity_refine.rs`)
+        let input = fidelity_refine::Input {
+            nodes: &local.points,
+            tris: &local.tris,
+            requested: size.as_ref(),
+            fidelity_size: surface::FIDELITY_DIAGONAL_FRACTION
+                * crate::mesh::weld::bbox_diagonal(local.points.iter()),
+            passes: model.options.num("Mesh.RemeshFidelityPasses").max(0.0) as usize,
+        };
+        let say = |far: &fidelity_refine::FarInput| {
+            progress("a smaller size where the mesh misses the input");
+            log::info(&format!(
+                "Compound Surface {}: the input stands off the remeshed surface by up to {:.2} x the Hausdorff target: remeshing with a smaller size at {} point(s)",
+                compound.tag,
+                far.worst,
+                far.wanted.len(),
+            ));
+        };
+        (out, fidelity_passes) = fidelity_refine::refine(&input, adapted, out, &remesh, &say)?;
+    }
     bar.finish_and_clear();
-    let out =
-        result.map_err(|e| Error::other(format!("Compound Surface {}: {e}", compound.tag)))?;
     if out.tris.is_empty() && !all.is_empty() {
         return Err(Error::other(format!(
             "Compound Surface {}: remeshing produced no triangles",
@@ -193,6 +219,7 @@ pub fn remesh_compound(
         size: size.uniform(),
         kappa_min: kappas.iter().copied().fold(1.0, f64::min),
         kappa_mean: kappas.iter().sum::<f64>() / kappas.len().max(1) as f64,
+        fidelity_passes,
         stages: out.report.clone(),
     };
     let base = nodes.len() as u32;

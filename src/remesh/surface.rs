@@ -91,7 +91,7 @@ const SNAP_FRACTION: f64 = 0.3;
 
 /// The mesh keeps to the input as it would at δ = this × the input's
 /// bounding-box diagonal where δ is larger ([`Optimiser::fidelity_size`]).
-const FIDELITY_DIAGONAL_FRACTION: f64 = 0.01;
+pub const FIDELITY_DIAGONAL_FRACTION: f64 = 0.01;
 
 /// Rounds of `Optimiser::untangle` (each relaxes the crossing faces' nodes,
 /// removes pocket tips and collapses their short edges).

@@ -1,0 +1,356 @@
+//! A second look at a remeshed compound: the input nodes that it passes too
+//! far from ask for a smaller size around them, and the compound is
+//! remeshed with it.
+//!
+//! Why: the size field is set before meshing, from curvature and wall
+//! thickness measured at the scale of δ. A crevice narrower than δ (between
+//! two folds of an intestine), a crest between mesh nodes, or the corner of
+//! a voxel staircase is invisible at that scale: the mesh bridges it, and
+//! the input stands off the mesh by most of δ (0.86 % of the diagonal on the
+//! ileum at δ = 1 %, against the target of 0.5 %). Only the finished mesh
+//! shows where that happens, so the distances are measured on it.
+//!
+//! The target at an input point: the Hausdorff target, min(δ/2,
+//! half the fidelity size), but not below δ/5 (`CLOSEST_TARGET`). A point at distance d > t = `TOLERANCE` × the
+//! target asks for the size h·t/d at the nodes of its input element (linear, not the chordal √: a crevice closes only once
+//! the triangles are about as small as its width); `AdaptedSize::shrink_at`
+//! keeps it above δ/4 and grades around it.
+//!
+//! Input: the input triangulation, the size field used and the requested
+//! one (δ), the remeshed surface. Output: the wanted sizes at input nodes
+//! and the worst d/t.
+
+use rayon::prelude::*;
+
+use super::adapted_size::AdaptedSize;
+use super::project::SurfaceProjector;
+use super::size::SizeField;
+use super::surface::Remeshed;
+use crate::diag::Result;
+use crate::mesh::grid::cell_size;
+use crate::mesh::vec3::dist;
+use crate::model::Point;
+
+/// Where the input stands off by more than this fraction of the Hausdorff
+/// target, the size is lowered to bring it there, so that the judge's
+/// samples between the measured points stay within the target.
+pub const TOLERANCE: f64 = 0.8;
+
+/// A remeshing for fidelity is kept only if its worst triangle stays at
+/// κ ≥ this (or no worse than before, when that was lower already).
+const KAPPA_FLOOR: f64 = 0.65;
+
+/// At most this many lattice steps along an input triangle's edge (a huge
+/// triangle on a flat face need not be sampled finely).
+const MAX_LATTICE: usize = 16;
+
+/// The passes never aim closer than this × δ: at a size far above 1 % of
+/// the diagonal (Gmsh's default, 10 %), half a percent of the diagonal
+/// would be δ/20, and every curve would be meshed at δ/4 (the seed
+/// script's sphere: 1,368 triangles instead of 240).
+const CLOSEST_TARGET: f64 = 0.2;
+
+/// The distance the input may stand off the mesh where δ is `delta`: the
+/// issue's min(δ/2, half the fidelity size), not below `CLOSEST_TARGET` δ.
+fn hausdorff_target(delta: f64, fidelity_size: f64) -> f64 {
+    (0.5 * delta.min(fidelity_size)).max(CLOSEST_TARGET * delta)
+}
+
+/// Input nodes the remeshed surface misses, and the worst miss.
+#[derive(Debug, Clone, Default)]
+pub struct FarInput {
+    /// (input node, the size it asks for).
+    pub wanted: Vec<(u32, f64)>,
+    /// The largest distance over the Hausdorff target (> 1: missed).
+    pub worst: f64,
+}
+
+/// The input a compound was remeshed from, and what it was asked for.
+pub struct Input<'a> {
+    pub nodes: &'a [Point],
+    pub tris: &'a [[u32; 3]],
+    /// δ before any refinement.
+    pub requested: &'a dyn SizeField,
+    /// The size whose half no distance should exceed (1 % of the diagonal).
+    pub fidelity_size: f64,
+    /// At most this many remeshings (`Mesh.RemeshFidelityPasses`).
+    pub passes: usize,
+}
+
+/// Starting from the mesh `first` made with `field`: while the input stands
+/// off the mesh by more than the target somewhere, lower the size there
+/// (cumulatively, from the latest mesh's misses) and call `remesh` again,
+/// at most `input.passes` times. A remeshing is kept if it misses by less than
+/// the one before, with no more crossing faces and κ min ≥ min(the first's,
+/// `KAPPA_FLOOR`); the passes stop at the first that is not kept (it moved
+/// every node, and missed elsewhere). `say` hears of each pass. Returns the
+/// mesh kept and how many remeshings were made.
+pub fn refine(
+    input: &Input,
+    field: &mut AdaptedSize,
+    first: Remeshed,
+    remesh: &dyn Fn(&dyn SizeField) -> Result<Remeshed>,
+    say: &dyn Fn(&FarInput),
+) -> Result<(Remeshed, usize)> {
+    // Mesh.MeshSizeMin at δ (the benchmark's scripts): nothing to refine
+    if !field.can_shrink() {
+        return Ok((first, 0));
+    }
+    let measure = |field: &AdaptedSize, m: &Remeshed| {
+        far_input(
+            input.nodes,
+            input.tris,
+            field,
+            input.requested,
+            input.fidelity_size,
+            &m.points,
+            &m.tris,
+        )
+    };
+    let kappa_floor = kappa_min(&first).min(KAPPA_FLOOR);
+    let crossings = first.report.crossing_faces;
+    let mut far = measure(field, &first);
+    let mut kept = first;
+    let mut passes = 0;
+    while passes < input.passes && far.worst > 1.0 && field.shrink_at(&far.wanted) > 0 {
+        say(&far);
+        let again = remesh(field)?;
+        passes += 1;
+        let far_again = measure(field, &again);
+        let better = far_again.worst < far.worst
+            && again.report.crossing_faces <= crossings
+            && kappa_min(&again) >= kappa_floor;
+        if !better {
+            break;
+        }
+        (kept, far) = (again, far_again);
+    }
+    Ok((kept, passes))
+}
+
+fn kappa_min(m: &Remeshed) -> f64 {
+    crate::mesh::quality::triangle_kappas(&m.points, &m.tris)
+        .into_iter()
+        .fold(1.0, f64::min)
+}
+
+/// Measure how far the input lies from the remeshed surface (`points`,
+/// `tris`), at its nodes and on a lattice over each input triangle, its
+/// points about half the target apart (a crest between two input nodes is
+/// missed between them). `used`: the size
+/// field the mesh was made with; `requested`: δ before refinement;
+/// `fidelity_size`: the size whose half no distance should exceed (1 % of
+/// the diagonal). A miss asks for the smaller size at the nodes of the
+/// input element it lies on.
+pub fn far_input(
+    input: &[Point],
+    input_tris: &[[u32; 3]],
+    used: &dyn SizeField,
+    requested: &dyn SizeField,
+    fidelity_size: f64,
+    points: &[Point],
+    tris: &[[u32; 3]],
+) -> FarInput {
+    if tris.is_empty() {
+        return FarInput::default();
+    }
+    let proj = SurfaceProjector::new(points, tris, cell_size(points, tris, 0.0));
+    // (d over the target, the size asked for) at p, or None when p is close
+    let miss = |p: Point| {
+        let target = hausdorff_target(requested.size(p), fidelity_size);
+        let t = TOLERANCE * target;
+        // most points are close: a cheap yes/no first
+        if proj.within(p, t) {
+            return None;
+        }
+        let d = proj.project(p, None).distance;
+        (d > t).then(|| (d / target, used.size(p) * t / d))
+    };
+    let at_nodes = input
+        .par_iter()
+        .enumerate()
+        .filter_map(|(v, &p)| miss(p).map(|(r, h)| (r, vec![(v as u32, h)])));
+    let between = input_tris.par_iter().filter_map(|t| {
+        let [a, b, c] = t.map(|v| input[v as usize]);
+        let longest = dist(a, b).max(dist(b, c)).max(dist(c, a));
+        let spacing = hausdorff_target(requested.size(a), fidelity_size);
+        // a lattice over the triangle, about `spacing` apart (at least its
+        // edge midpoints): a large input triangle has room for a crest
+        let k = ((longest / spacing).ceil() as usize).clamp(2, MAX_LATTICE);
+        let mut worst: Option<(f64, Vec<(u32, f64)>)> = None;
+        let mut test = |p: Point| {
+            if let Some((r, h)) = miss(p) {
+                let w = worst.get_or_insert_with(|| (0.0, Vec::new()));
+                w.0 = w.0.max(r);
+                w.1.extend(t.iter().map(|&v| (v, h)));
+            }
+        };
+        test([0, 1, 2].map(|i| (a[i] + b[i] + c[i]) / 3.0));
+        for i in 0..=k {
+            for j in 0..=k - i {
+                if i == k || j == k || i + j == 0 {
+                    continue; // the corners are measured as nodes
+                }
+                let (u, w) = (i as f64 / k as f64, j as f64 / k as f64);
+                test([0, 1, 2].map(|x| a[x] + u * (b[x] - a[x]) + w * (c[x] - a[x])));
+            }
+        }
+        worst
+    });
+    let misses: Vec<(f64, Vec<(u32, f64)>)> = at_nodes.chain(between).collect();
+    FarInput {
+        worst: misses.iter().map(|m| m.0).fold(0.0, f64::max),
+        wanted: misses.into_iter().flat_map(|m| m.1).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+    use crate::remesh::size::Uniform;
+    use crate::remesh::surface::{remesh_surface, RemeshOptions};
+
+    /// A unit sphere with a groove around its equator, 0.35 deep and about
+    /// 0.17 wide (Gaussian, σ = 0.07): narrower than δ = 0.4, so a mesh at
+    /// δ bridges it.
+    fn grooved_sphere() -> shapes::Shape {
+        let mut s = shapes::uv_sphere(1.0, 120, 60);
+        for p in &mut s.nodes {
+            let r = 1.0 - 0.35 * (-(p[2] / 0.07).powi(2)).exp();
+            *p = p.map(|x| x * r);
+        }
+        s
+    }
+
+    #[test]
+    fn a_groove_narrower_than_delta_is_followed_after_refinement() {
+        let s = grooved_sphere();
+        let delta = Uniform(0.4);
+        // no curvature or thickness bound: only the refinement acts
+        let mut field = AdaptedSize::new(&s.nodes, &s.triangles, &delta, 0.0, 0.0, 0.0);
+        let opts = RemeshOptions::default();
+        let remesh = |f: &dyn SizeField| {
+            Ok(remesh_surface(&s.nodes, &s.triangles, f, &opts, &|_| {}).unwrap())
+        };
+        let first = remesh(&field).unwrap();
+        // the fidelity size does not bind: the target is δ/2 = 0.2
+        let input = Input {
+            nodes: &s.nodes,
+            tris: &s.triangles,
+            requested: &delta,
+            fidelity_size: f64::INFINITY,
+            passes: 3,
+        };
+        let miss = |f: &AdaptedSize, m: &Remeshed| {
+            far_input(
+                &s.nodes,
+                &s.triangles,
+                f,
+                &delta,
+                f64::INFINITY,
+                &m.points,
+                &m.tris,
+            )
+            .worst
+        };
+        let before = miss(&field, &first);
+        assert!(before > 1.0, "the first mesh follows the groove: {before}");
+        let heard = std::cell::Cell::new(0);
+        let (kept, passes) = refine(&input, &mut field, first, &remesh, &|_| {
+            heard.set(heard.get() + 1)
+        })
+        .unwrap();
+        let after = miss(&field, &kept);
+        assert!(
+            passes >= 1 && heard.get() == passes,
+            "{passes} {}",
+            heard.get()
+        );
+        assert!(
+            after <= 1.0,
+            "still {after} x the target after {passes} pass(es)"
+        );
+        let kmin = crate::mesh::quality::triangle_kappas(&kept.points, &kept.tris)
+            .into_iter()
+            .fold(1.0, f64::min);
+        assert!(kmin >= 0.6, "kappa min {kmin}");
+    }
+
+    #[test]
+    fn a_crest_between_input_nodes_is_found_on_the_lattice() {
+        // a quad with one corner raised by 1: the input folds along the
+        // diagonal 0-2, the mesh along 1-3; every input node is on the mesh
+        // but the input's crest (0.5, 0.5, 0.5) stands above the mesh's valley
+        let quad = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 1.0],
+            [0.0, 1.0, 0.0],
+        ];
+        let input_tris = [[0, 1, 2], [0, 2, 3]];
+        let mesh_tris = [[0, 1, 3], [1, 2, 3]];
+        let delta = Uniform(0.5);
+        // target δ/2 = 0.25
+        let nodes_only = far_input(&quad, &[], &delta, &delta, 1.0, &quad, &mesh_tris);
+        assert!(nodes_only.wanted.is_empty());
+        let r = far_input(&quad, &input_tris, &delta, &delta, 1.0, &quad, &mesh_tris);
+        assert!(r.worst > 1.0, "{r:?}");
+        // the sizes are asked at the nodes of the input triangles the misses lie on
+        let asked: std::collections::BTreeSet<u32> = r.wanted.iter().map(|w| w.0).collect();
+        assert!(asked.contains(&0) && asked.contains(&2), "{asked:?}");
+    }
+
+    #[test]
+    fn nothing_is_refined_when_the_size_cannot_go_down() {
+        // Mesh.MeshSizeMin = δ: the field is at its floor everywhere
+        let s = grooved_sphere();
+        let delta = Uniform(0.4);
+        let mut field = AdaptedSize::new(&s.nodes, &s.triangles, &delta, 0.0, 0.0, 0.4);
+        let opts = RemeshOptions::default();
+        let remesh = |f: &dyn SizeField| {
+            Ok(remesh_surface(&s.nodes, &s.triangles, f, &opts, &|_| {}).unwrap())
+        };
+        let first = remesh(&field).unwrap();
+        let n = first.tris.len();
+        let input = Input {
+            nodes: &s.nodes,
+            tris: &s.triangles,
+            requested: &delta,
+            fidelity_size: f64::INFINITY,
+            passes: 3,
+        };
+        let (kept, passes) = refine(&input, &mut field, first, &remesh, &|_| {}).unwrap();
+        assert_eq!((passes, kept.tris.len()), (0, n));
+    }
+
+    #[test]
+    fn a_node_off_the_mesh_asks_for_a_size_in_proportion_to_its_miss() {
+        // the mesh: a unit square in z = 0; input nodes 0.3, 0 and 0.05
+        // above it (only the input's nodes are measured)
+        let input = [[0.5, 0.5, 0.3], [0.0, 0.0, 0.0], [0.2, 0.2, 0.05]];
+        let square = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ];
+        let tris = [[0, 1, 2], [0, 2, 3]];
+        let delta = Uniform(1.0);
+        // target 0.5 × min(1, 1) = 0.5, tolerance 0.4: all three are within
+        let r = far_input(&input, &[], &delta, &delta, 1.0, &square, &tris);
+        assert!(r.wanted.is_empty(), "{r:?}");
+        assert_eq!(r.worst, 0.0);
+        // at a fidelity size of 0.5 the target is 0.25 and the tolerance
+        // 0.2: the first is 1.2× the target and asks for 2/3 of the size
+        let r = far_input(&input, &[], &delta, &delta, 0.5, &square, &tris);
+        assert_eq!(r.wanted.len(), 1, "{r:?}");
+        let (v, h) = r.wanted[0];
+        assert_eq!(v, 0);
+        assert!((r.worst - 1.2).abs() < 1e-9, "{}", r.worst);
+        assert!((h - 2.0 / 3.0).abs() < 1e-9, "{h}");
+        // a smaller fidelity size does not take the target below δ/5
+        let r = far_input(&input, &[], &delta, &delta, 0.01, &square, &tris);
+        assert!((r.worst - 1.5).abs() < 1e-9, "{}", r.worst);
+    }
+}
