@@ -16,6 +16,11 @@
 //! the triangles are about as small as its width); `AdaptedSize::shrink_at`
 //! keeps it above δ/4 and grades around it.
 //!
+//! One way only, input to mesh: at δ ≤ 1 % of the diagonal the other way
+//! (faces standing off the input) stays within the target on every shared
+//! input, and measuring it too made the passes land worse on three of them
+//! (skull.stl 0.44 → 0.55 %, the ileum 0.64 → 0.86 %).
+//!
 //! Input: the input triangulation, the size field used and the requested
 //! one (δ), the remeshed surface. Output: the wanted sizes at input nodes
 //! and the worst d/t.
@@ -117,9 +122,17 @@ pub fn refine(
         let again = remesh(field)?;
         passes += 1;
         let far_again = measure(field, &again);
+        let kappa = kappa_min(&again);
         let better = far_again.worst < far.worst
             && again.report.crossing_faces <= crossings
-            && kappa_min(&again) >= kappa_floor;
+            && kappa >= kappa_floor;
+        crate::log::debug(&format!(
+            "fidelity pass {passes}: worst {:.3} x the target (was {:.3}), {} crossing face(s), kappa min {kappa:.3}: {}",
+            far_again.worst,
+            far.worst,
+            again.report.crossing_faces,
+            if better { "kept" } else { "not kept" }
+        ));
         if !better {
             break;
         }
