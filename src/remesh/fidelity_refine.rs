@@ -236,25 +236,33 @@ mod tests {
         s
     }
 
+    fn remesh_shape(s: &shapes::Shape, f: &dyn SizeField) -> Result<Remeshed> {
+        let opts = RemeshOptions::default();
+        Ok(remesh_surface(&s.nodes, &s.triangles, f, &opts, &|_| {}).unwrap())
+    }
+
+    /// The shape as the input of `refine`, with a fidelity size that does
+    /// not bind (the target is δ/2).
+    fn input_of<'a>(s: &'a shapes::Shape, delta: &'a Uniform) -> Input<'a> {
+        Input {
+            nodes: &s.nodes,
+            tris: &s.triangles,
+            requested: delta,
+            fidelity_size: f64::INFINITY,
+            passes: 3,
+        }
+    }
+
     #[test]
     fn a_groove_narrower_than_delta_is_followed_after_refinement() {
         let s = grooved_sphere();
         let delta = Uniform(0.4);
         // no curvature or thickness bound: only the refinement acts
         let mut field = AdaptedSize::new(&s.nodes, &s.triangles, &delta, 0.0, 0.0, 0.0);
-        let opts = RemeshOptions::default();
-        let remesh = |f: &dyn SizeField| {
-            Ok(remesh_surface(&s.nodes, &s.triangles, f, &opts, &|_| {}).unwrap())
-        };
+        let remesh = |f: &dyn SizeField| remesh_shape(&s, f);
         let first = remesh(&field).unwrap();
-        // the fidelity size does not bind: the target is δ/2 = 0.2
-        let input = Input {
-            nodes: &s.nodes,
-            tris: &s.triangles,
-            requested: &delta,
-            fidelity_size: f64::INFINITY,
-            passes: 3,
-        };
+        // the target is δ/2 = 0.2
+        let input = input_of(&s, &delta);
         let miss = |f: &AdaptedSize, m: &Remeshed| {
             far_input(
                 &s.nodes,
@@ -320,19 +328,10 @@ mod tests {
         let s = grooved_sphere();
         let delta = Uniform(0.4);
         let mut field = AdaptedSize::new(&s.nodes, &s.triangles, &delta, 0.0, 0.0, 0.4);
-        let opts = RemeshOptions::default();
-        let remesh = |f: &dyn SizeField| {
-            Ok(remesh_surface(&s.nodes, &s.triangles, f, &opts, &|_| {}).unwrap())
-        };
+        let remesh = |f: &dyn SizeField| remesh_shape(&s, f);
         let first = remesh(&field).unwrap();
         let n = first.tris.len();
-        let input = Input {
-            nodes: &s.nodes,
-            tris: &s.triangles,
-            requested: &delta,
-            fidelity_size: f64::INFINITY,
-            passes: 3,
-        };
+        let input = input_of(&s, &delta);
         let (kept, passes) = refine(&input, &mut field, first, &remesh, &|_| {}).unwrap();
         assert_eq!((passes, kept.tris.len()), (0, n));
     }
