@@ -298,6 +298,7 @@ fn report_json(
                 "nodes": s.nodes,
                 "crossing_faces": s.crossing_faces,
                 "fidelity_passes": r.fidelity_passes,
+                "seconds_fidelity": r.seconds_fidelity,
                 "kappa": {"min": r.kappa_min, "mean": r.kappa_mean},
                 "optimiser": {
                     "splits": s.optimiser.splits,

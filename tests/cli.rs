@@ -530,3 +530,47 @@ fn a_thin_wall_is_meshed_at_its_thickness_unless_the_option_is_off() {
     // (1,286 and 260 when written)
     assert!(bounded > 3.0 * unbounded, "{bounded} against {unbounded}");
 }
+
+/// `--report` counts the fidelity passes: a sphere with a groove narrower
+/// than the default size (0.1 × diagonal) is remeshed again with a smaller
+/// size there, unless `Mesh.RemeshFidelityPasses = 0`; the compound's
+/// figures agree with the mesh written. The curvature bound is off: it
+/// would refine the groove beforehand.
+#[test]
+fn the_report_counts_fidelity_passes_and_agrees_with_the_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = harmesh::mesh::shapes::uv_sphere(1.0, 120, 60);
+    for p in &mut s.nodes {
+        let r = 1.0 - 0.35 * (-(p[2] / 0.07).powi(2)).exp();
+        *p = p.map(|x| x * r);
+    }
+    write_shape(&dir.path().join("groove.stl"), &s);
+    let report = |extra: &str| {
+        let geo = format!("{extra}Merge \"groove.stl\";\nCompound Surface(100) = {{1}};\n");
+        std::fs::write(dir.path().join("groove.geo"), geo).unwrap();
+        let o = run_cli(
+            &["groove.geo", "-2", "-o", "out.msh", "--report", "r.json"],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = std::fs::read_to_string(dir.path().join("out.msh")).unwrap();
+        let m = parse_msh(&text).unwrap();
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join("r.json")).unwrap())
+                .unwrap();
+        let c = &r["compounds"][0];
+        assert_eq!(c["triangles"].as_u64().unwrap() as usize, m.triangles.len());
+        let kmin = harmesh::mesh::quality::triangle_kappas(&m.nodes, &m.triangles)
+            .into_iter()
+            .fold(1.0, f64::min);
+        assert!((c["kappa"]["min"].as_f64().unwrap() - kmin).abs() < 1e-9);
+        assert!(c["seconds_fidelity"].as_f64().unwrap() >= 0.0);
+        c["fidelity_passes"].as_u64().unwrap()
+    };
+    let passes = report("Mesh.RemeshChordalError = 0;\n");
+    assert!((1..=3).contains(&passes), "{passes}");
+    assert_eq!(
+        report("Mesh.RemeshChordalError = 0;\nMesh.RemeshFidelityPasses = 0;\n"),
+        0
+    );
+}

@@ -53,6 +53,9 @@ pub struct CompoundReport {
     /// Remeshings after the first, with a smaller size where it missed the
     /// input (`fidelity_refine.rs`).
     pub fidelity_passes: usize,
+    /// Wall time of those remeshings and their measurements; the stage
+    /// times in `stages` are the kept mesh's only.
+    pub seconds_fidelity: f64,
     pub stages: RemeshReport,
 }
 
@@ -163,6 +166,7 @@ pub fn remesh_compound(
     };
     let mut out = remesh(adapted.as_ref().map_or(size.as_ref(), |a| a as _))?;
     let mut fidelity_passes = 0;
+    let fidelity_clock = std::time::Instant::now();
     if let Some(adapted) = adapted.as_mut() {
         // where the mesh misses the input by more than the Hausdorff target:
         // a smaller size there, and once more (`fidelity_refine.rs`)
@@ -185,6 +189,7 @@ pub fn remesh_compound(
         };
         (out, fidelity_passes) = fidelity_refine::refine(&input, adapted, out, &remesh, &say)?;
     }
+    let seconds_fidelity = fidelity_clock.elapsed().as_secs_f64();
     bar.finish_and_clear();
     if out.tris.is_empty() && !all.is_empty() {
         return Err(Error::other(format!(
@@ -200,7 +205,7 @@ pub fn remesh_compound(
         ));
     }
     log::info(&format!(
-        "Compound Surface {}: {} charts, {} triangles -> {} triangles ({} nodes); atlas {:.2} s, lines {:.2} s, points {:.2} s, planar {:.2} s, optimisation {:.2} s",
+        "Compound Surface {}: {} charts, {} triangles -> {} triangles ({} nodes); atlas {:.2} s, lines {:.2} s, points {:.2} s, planar {:.2} s, optimisation {:.2} s; fidelity passes {} ({:.2} s)",
         compound.tag,
         r.charts,
         all.len(),
@@ -210,7 +215,9 @@ pub fn remesh_compound(
         r.seconds_lines,
         r.seconds_sampling,
         r.seconds_planar,
-        r.seconds_optimise
+        r.seconds_optimise,
+        fidelity_passes,
+        seconds_fidelity
     ));
     let kappas = crate::mesh::quality::triangle_kappas(&out.points, &out.tris);
     let report = CompoundReport {
@@ -220,6 +227,7 @@ pub fn remesh_compound(
         kappa_min: kappas.iter().copied().fold(1.0, f64::min),
         kappa_mean: kappas.iter().sum::<f64>() / kappas.len().max(1) as f64,
         fidelity_passes,
+        seconds_fidelity,
         stages: out.report.clone(),
     };
     let base = nodes.len() as u32;
