@@ -539,11 +539,7 @@ fn a_thin_wall_is_meshed_at_its_thickness_unless_the_option_is_off() {
 #[test]
 fn the_report_counts_fidelity_passes_and_agrees_with_the_mesh() {
     let dir = tempfile::tempdir().unwrap();
-    let mut s = harmesh::mesh::shapes::uv_sphere(1.0, 120, 60);
-    for p in &mut s.nodes {
-        let r = 1.0 - 0.35 * (-(p[2] / 0.07).powi(2)).exp();
-        *p = p.map(|x| x * r);
-    }
+    let s = harmesh::mesh::shapes::grooved_sphere(0.35, 0.07);
     write_shape(&dir.path().join("groove.stl"), &s);
     let report = |extra: &str| {
         let geo = format!("{extra}Merge \"groove.stl\";\nCompound Surface(100) = {{1}};\n");

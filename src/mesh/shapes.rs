@@ -195,6 +195,18 @@ pub fn to_multi_solid_ascii(nodes: &[Point], solids: &[Vec<[u32; 3]>]) -> String
     out
 }
 
+/// A unit sphere with a groove around its equator: the radius is
+/// 1 − depth·exp(−(z/σ)²). Closed, genus 0. With depth 0.35 and σ = 0.07
+/// the groove is about 0.17 wide: a mesh coarser than that bridges it.
+pub fn grooved_sphere(depth: f64, sigma: f64) -> Shape {
+    let mut s = uv_sphere(1.0, 120, 60);
+    for p in &mut s.nodes {
+        let r = 1.0 - depth * (-(p[2] / sigma).powi(2)).exp();
+        *p = p.map(|x| x * r);
+    }
+    s
+}
+
 /// Torus around the z axis: closed, genus 1.
 pub fn torus(major: f64, minor: f64, n_major: usize, n_minor: usize) -> Shape {
     let mut s = Shape::default();

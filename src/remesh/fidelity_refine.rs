@@ -224,16 +224,10 @@ mod tests {
     use crate::remesh::size::Uniform;
     use crate::remesh::surface::{remesh_surface, RemeshOptions};
 
-    /// A unit sphere with a groove around its equator, 0.35 deep and about
-    /// 0.17 wide (Gaussian, σ = 0.07): narrower than δ = 0.4, so a mesh at
-    /// δ bridges it.
+    /// A groove 0.35 deep and about 0.17 wide (σ = 0.07): narrower than
+    /// δ = 0.4, so a mesh at δ bridges it.
     fn grooved_sphere() -> shapes::Shape {
-        let mut s = shapes::uv_sphere(1.0, 120, 60);
-        for p in &mut s.nodes {
-            let r = 1.0 - 0.35 * (-(p[2] / 0.07).powi(2)).exp();
-            *p = p.map(|x| x * r);
-        }
-        s
+        shapes::grooved_sphere(0.35, 0.07)
     }
 
     fn remesh_shape(s: &shapes::Shape, f: &dyn SizeField) -> Result<Remeshed> {
