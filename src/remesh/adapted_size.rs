@@ -73,8 +73,13 @@ impl<'a> AdaptedSize<'a> {
         mean_edge /= topo.edges.len().max(1) as f64;
         let delta: Vec<f64> = nodes.iter().map(|&p| base.size(p)).collect();
         let delta_min = delta.iter().copied().fold(f64::INFINITY, f64::min);
+        // every bound stops at δ/4, and never goes below Mesh.MeshSizeMin
+        let floor: Vec<f64> = delta
+            .iter()
+            .map(|&d| (d / 4.0).max(min_size.min(d)))
+            .collect();
         let mut h = if chordal > 0.0 {
-            curvature_sizes(nodes, tris, &nbrs, &delta, mean_edge, chordal, min_size)
+            curvature_sizes(nodes, tris, &nbrs, &delta, &floor, mean_edge, chordal)
         } else {
             delta.clone()
         };
@@ -87,15 +92,9 @@ impl<'a> AdaptedSize<'a> {
                 .collect();
             let t = local_thickness(nodes, tris, &range);
             for v in 0..n {
-                let d = delta[v];
-                let cap = (thickness * t[v]).max(d / 4.0).max(min_size.min(d));
-                h[v] = h[v].min(cap);
+                h[v] = h[v].min((thickness * t[v]).max(floor[v]));
             }
         }
-        let floor = delta
-            .iter()
-            .map(|&d| (d / 4.0).max(min_size.min(d)))
-            .collect();
         let mut field = AdaptedSize {
             base,
             nodes,
@@ -168,15 +167,15 @@ impl<'a> AdaptedSize<'a> {
 }
 
 /// Per node, the size at which chords of the input stay within `chordal` × δ
-/// (δ/4 ≤ h ≤ δ, not below `min_size`), from normals averaged over ≈ δ/2.
+/// (floor ≤ h ≤ δ), from normals averaged over ≈ δ/2.
 fn curvature_sizes(
     nodes: &[Point],
     tris: &[[u32; 3]],
     nbrs: &[Vec<u32>],
     delta: &[f64],
+    floor: &[f64],
     mean_edge: f64,
     chordal: f64,
-    min_size: f64,
 ) -> Vec<f64> {
     let n = nodes.len();
     let delta_min = delta.iter().copied().fold(f64::INFINITY, f64::min);
@@ -209,19 +208,15 @@ fn curvature_sizes(
         .map(|v| {
             let d = delta[v];
             // the short edges of slivers would turn noise into curvature
-            let floor = mean_edge;
             let k = nbrs[v]
                 .iter()
                 .map(|&w| {
                     norm(sub(normal[v], normal[w as usize]))
-                        / dist(nodes[v], nodes[w as usize]).max(floor)
+                        / dist(nodes[v], nodes[w as usize]).max(mean_edge)
                 })
                 .fold(0.0, f64::max);
             if k > 0.0 {
-                (8.0 * chordal * d / k)
-                    .sqrt()
-                    .clamp(d / 4.0, d)
-                    .max(min_size.min(d))
+                (8.0 * chordal * d / k).sqrt().clamp(floor[v], d)
             } else {
                 d
             }

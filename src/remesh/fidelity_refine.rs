@@ -11,10 +11,11 @@
 //! shows where that happens, so the distances are measured on it.
 //!
 //! The target at an input point: the Hausdorff target, min(δ/2,
-//! half the fidelity size), but not below δ/5 (`CLOSEST_TARGET`). A point at distance d > t = `TOLERANCE` × the
-//! target asks for the size h·t/d at the nodes of its input element (linear, not the chordal √: a crevice closes only once
-//! the triangles are about as small as its width); `AdaptedSize::shrink_at`
-//! keeps it above δ/4 and grades around it.
+//! half the fidelity size), but not below δ/5 (`CLOSEST_TARGET`). A point
+//! at distance d > t = `TOLERANCE` × the target asks for the size h·t/d at
+//! the nodes of its input element (linear, not the chordal √: a crevice
+//! closes only once the triangles are about as small as its width);
+//! `AdaptedSize::shrink_at` keeps it above δ/4 and grades around it.
 //!
 //! One way only, input to mesh: at δ ≤ 1 % of the diagonal the other way
 //! (faces standing off the input) stays within the target on every shared
@@ -39,7 +40,7 @@ use crate::model::Point;
 /// Where the input stands off by more than this fraction of the Hausdorff
 /// target, the size is lowered to bring it there, so that the judge's
 /// samples between the measured points stay within the target.
-pub const TOLERANCE: f64 = 0.8;
+const TOLERANCE: f64 = 0.8;
 
 /// A remeshing for fidelity is kept only if its worst triangle stays at
 /// κ ≥ this (or no worse than before, when that was lower already).
@@ -149,9 +150,9 @@ fn kappa_min(m: &Remeshed) -> f64 {
 
 /// Measure how far the input lies from the remeshed surface (`points`,
 /// `tris`), at its nodes and on a lattice over each input triangle, its
-/// points about half the target apart (a crest between two input nodes is
-/// missed between them). `used`: the size
-/// field the mesh was made with; `requested`: δ before refinement;
+/// points about the target apart (a crest between two input nodes is
+/// missed between them). `used`: the size field the mesh was made with;
+/// `requested`: δ before refinement;
 /// `fidelity_size`: the size whose half no distance should exceed (1 % of
 /// the diagonal). A miss asks for the smaller size at the nodes of the
 /// input element it lies on.

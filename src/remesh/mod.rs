@@ -174,8 +174,7 @@ pub fn remesh_compound(
             nodes: &local.points,
             tris: &local.tris,
             requested: size.as_ref(),
-            fidelity_size: surface::FIDELITY_DIAGONAL_FRACTION
-                * crate::mesh::weld::bbox_diagonal(local.points.iter()),
+            fidelity_size: surface::fidelity_size(&local.points),
             passes: model.options.num("Mesh.RemeshFidelityPasses").max(0.0) as usize,
         };
         let say = |far: &fidelity_refine::FarInput| {

@@ -91,7 +91,13 @@ const SNAP_FRACTION: f64 = 0.3;
 
 /// The mesh keeps to the input as it would at δ = this × the input's
 /// bounding-box diagonal where δ is larger ([`Optimiser::fidelity_size`]).
-pub const FIDELITY_DIAGONAL_FRACTION: f64 = 0.01;
+const FIDELITY_DIAGONAL_FRACTION: f64 = 0.01;
+
+/// The size whose fidelity the mesh keeps where δ is larger: 1 % of the
+/// input's bounding-box diagonal (the Hausdorff target is half of it).
+pub fn fidelity_size(nodes: &[Point]) -> f64 {
+    FIDELITY_DIAGONAL_FRACTION * crate::mesh::weld::bbox_diagonal(nodes.iter())
+}
 
 /// Rounds of `Optimiser::untangle` (each relaxes the crossing faces' nodes,
 /// removes pocket tips and collapses their short edges).
@@ -134,7 +140,7 @@ pub fn remesh_surface(
         .map(|&[a, b]| [a.min(b), a.max(b)])
         .collect();
     let mut opt = Optimiser::new(mesh, &projector, size);
-    opt.fidelity_size = FIDELITY_DIAGONAL_FRACTION * crate::mesh::weld::bbox_diagonal(nodes.iter());
+    opt.fidelity_size = fidelity_size(nodes);
     if opts.optimise {
         opt.run(opts.rounds);
         for _ in 0..3 {
