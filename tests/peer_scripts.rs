@@ -188,3 +188,38 @@ fn the_remeshed_implant_does_not_fold_and_meshes_in_3d() {
     let m = parse_msh(&std::fs::read_to_string(&target).unwrap()).unwrap();
     assert!(m.tetrahedra.len() > 1000, "{}", m.tetrahedra.len());
 }
+
+/// Gmsh's `object.stl` (4.15 api) is a faceted sphere with a conical groove
+/// whose rims are sharp (> 60°) except near its two tips. The rims used to
+/// bound nothing: the remesh cut across them and the fidelity passes
+/// refined a third of the edges for it. Joined across the tips, the groove
+/// is a patch of its own, and the first mesh already follows the input.
+#[test]
+fn object_stl_groove_with_fading_rims_is_a_patch_of_its_own() {
+    let out = tempfile::tempdir().unwrap();
+    let geo = out.path().join("object.geo");
+    std::fs::write(
+        &geo,
+        format!(
+            "Merge \"{}\";\nCompound Surface(100) = {{Surface{{:}}}};\n",
+            peer().join("4.15/api/object.stl").display()
+        ),
+    )
+    .unwrap();
+    let report = out.path().join("r.json");
+    let o = harmesh()
+        .arg(&geo)
+        .args(["-2", "-clscale", "0.1", "-o"])
+        .arg(out.path().join("o.msh"))
+        .arg("--report")
+        .arg(&report)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let c = &r["compounds"][0];
+    assert_eq!(c["patches"].as_u64(), Some(2), "{c}");
+    assert_eq!(c["fidelity_passes"].as_u64(), Some(0), "{c}");
+    assert!(c["kappa"]["min"].as_f64().unwrap() >= 0.65, "{c}");
+}

@@ -57,11 +57,27 @@ pub fn feature_patches(
         }
         x
     }
+    // the angle between the normals across each edge (0 on the boundary)
+    let bend: Vec<f64> = (0..topo.edges.len())
+        .map(|e| match topo.tris_of(e) {
+            [s, t] => dot(normals[*s as usize], normals[*t as usize])
+                .clamp(-1.0, 1.0)
+                .acos(),
+            _ => 0.0,
+        })
+        .collect();
+    let mut is_sharp: Vec<bool> = (0..topo.edges.len())
+        .map(|e| match topo.tris_of(e) {
+            [s, t] => dot(normals[*s as usize], normals[*t as usize]) < cos_limit,
+            _ => false,
+        })
+        .collect();
+    close_crease_gaps(nodes, &topo, &bend, angle, &mut is_sharp, delta);
     let mut sharp: Vec<(u32, u32, f64)> = Vec::new(); // (tri, tri, edge length)
-    for e in 0..topo.edges.len() {
+    for (e, &is_sharp) in is_sharp.iter().enumerate() {
         if let [s, t] = topo.tris_of(e) {
             let [a, b] = topo.edges[e];
-            if dot(normals[*s as usize], normals[*t as usize]) < cos_limit {
+            if is_sharp {
                 sharp.push((*s, *t, dist(nodes[a as usize], nodes[b as usize])));
             } else {
                 let (rs, rt) = (find(&mut parent, *s), find(&mut parent, *t));
@@ -141,6 +157,185 @@ pub fn feature_patches(
     Some(out)
 }
 
+/// A crease shorter than this × δ is left open: the rim of a thin plate
+/// hovering about the feature angle breaks into fragments of a few δ (the
+/// tooth: 30 of them, ≤ 7 δ), and joining those made a net of lines whose
+/// corners cost κ (0.67 → 0.60); a rounded crease of a few δ costs less.
+const MIN_CREASE: f64 = 20.0;
+
+/// A crease's gap is closed only along a path at most this × its length.
+const MAX_GAP: f64 = 0.5;
+
+/// Creases that fade out: a sharp chain whose two sides are one patch (a
+/// groove cut into a sphere, sharp along its rims but not at its tips)
+/// bounds nothing, so the remesh would cut across it (object.stl: 0.6 % of
+/// the diagonal off, and fidelity passes that refined a third of its
+/// edges). Each end of such a chain (at least `MIN_CREASE` δ long) is
+/// joined, by the shortest path along input edges (at most `MAX_GAP` × the
+/// chain's length; flat edges count double, so the path follows what is
+/// left of the crease; its first step not back along the chain), to the
+/// nearest end of such a chain (its own other end included); the path's
+/// edges become sharp, so the patches part along it. Only end to end: a
+/// path to the side of another crease can meet it at any angle, and on
+/// t13's fillets that made slivers (κ 0).
+fn close_crease_gaps(
+    nodes: &[Point],
+    topo: &EdgeTopology,
+    bend: &[f64],
+    angle: f64,
+    is_sharp: &mut [bool],
+    delta: f64,
+) {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    fn find(p: &mut [u32], mut x: u32) -> u32 {
+        while p[x as usize] != x {
+            p[x as usize] = p[p[x as usize] as usize];
+            x = p[x as usize];
+        }
+        x
+    }
+    let n_tris = topo.tri_edges.len();
+    let mut side: Vec<u32> = (0..n_tris as u32).collect();
+    for (e, &sharp) in is_sharp.iter().enumerate() {
+        if let ([s, t], false) = (topo.tris_of(e), sharp) {
+            let (a, b) = (find(&mut side, *s), find(&mut side, *t));
+            side[a.max(b) as usize] = a.min(b);
+        }
+    }
+    let dangling: Vec<usize> = (0..topo.edges.len())
+        .filter(|&e| {
+            is_sharp[e] && {
+                let [s, t] = [topo.tris_of(e)[0], topo.tris_of(e)[1]];
+                find(&mut side, s) == find(&mut side, t)
+            }
+        })
+        .collect();
+    if dangling.is_empty() {
+        return;
+    }
+    let n = nodes.len();
+    let length = |e: usize| {
+        let [a, b] = topo.edges[e];
+        dist(nodes[a as usize], nodes[b as usize])
+    };
+    // chains: the dangling edges' components, by vertex
+    let mut chain: Vec<u32> = (0..n as u32).collect();
+    for &e in &dangling {
+        let [a, b] = topo.edges[e];
+        let (ra, rb) = (find(&mut chain, a), find(&mut chain, b));
+        chain[ra.max(rb) as usize] = ra.min(rb);
+    }
+    let mut chain_length = vec![0.0; n];
+    let mut on_chain = vec![false; n];
+    for &e in &dangling {
+        let [a, b] = topo.edges[e];
+        chain_length[find(&mut chain, a) as usize] += length(e);
+        on_chain[a as usize] = true;
+        on_chain[b as usize] = true;
+    }
+    let mut degree = vec![0u32; n];
+    let mut adjacent: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n];
+    for (e, &[a, b]) in topo.edges.iter().enumerate() {
+        if is_sharp[e] {
+            degree[a as usize] += 1;
+            degree[b as usize] += 1;
+        }
+        adjacent[a as usize].push((b, e as u32));
+        adjacent[b as usize].push((a, e as u32));
+    }
+    let ends: Vec<u32> = (0..n as u32)
+        .filter(|&v| on_chain[v as usize] && degree[v as usize] == 1)
+        .collect();
+    let mut best = vec![f64::INFINITY; n];
+    let mut via = vec![u32::MAX; n];
+    let mut touched: Vec<u32> = Vec::new();
+    for &end in &ends {
+        let own = find(&mut chain, end);
+        let reach = MAX_GAP * chain_length[own as usize];
+        if degree[end as usize] != 1 || chain_length[own as usize] < MIN_CREASE * delta {
+            continue; // closed from its other side already, or noise
+        }
+        for &v in &touched {
+            best[v as usize] = f64::INFINITY;
+            via[v as usize] = u32::MAX;
+        }
+        touched.clear();
+        // the chain's direction at its end, from its last edge
+        let last = adjacent[end as usize]
+            .iter()
+            .find(|&&(_, e)| is_sharp[e as usize])
+            .map_or(end, |&(w, _)| w);
+        let forward = sub(nodes[end as usize], nodes[last as usize]);
+        let mut heap = BinaryHeap::new();
+        best[end as usize] = 0.0;
+        touched.push(end);
+        heap.push((Reverse(OrdF64(0.0)), end));
+        let mut reached = None;
+        while let Some((Reverse(OrdF64(d)), v)) = heap.pop() {
+            if d > best[v as usize] {
+                continue;
+            }
+            // another end of a long dangling chain (its own other end too)
+            let target = v != end && on_chain[v as usize] && degree[v as usize] == 1 && {
+                let c = find(&mut chain, v);
+                chain_length[c as usize] >= MIN_CREASE * delta
+            };
+            if target {
+                reached = Some(v);
+                break;
+            }
+            for &(w, e) in &adjacent[v as usize] {
+                let e = e as usize;
+                // not back along the chain it ends
+                if v == end && dot(sub(nodes[w as usize], nodes[v as usize]), forward) < 0.0 {
+                    continue;
+                }
+                // an edge costs its length, twice over where it is flat: the
+                // path follows what is left of the crease
+                let nd = d + length(e) * (2.0 - (bend[e] / angle).min(1.0));
+                if !is_sharp[e] && nd <= reach && nd < best[w as usize] {
+                    if best[w as usize].is_infinite() {
+                        touched.push(w);
+                    }
+                    best[w as usize] = nd;
+                    via[w as usize] = e as u32;
+                    heap.push((Reverse(OrdF64(nd)), w));
+                }
+            }
+        }
+        let Some(mut v) = reached else { continue };
+        while v != end {
+            let e = via[v as usize] as usize;
+            is_sharp[e] = true;
+            let [a, b] = topo.edges[e];
+            degree[a as usize] += 1;
+            degree[b as usize] += 1;
+            v = if a == v { b } else { a };
+        }
+    }
+}
+
+/// f64 with a total order, for the path search's heap.
+#[derive(Clone, Copy)]
+struct OrdF64(f64);
+impl PartialEq for OrdF64 {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other).is_eq()
+    }
+}
+impl Eq for OrdF64 {}
+impl PartialOrd for OrdF64 {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for OrdF64 {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -178,6 +373,55 @@ mod tests {
             MAX_FEATURE_COVER
         )
         .is_none());
+    }
+
+    /// An annulus (radii 0.3 to 1, 28 rings × 160 sectors) bent into a
+    /// ridge along the ring of radius 0.65, sharp on most of it and rounded
+    /// about θ = 0 (radius r(θ) = 0.06 ((1 + cos θ)/2)¹⁶): z = −√((ρ −
+    /// 0.65)² + r²). The ridge's dihedral exceeds 60° for θ in [34°, 324°]
+    /// only (a chain 3.4 long with a gap of 0.7); no other edge exceeds 20°.
+    fn ring_with_a_fading_ridge() -> (Vec<Point>, Vec<[u32; 3]>) {
+        let (nr, ns) = (28, 160);
+        let mut nodes = Vec::new();
+        for i in 0..=nr {
+            for j in 0..ns {
+                let rho = 0.3 + 0.7 * i as f64 / nr as f64;
+                let th = std::f64::consts::TAU * j as f64 / ns as f64;
+                let r = 0.06 * ((1.0 + th.cos()) / 2.0).powi(16);
+                let z = -((rho - 0.65).powi(2) + r * r).sqrt();
+                nodes.push([rho * th.cos(), rho * th.sin(), z]);
+            }
+        }
+        let id = |i: usize, j: usize| (i * ns + j % ns) as u32;
+        let mut tris = Vec::new();
+        for i in 0..nr {
+            for j in 0..ns {
+                tris.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                tris.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        (nodes, tris)
+    }
+
+    #[test]
+    fn a_crease_that_fades_out_is_closed_across_its_gap() {
+        let (nodes, tris) = ring_with_a_fading_ridge();
+        let angle = 60f64.to_radians();
+        // δ = 0.025: the ridge is 135 δ long
+        let p = feature_patches(&nodes, &tris, angle, 0.025, f64::INFINITY).unwrap();
+        assert_eq!(p.iter().max().unwrap() + 1, 2, "the ridge parts the ring");
+        // the two patches are inside and outside the ridge
+        for (t, tri) in tris.iter().enumerate() {
+            let rho = tri
+                .iter()
+                .map(|&v| nodes[v as usize][0].hypot(nodes[v as usize][1]))
+                .sum::<f64>()
+                / 3.0;
+            assert_eq!(p[t], p[0] ^ u32::from(rho > 0.65), "triangle {t}");
+        }
+        // a ridge under 20 δ long is left open: one patch
+        let p = feature_patches(&nodes, &tris, angle, 0.2, f64::INFINITY).unwrap();
+        assert!(p.iter().all(|&l| l == 0));
     }
 
     #[test]
