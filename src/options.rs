@@ -207,7 +207,7 @@ const OPTIONS: &[OptionDef] = &[
         "Mesh.RepairNonManifold",
         0.0,
         Used,
-        "drop the triangles of non-manifold edges that continue the surface least (harmesh)",
+        "repair non-manifold edges: surfaces touching along them are parted (nothing dropped); elsewhere the triangles that continue the surface least are dropped (harmesh)",
     ),
     num(
         "Geometry.Tolerance",

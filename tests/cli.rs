@@ -341,6 +341,58 @@ endsolid fin
     assert_eq!((comps[0].genus, comps[0].boundary_loops), (0.0, 1));
 }
 
+/// Two boxes touching along an edge (one STL, four triangles on each edge
+/// of the shared line): refused as it is; with `Mesh.RepairNonManifold = 1`
+/// they are parted, nothing dropped, and remeshed as two closed boxes.
+#[test]
+fn boxes_touching_along_an_edge_are_parted_and_remeshed_closed() {
+    use harmesh::mesh::shapes;
+    let dir = tempfile::tempdir().unwrap();
+    let (a, _) = shapes::box_surface([0.0; 3], [1.0; 3], 4);
+    let (b, _) = shapes::box_surface([1.0, 1.0, 0.0], [2.0, 2.0, 1.0], 4);
+    let mut both = a.clone();
+    let offset = both.nodes.len() as u32;
+    both.nodes.extend(&b.nodes);
+    both.triangles
+        .extend(b.triangles.iter().map(|t| t.map(|v| v + offset)));
+    write_shape(&dir.path().join("boxes.stl"), &both);
+    let script = "Merge \"boxes.stl\";\nCompound Surface(10) = {1};\n";
+    std::fs::write(dir.path().join("a.geo"), script).unwrap();
+    let o = run_cli(
+        &["a.geo", "-3", "-clscale", "0.2", "-o", "a.msh"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("non-manifold edge(s)"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::write(
+        dir.path().join("b.geo"),
+        format!("Mesh.RepairNonManifold = 1;\n{script}"),
+    )
+    .unwrap();
+    let o = run_cli(
+        &["b.geo", "-3", "-clscale", "0.2", "-o", "b.msh"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("non-manifold edges where two surfaces touched split")
+            && !err.contains("dropped"),
+        "{err}"
+    );
+    let m = parse_msh(&std::fs::read_to_string(dir.path().join("b.msh")).unwrap()).unwrap();
+    let topo = harmesh::mesh::topology::EdgeTopology::build(&m.triangles);
+    let comps = harmesh::mesh::topology::component_topology(&m.triangles, &topo);
+    assert_eq!(comps.len(), 2);
+    for c in comps {
+        assert_eq!((c.genus, c.boundary_loops), (0.0, 0), "{c:?}");
+    }
+}
+
 fn png_size(path: &std::path::Path) -> (u32, u32) {
     let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
     let r = dec.read_info().unwrap();

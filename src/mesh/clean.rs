@@ -2,7 +2,8 @@
 //! degenerate and duplicated triangles, zero-area slivers (collapsed or flipped
 //! away, never leaving a hole), inconsistent orientation (made consistent per
 //! component, outward for closed ones), non-manifold vertices (split), and
-//! non-manifold edges (reported; repaired only when asked), small components.
+//! non-manifold edges (reported; repaired only when asked: surfaces touching
+//! along them parted, other extra triangles dropped), small components.
 //!
 //! Input: a node pool and the triangles of one surface (indices into the pool).
 //! Output: the cleaned triangles (new nodes appended to the pool for split
@@ -34,6 +35,9 @@ pub struct CleanReport {
     pub non_manifold_edges: Vec<Point>,
     /// Non-manifold edges repaired (`Mesh.RepairNonManifold`).
     pub non_manifold_edges_repaired: usize,
+    /// Of those, edges where two surfaces touched, parted by giving one of
+    /// them its own copy of an end node (nothing dropped).
+    pub non_manifold_edges_split: usize,
     /// Triangles dropped to repair non-manifold edges (`Mesh.RepairNonManifold`).
     pub non_manifold_triangles_dropped: usize,
     /// Components removed for having fewer triangles than `min_component_triangles`.
@@ -66,6 +70,10 @@ impl CleanReport {
             self.non_manifold_triangles_dropped,
             "triangles dropped at non-manifold edges",
         );
+        add(
+            self.non_manifold_edges_split,
+            "non-manifold edges where two surfaces touched split",
+        );
         add(self.small_components_dropped, "small components dropped");
         add(
             self.non_manifold_edges_repaired,
@@ -87,7 +95,8 @@ impl CleanReport {
 
 #[derive(Debug, Clone, Copy)]
 pub struct CleanOptions {
-    /// Keep the two triangles of a non-manifold edge that best continue the surface.
+    /// Repair non-manifold edges: part surfaces that touch along them, else
+    /// keep the two triangles that best continue the surface.
     pub repair_non_manifold: bool,
     /// Drop components with fewer triangles (0 keeps all).
     pub min_component_triangles: usize,
@@ -248,7 +257,7 @@ fn remove_zero_area(nodes: &[Point], tris: &mut Vec<[u32; 3]>, report: &mut Clea
 }
 
 fn handle_non_manifold_edges(
-    nodes: &[Point],
+    nodes: &mut Vec<Point>,
     tris: &mut Vec<[u32; 3]>,
     opts: CleanOptions,
     report: &mut CleanReport,
@@ -266,8 +275,18 @@ fn handle_non_manifold_edges(
         return;
     }
     let mut drop = vec![false; tris.len()];
+    let mut split = 0;
+    let mut is_bad = vec![false; topo.edges.len()];
+    for &e in &bad {
+        is_bad[e] = true;
+    }
     for &e in &bad {
         let [a, b] = topo.edges[e];
+        // two surfaces touching along the edge: part them, dropping nothing
+        if split_pinch(nodes, tris, &topo, &is_bad, e) {
+            split += 1;
+            continue;
+        }
         let (pa, pb) = (nodes[a as usize], nodes[b as usize]);
         let axis = sub(pb, pa);
         // the direction each triangle leaves the edge in, perpendicular to it
@@ -310,6 +329,7 @@ fn handle_non_manifold_edges(
         }
     }
     report.non_manifold_edges_repaired = report.non_manifold_edges.len();
+    report.non_manifold_edges_split = split;
     report.non_manifold_edges.clear();
     let mut i = 0;
     tris.retain(|_| {
@@ -317,6 +337,128 @@ fn handle_non_manifold_edges(
         i += 1;
         keep
     });
+}
+
+/// An edge with 2k triangles whose orientations alternate around it is k
+/// sheets touching along it (a scanned squirrel's paw against its body).
+/// Around the edge, the wedge between a triangle running b→a and the next
+/// one running a→b is inside the solid: those two are one sheet. Each
+/// sheet but the first gets its own copy of node a (or, if its triangles
+/// around a reach another sheet's without crossing a non-manifold edge, of
+/// node b), given to its fan there; the pinch left at the other node is
+/// split as a non-manifold vertex later. Along a line of such edges the
+/// copies follow one sheet from edge to edge. Returns false (nothing changed) when the
+/// triangles do not pair up so, or no node parts them.
+fn split_pinch(
+    nodes: &mut Vec<Point>,
+    tris: &mut [[u32; 3]],
+    topo: &EdgeTopology,
+    is_bad: &[bool],
+    e: usize,
+) -> bool {
+    let [a, b] = topo.edges[e];
+    let ts: Vec<usize> = topo.tris_of(e).iter().map(|&t| t as usize).collect();
+    if ts.len() < 4 || ts.len() % 2 == 1 {
+        return false;
+    }
+    let (pa, pb) = (nodes[a as usize], nodes[b as usize]);
+    let axis = sub(pb, pa);
+    let axis_len2 = dot(axis, axis);
+    if axis_len2 == 0.0 {
+        return false;
+    }
+    // +1 when the triangle runs a→b
+    let runs_ab = |t: usize| {
+        let tri = tris[t];
+        (0..3).any(|k| tri[k] == a && tri[(k + 1) % 3] == b)
+    };
+    let mut around: Vec<(f64, usize, bool)> = Vec::with_capacity(ts.len());
+    let mut frame: Option<(Point, Point)> = None;
+    for &t in &ts {
+        let c = tris[t]
+            .iter()
+            .copied()
+            .find(|v| *v != a && *v != b)
+            .unwrap();
+        let v = sub(nodes[c as usize], pa);
+        let w = sub(v, axis.map(|x| x * dot(v, axis) / axis_len2));
+        let (e1, e2) = *frame.get_or_insert_with(|| {
+            let l = norm(w).max(f64::MIN_POSITIVE);
+            let e1 = w.map(|x| x / l);
+            (e1, cross(axis, e1))
+        });
+        around.push((dot(w, e2).atan2(dot(w, e1)), t, runs_ab(t)));
+    }
+    around.sort_by(|x, y| x.0.total_cmp(&y.0));
+    // pair each triangle running b→a with the next one around, running a→b
+    let n = around.len();
+    let start = match (0..n).find(|&i| !around[i].2 && around[(i + 1) % n].2) {
+        Some(i) => i,
+        None => return false,
+    };
+    let mut sheets: Vec<[usize; 2]> = Vec::with_capacity(n / 2);
+    for k in 0..n / 2 {
+        let (x, y) = (around[(start + 2 * k) % n], around[(start + 2 * k + 1) % n]);
+        if x.2 || !y.2 {
+            return false; // orientations do not alternate
+        }
+        sheets.push([x.1, y.1]);
+    }
+    // the triangles around `v` reached from `seed` without crossing a
+    // non-manifold edge (a line of them is two sheets touching all along)
+    let fan = |v: u32, seed: [usize; 2]| -> Vec<usize> {
+        let mut seen: Vec<usize> = seed.to_vec();
+        let mut i = 0;
+        while i < seen.len() {
+            let t = seen[i];
+            i += 1;
+            for k in 0..3 {
+                let edge = topo.tri_edges[t][k] as usize;
+                if is_bad[edge] || !topo.edges[edge].contains(&v) {
+                    continue;
+                }
+                for &o in topo.tris_of(edge) {
+                    if !seen.contains(&(o as usize)) {
+                        seen.push(o as usize);
+                    }
+                }
+            }
+        }
+        seen
+    };
+    let others = |sheet: usize| -> Vec<usize> {
+        sheets
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != sheet)
+            .flat_map(|(_, s)| s.iter().copied())
+            .collect()
+    };
+    // first decide every sheet's node, then change anything
+    let mut plan: Vec<(u32, Vec<usize>)> = Vec::new();
+    for (k, &sheet) in sheets.iter().enumerate().skip(1) {
+        let rest = others(k);
+        let part = [a, b].into_iter().find_map(|v| {
+            let f = fan(v, sheet);
+            (!f.iter().any(|t| rest.contains(t))).then_some((v, f))
+        });
+        match part {
+            Some(p) => plan.push(p),
+            None => return false,
+        }
+    }
+    for (v, fan) in plan {
+        let copy = nodes.len() as u32;
+        nodes.push(nodes[v as usize]);
+        for t in fan {
+            for x in tris[t].iter_mut() {
+                if *x == v {
+                    *x = copy;
+                }
+            }
+        }
+    }
+    true
 }
 
 /// Make orientation consistent across manifold edges (flipping the minority of
@@ -641,6 +783,50 @@ mod tests {
             !out.iter().any(|t| t.contains(&4)),
             "the flat sheet is kept"
         );
+    }
+
+    #[test]
+    fn two_boxes_touching_along_an_edge_are_parted_without_dropping() {
+        // unit cubes at the origin and at (1, 1, 0): they share the line
+        // from (1, 1, 0) to (1, 1, 1), two edges of four triangles each
+        let (a, _) = shapes::box_surface([0.0; 3], [1.0; 3], 2);
+        let (b, _) = shapes::box_surface([1.0, 1.0, 0.0], [2.0, 2.0, 1.0], 2);
+        let mut nodes: Vec<Point> = Vec::new();
+        let mut index: HashMap<[u64; 3], u32> = HashMap::new();
+        let mut tris = Vec::new();
+        for s in [&a, &b] {
+            for t in &s.triangles {
+                tris.push(t.map(|v| {
+                    let p = s.nodes[v as usize];
+                    *index.entry(p.map(f64::to_bits)).or_insert_with(|| {
+                        nodes.push(p);
+                        nodes.len() as u32 - 1
+                    })
+                }));
+            }
+        }
+        let n = tris.len();
+        let (_, r) = clean(&mut nodes.clone(), tris.clone(), OPTS);
+        assert_eq!(r.non_manifold_edges.len(), 2);
+        let opts = CleanOptions {
+            repair_non_manifold: true,
+            min_component_triangles: 0,
+        };
+        let (out, r) = clean(&mut nodes, tris, opts);
+        assert_eq!(
+            (r.non_manifold_edges_split, r.non_manifold_triangles_dropped),
+            (2, 0)
+        );
+        assert_eq!(out.len(), n);
+        // two closed boxes of genus 0, as the topology sees them
+        let topo = EdgeTopology::build(&out);
+        assert_eq!(topo.non_manifold_edges().count(), 0);
+        let parts = crate::mesh::topology::component_topology(&out, &topo);
+        assert_eq!(parts.len(), 2);
+        for c in parts {
+            assert_eq!((c.genus, c.boundary_loops), (0.0, 0), "{c:?}");
+        }
+        assert!((volume(&nodes, &out) - 2.0).abs() < 1e-12);
     }
 
     #[test]

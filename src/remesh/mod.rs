@@ -80,7 +80,7 @@ pub fn remesh_compound(
                 p[1],
                 p[2]
             ))
-            .with_hint("add `Mesh.RepairNonManifold = 1;` before the Merge to keep, at each such edge, the two triangles that best continue the surface"));
+            .with_hint("add `Mesh.RepairNonManifold = 1;` before the Merge to part surfaces that touch there, or else keep, at each such edge, the two triangles that best continue the surface"));
         }
     }
     let member_of: Vec<Tag> = compound
