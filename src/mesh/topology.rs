@@ -158,20 +158,23 @@ pub fn boundary_loops(tris: &[[u32; 3]], topo: &EdgeTopology) -> Vec<Vec<u32>> {
     loops
 }
 
+/// The root of `x` in a union-find forest stored as parent links, halving
+/// the path on the way.
+pub fn find_root(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        parent[x as usize] = parent[parent[x as usize] as usize];
+        x = parent[x as usize];
+    }
+    x
+}
+
 /// Edge-connected components: a component id per triangle (ids in order of first triangle).
 pub fn components(n_tris: usize, topo: &EdgeTopology) -> (Vec<u32>, usize) {
     let mut parent: Vec<u32> = (0..n_tris as u32).collect();
-    fn find(p: &mut [u32], mut x: u32) -> u32 {
-        while p[x as usize] != x {
-            p[x as usize] = p[p[x as usize] as usize];
-            x = p[x as usize];
-        }
-        x
-    }
     for e in 0..topo.edges.len() {
         let ts = topo.tris_of(e);
         for w in ts.windows(2) {
-            let (a, b) = (find(&mut parent, w[0]), find(&mut parent, w[1]));
+            let (a, b) = (find_root(&mut parent, w[0]), find_root(&mut parent, w[1]));
             if a != b {
                 parent[a.max(b) as usize] = a.min(b);
             }
@@ -180,7 +183,7 @@ pub fn components(n_tris: usize, topo: &EdgeTopology) -> (Vec<u32>, usize) {
     let mut label = std::collections::HashMap::new();
     let id: Vec<u32> = (0..n_tris as u32)
         .map(|t| {
-            let r = find(&mut parent, t);
+            let r = find_root(&mut parent, t);
             let n = label.len() as u32;
             *label.entry(r).or_insert(n)
         })

@@ -12,7 +12,7 @@
 //! merged into the neighbour it shares most sharp-edge length with.
 
 use crate::mesh::quality::triangle_area;
-use crate::mesh::topology::EdgeTopology;
+use crate::mesh::topology::{find_root, EdgeTopology};
 use crate::mesh::vec3::{cross, dist, dot, norm, sub};
 use crate::model::Point;
 
@@ -50,29 +50,16 @@ pub fn feature_patches(
         .collect();
     let cos_limit = angle.cos();
     let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn find(p: &mut [u32], mut x: u32) -> u32 {
-        while p[x as usize] != x {
-            p[x as usize] = p[p[x as usize] as usize];
-            x = p[x as usize];
-        }
-        x
-    }
-    // the angle between the normals across each edge (0 on the boundary)
-    let bend: Vec<f64> = (0..topo.edges.len())
+    // the cosine of the angle between the normals across each edge (1 on
+    // the boundary)
+    let cos_across: Vec<f64> = (0..topo.edges.len())
         .map(|e| match topo.tris_of(e) {
-            [s, t] => dot(normals[*s as usize], normals[*t as usize])
-                .clamp(-1.0, 1.0)
-                .acos(),
-            _ => 0.0,
+            [s, t] => dot(normals[*s as usize], normals[*t as usize]),
+            _ => 1.0,
         })
         .collect();
-    let mut is_sharp: Vec<bool> = (0..topo.edges.len())
-        .map(|e| match topo.tris_of(e) {
-            [s, t] => dot(normals[*s as usize], normals[*t as usize]) < cos_limit,
-            _ => false,
-        })
-        .collect();
-    close_crease_gaps(nodes, &topo, &bend, angle, &mut is_sharp, delta);
+    let mut is_sharp: Vec<bool> = cos_across.iter().map(|&c| c < cos_limit).collect();
+    close_crease_gaps(nodes, &topo, &cos_across, angle, &mut is_sharp, delta);
     let mut sharp: Vec<(u32, u32, f64)> = Vec::new(); // (tri, tri, edge length)
     for (e, &is_sharp) in is_sharp.iter().enumerate() {
         if let [s, t] = topo.tris_of(e) {
@@ -80,7 +67,7 @@ pub fn feature_patches(
             if is_sharp {
                 sharp.push((*s, *t, dist(nodes[a as usize], nodes[b as usize])));
             } else {
-                let (rs, rt) = (find(&mut parent, *s), find(&mut parent, *t));
+                let (rs, rt) = (find_root(&mut parent, *s), find_root(&mut parent, *t));
                 if rs != rt {
                     parent[rs.max(rt) as usize] = rs.min(rt);
                 }
@@ -102,13 +89,13 @@ pub fn feature_patches(
     loop {
         let mut area = vec![0.0; n];
         for (t, tri) in tris.iter().enumerate() {
-            let r = find(&mut parent, t as u32) as usize;
+            let r = find_root(&mut parent, t as u32) as usize;
             let [a, b, c] = tri.map(|v| nodes[v as usize]);
             area[r] += triangle_area(a, b, c);
         }
         let mut shared: std::collections::HashMap<(u32, u32), f64> = Default::default();
         for &(s, t, l) in &sharp {
-            let (rs, rt) = (find(&mut parent, s), find(&mut parent, t));
+            let (rs, rt) = (find_root(&mut parent, s), find_root(&mut parent, t));
             if rs != rt {
                 *shared.entry((rs, rt)).or_default() += l;
                 *shared.entry((rt, rs)).or_default() += l;
@@ -137,7 +124,10 @@ pub fn feature_patches(
                 .then(a.cmp(&b))
         });
         for r in small {
-            let (ra, rb) = (find(&mut parent, r), find(&mut parent, best[&r].0));
+            let (ra, rb) = (
+                find_root(&mut parent, r),
+                find_root(&mut parent, best[&r].0),
+            );
             if ra != rb {
                 parent[ra.max(rb) as usize] = ra.min(rb);
             }
@@ -147,7 +137,7 @@ pub fn feature_patches(
     let mut next = 0u32;
     let mut out = Vec::with_capacity(n);
     for t in 0..n as u32 {
-        let r = find(&mut parent, t) as usize;
+        let r = find_root(&mut parent, t) as usize;
         if label[r] == u32::MAX {
             label[r] = next;
             next += 1;
@@ -181,25 +171,18 @@ const MAX_GAP: f64 = 0.5;
 fn close_crease_gaps(
     nodes: &[Point],
     topo: &EdgeTopology,
-    bend: &[f64],
+    cos_across: &[f64],
     angle: f64,
     is_sharp: &mut [bool],
     delta: f64,
 ) {
     use std::cmp::Reverse;
     use std::collections::BinaryHeap;
-    fn find(p: &mut [u32], mut x: u32) -> u32 {
-        while p[x as usize] != x {
-            p[x as usize] = p[p[x as usize] as usize];
-            x = p[x as usize];
-        }
-        x
-    }
     let n_tris = topo.tri_edges.len();
     let mut side: Vec<u32> = (0..n_tris as u32).collect();
     for (e, &sharp) in is_sharp.iter().enumerate() {
         if let ([s, t], false) = (topo.tris_of(e), sharp) {
-            let (a, b) = (find(&mut side, *s), find(&mut side, *t));
+            let (a, b) = (find_root(&mut side, *s), find_root(&mut side, *t));
             side[a.max(b) as usize] = a.min(b);
         }
     }
@@ -207,7 +190,7 @@ fn close_crease_gaps(
         .filter(|&e| {
             is_sharp[e] && {
                 let [s, t] = [topo.tris_of(e)[0], topo.tris_of(e)[1]];
-                find(&mut side, s) == find(&mut side, t)
+                find_root(&mut side, s) == find_root(&mut side, t)
             }
         })
         .collect();
@@ -223,14 +206,14 @@ fn close_crease_gaps(
     let mut chain: Vec<u32> = (0..n as u32).collect();
     for &e in &dangling {
         let [a, b] = topo.edges[e];
-        let (ra, rb) = (find(&mut chain, a), find(&mut chain, b));
+        let (ra, rb) = (find_root(&mut chain, a), find_root(&mut chain, b));
         chain[ra.max(rb) as usize] = ra.min(rb);
     }
     let mut chain_length = vec![0.0; n];
     let mut on_chain = vec![false; n];
     for &e in &dangling {
         let [a, b] = topo.edges[e];
-        chain_length[find(&mut chain, a) as usize] += length(e);
+        chain_length[find_root(&mut chain, a) as usize] += length(e);
         on_chain[a as usize] = true;
         on_chain[b as usize] = true;
     }
@@ -251,7 +234,7 @@ fn close_crease_gaps(
     let mut via = vec![u32::MAX; n];
     let mut touched: Vec<u32> = Vec::new();
     for &end in &ends {
-        let own = find(&mut chain, end);
+        let own = find_root(&mut chain, end);
         let reach = MAX_GAP * chain_length[own as usize];
         if degree[end as usize] != 1 || chain_length[own as usize] < MIN_CREASE * delta {
             continue; // closed from its other side already, or noise
@@ -278,7 +261,7 @@ fn close_crease_gaps(
             }
             // another end of a long dangling chain (its own other end too)
             let target = v != end && on_chain[v as usize] && degree[v as usize] == 1 && {
-                let c = find(&mut chain, v);
+                let c = find_root(&mut chain, v);
                 chain_length[c as usize] >= MIN_CREASE * delta
             };
             if target {
@@ -293,7 +276,8 @@ fn close_crease_gaps(
                 }
                 // an edge costs its length, twice over where it is flat: the
                 // path follows what is left of the crease
-                let nd = d + length(e) * (2.0 - (bend[e] / angle).min(1.0));
+                let bend = cos_across[e].clamp(-1.0, 1.0).acos();
+                let nd = d + length(e) * (2.0 - (bend / angle).min(1.0));
                 if !is_sharp[e] && nd <= reach && nd < best[w as usize] {
                     if best[w as usize].is_infinite() {
                         touched.push(w);
