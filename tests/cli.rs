@@ -343,7 +343,9 @@ endsolid fin
 
 /// Two boxes touching along an edge (one STL, four triangles on each edge
 /// of the shared line): refused as it is; with `Mesh.RepairNonManifold = 1`
-/// they are parted, nothing dropped, and remeshed as two closed boxes.
+/// they are parted, nothing dropped, and remeshed as two closed boxes. As
+/// one Surface Loop they still touch, which TetGen cannot fill: the error
+/// says where and what to do, and no file is written.
 #[test]
 fn boxes_touching_along_an_edge_are_parted_and_remeshed_closed() {
     use harmesh::mesh::shapes;
@@ -391,6 +393,24 @@ fn boxes_touching_along_an_edge_are_parted_and_remeshed_closed() {
     for c in comps {
         assert_eq!((c.genus, c.boundary_loops), (0.0, 0), "{c:?}");
     }
+    std::fs::write(
+        dir.path().join("c.geo"),
+        format!(
+            "Mesh.RepairNonManifold = 1;\n{script}Surface Loop(1) = {{10}};\nVolume(1) = {{1}};\n"
+        ),
+    )
+    .unwrap();
+    let o = run_cli(
+        &["c.geo", "-3", "-clscale", "0.2", "-o", "c.msh"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("TetGen changed the surface nodes") && err.contains("its own Surface Loop"),
+        "{err}"
+    );
+    assert!(!dir.path().join("c.msh").exists());
 }
 
 fn png_size(path: &std::path::Path) -> (u32, u32) {

@@ -137,17 +137,25 @@ pub fn run_tetgen(program: &Path, input: &TetgenInput<'_>) -> Result<TetgenOutpu
             log_path.display()
         )));
     }
-    if nodes.len() < input.nodes.len()
-        || nodes[..input.nodes.len()]
-            .iter()
-            .zip(input.nodes)
-            .any(|(a, b)| (0..3).any(|k| (a[k] - b[k]).abs() > 1e-9 * (1.0 + b[k].abs())))
-    {
+    // the first surface node TetGen dropped or moved (it does so where the
+    // surface touches itself, despite -Y)
+    let changed = (0..input.nodes.len()).find(|&i| {
+        nodes.get(i).is_none_or(|a| {
+            let b = input.nodes[i];
+            (0..3).any(|k| (a[k] - b[k]).abs() > 1e-9 * (1.0 + b[k].abs()))
+        })
+    });
+    if let Some(i) = changed {
         work.keep = true;
+        let p = input.nodes[i];
         return Err(Error::other(format!(
-            "TetGen changed the surface nodes despite -Y; log: {}",
+            "TetGen changed the surface nodes despite -Y, first the one at ({:.6}, {:.6}, {:.6}); log: {}",
+            p[0],
+            p[1],
+            p[2],
             log_path.display()
-        )));
+        ))
+        .with_hint("TetGen does so where the surface touches itself or another shell of the same loop (two solids touching along a line, say, as `Mesh.RepairNonManifold = 1` parts them): give each solid its own Surface Loop and Volume, or separate them"));
     }
     Ok(TetgenOutput {
         nodes,
