@@ -63,6 +63,7 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
                 push_surface(&mut fe, s.tag, &[s.tag], s.triangles.clone());
             }
         }
+        warn_unshared_boundaries(model);
         for c in model.compounds.values() {
             let (parts, report) = remesh::remesh_compound(model, c, &mut fe.nodes)?;
             fe.remesh_reports.push(report);
@@ -85,4 +86,69 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
         }
     }
     Ok(fe)
+}
+
+/// A compound is remeshed on its own, its boundary included, so where it
+/// shares input nodes with a surface outside it (another compound, or a
+/// surface kept as it is) the two meshes do not meet node to node there.
+/// Say so, once per pair, with a place; nothing is changed.
+fn warn_unshared_boundaries(model: &Model) {
+    use std::collections::HashMap;
+    // the owner of every node: the compound it is remeshed in, or the
+    // plain surface whose triangles keep it
+    let owner_of = |s: Tag| match model.compound_of(s) {
+        Some(c) => (true, c.tag),
+        None => (false, s),
+    };
+    // (whether a compound, its tag)
+    type Owner = (bool, Tag);
+    // one compound over every surface (the usual script): nothing to check
+    let owners: Vec<Owner> = model.surfaces.keys().map(|&s| owner_of(s)).collect();
+    if !owners.iter().any(|o| o.0) || owners.iter().all(|o| *o == owners[0]) {
+        return;
+    }
+    let mut first: HashMap<u32, Owner> = HashMap::new();
+    // (owner, owner, a node they share, how many they share)
+    let mut pairs: Vec<(Owner, Owner, u32, usize)> = Vec::new();
+    for s in model.surfaces.values() {
+        let me = owner_of(s.tag);
+        let mut nodes: Vec<u32> = s.triangles.iter().flatten().copied().collect();
+        nodes.sort_unstable();
+        nodes.dedup();
+        for v in nodes {
+            let other = *first.entry(v).or_insert(me);
+            if other == me || !(me.0 || other.0) {
+                continue; // the same owner, or two surfaces both kept as they are
+            }
+            // the compound named first, then by tag
+            let rank = |o: Owner| (!o.0, o.1);
+            let key = if rank(other) < rank(me) {
+                (other, me)
+            } else {
+                (me, other)
+            };
+            match pairs.iter_mut().find(|p| (p.0, p.1) == key) {
+                Some(p) => p.3 += 1,
+                None => pairs.push((key.0, key.1, v, 1)),
+            }
+        }
+    }
+    let name = |(compound, tag): Owner| {
+        if compound {
+            format!("Compound Surface {tag}")
+        } else {
+            format!("Surface {tag}")
+        }
+    };
+    for (a, b, v, n) in pairs {
+        let p = model.nodes[v as usize];
+        crate::log::warn(&format!(
+            "{} and {} share {n} input node(s) (one at ({:.6}, {:.6}, {:.6})) but are remeshed apart: their meshes will not be conforming along that boundary (one Compound Surface over both remeshes them together, where they form a manifold)",
+            name(a),
+            name(b),
+            p[0],
+            p[1],
+            p[2]
+        ));
+    }
 }

@@ -223,3 +223,44 @@ fn object_stl_groove_with_fading_rims_is_a_patch_of_its_own() {
     assert_eq!(c["fidelity_passes"].as_u64(), Some(0), "{c}");
     assert!(c["kappa"]["min"].as_f64().unwrap() >= 0.65, "{c}");
 }
+
+/// A compound is remeshed apart from its neighbours: where it shares input
+/// nodes with another compound or a surface kept as it is, the meshes will
+/// not meet node to node, and a warning says so with a place (multi_solid's
+/// four surfaces meet along one curve). One compound over one closed
+/// surface says nothing.
+#[test]
+fn compounds_remeshed_apart_from_a_neighbour_are_named() {
+    let out = tempfile::tempdir().unwrap();
+    let run = |script: &str| {
+        let geo = out.path().join("s.geo");
+        std::fs::write(&geo, script).unwrap();
+        let o = harmesh()
+            .arg(&geo)
+            .args(["-2", "-clscale", "0.2", "-o"])
+            .arg(out.path().join("s.msh"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+    let ms = peer().join("2.16/stl/multi_solid.stl");
+    let err = run(&format!(
+        "Merge \"{}\";\nCompound Surface{{1}};\nCompound Surface{{2}};\n",
+        ms.display()
+    ));
+    assert!(
+        err.contains("Compound Surface 1 and Compound Surface 2 share")
+            && err.contains("not be conforming"),
+        "{err}"
+    );
+    assert!(
+        err.contains("Compound Surface 1 and Surface 3 share"),
+        "{err}"
+    );
+    let err = run(&format!(
+        "Merge \"{}\";\nCompound Surface(100) = {{1}};\n",
+        peer().join("2.16/stl/skull.stl").display()
+    ));
+    assert!(!err.contains("remeshed apart"), "{err}");
+}
