@@ -110,8 +110,9 @@ fn warn_unshared_boundaries(model: &Model) {
     let mut first: HashMap<u32, Owner> = HashMap::new();
     // (owner, owner, a node they share, how many they share)
     let mut pairs: Vec<(Owner, Owner, u32, usize)> = Vec::new();
-    for s in model.surfaces.values() {
-        let me = owner_of(s.tag);
+    // the compound named first, then by tag
+    let rank = |o: Owner| (!o.0, o.1);
+    for (s, &me) in model.surfaces.values().zip(&owners) {
         let mut nodes: Vec<u32> = s.triangles.iter().flatten().copied().collect();
         nodes.sort_unstable();
         nodes.dedup();
@@ -120,8 +121,6 @@ fn warn_unshared_boundaries(model: &Model) {
             if other == me || !(me.0 || other.0) {
                 continue; // the same owner, or two surfaces both kept as they are
             }
-            // the compound named first, then by tag
-            let rank = |o: Owner| (!o.0, o.1);
             let key = if rank(other) < rank(me) {
                 (other, me)
             } else {

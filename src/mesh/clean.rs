@@ -287,8 +287,6 @@ fn handle_non_manifold_edges(
             split += 1;
             continue;
         }
-        let (pa, pb) = (nodes[a as usize], nodes[b as usize]);
-        let axis = sub(pb, pa);
         // the direction each triangle leaves the edge in, perpendicular to it
         let ts: Vec<u32> = topo
             .tris_of(e)
@@ -299,14 +297,7 @@ fn handle_non_manifold_edges(
         let dirs: Vec<Point> = ts
             .iter()
             .map(|&t| {
-                let c = tris[t as usize]
-                    .iter()
-                    .copied()
-                    .find(|v| *v != a && *v != b)
-                    .unwrap();
-                let v = sub(nodes[c as usize], pa);
-                let along = dot(v, axis) / dot(axis, axis).max(f64::MIN_POSITIVE);
-                let w = sub(v, axis.map(|x| x * along));
+                let w = leaving(nodes, tris[t as usize], a, b);
                 let l = norm(w).max(f64::MIN_POSITIVE);
                 w.map(|x| x / l)
             })
@@ -339,6 +330,17 @@ fn handle_non_manifold_edges(
     });
 }
 
+/// Where triangle `tri` (on edge a–b) leaves the edge: the offset of its
+/// third corner from a, less its part along the edge (not normalised).
+fn leaving(nodes: &[Point], tri: [u32; 3], a: u32, b: u32) -> Point {
+    let pa = nodes[a as usize];
+    let axis = sub(nodes[b as usize], pa);
+    let c = tri.into_iter().find(|v| *v != a && *v != b).unwrap_or(a);
+    let v = sub(nodes[c as usize], pa);
+    let along = dot(v, axis) / dot(axis, axis).max(f64::MIN_POSITIVE);
+    sub(v, axis.map(|x| x * along))
+}
+
 /// An edge with 2k triangles whose orientations alternate around it is k
 /// sheets touching along it (a scanned squirrel's paw against its body).
 /// Around the edge, the wedge between a triangle running b→a and the next
@@ -361,10 +363,8 @@ fn split_pinch(
     if ts.len() < 4 || ts.len() % 2 == 1 {
         return false;
     }
-    let (pa, pb) = (nodes[a as usize], nodes[b as usize]);
-    let axis = sub(pb, pa);
-    let axis_len2 = dot(axis, axis);
-    if axis_len2 == 0.0 {
+    let axis = sub(nodes[b as usize], nodes[a as usize]);
+    if dot(axis, axis) == 0.0 {
         return false;
     }
     // +1 when the triangle runs a→b
@@ -375,13 +375,7 @@ fn split_pinch(
     let mut around: Vec<(f64, usize, bool)> = Vec::with_capacity(ts.len());
     let mut frame: Option<(Point, Point)> = None;
     for &t in &ts {
-        let c = tris[t]
-            .iter()
-            .copied()
-            .find(|v| *v != a && *v != b)
-            .unwrap();
-        let v = sub(nodes[c as usize], pa);
-        let w = sub(v, axis.map(|x| x * dot(v, axis) / axis_len2));
+        let w = leaving(nodes, tris[t], a, b);
         let (e1, e2) = *frame.get_or_insert_with(|| {
             let l = norm(w).max(f64::MIN_POSITIVE);
             let e1 = w.map(|x| x / l);
