@@ -63,9 +63,17 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
                 push_surface(&mut fe, s.tag, &[s.tag], s.triangles.clone());
             }
         }
-        warn_unshared_boundaries(model);
+        // lines where compounds meet each other or surfaces kept as they
+        // are: discretised once, so that the meshes meet node to node
+        let shared = if model.compounds.is_empty() {
+            remesh::shared_lines::SharedLines::default()
+        } else {
+            let size = remesh::size::for_model(model)?;
+            remesh::shared_lines::SharedLines::build(model, size.as_ref(), &mut fe.nodes)
+        };
+        warn_unshared_boundaries(model, &shared);
         for c in model.compounds.values() {
-            let (parts, report) = remesh::remesh_compound(model, c, &mut fe.nodes)?;
+            let (parts, report) = remesh::remesh_compound(model, c, &mut fe.nodes, &shared)?;
             fe.remesh_reports.push(report);
             for (tag, tris) in parts {
                 let members = match c.style {
@@ -88,22 +96,17 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
     Ok(fe)
 }
 
-/// A compound is remeshed on its own, its boundary included, so where it
-/// shares input nodes with a surface outside it (another compound, or a
-/// surface kept as it is) the two meshes do not meet node to node there.
-/// Say so, once per pair, with a place; nothing is changed.
-fn warn_unshared_boundaries(model: &Model) {
+/// A compound is remeshed on its own; where it meets a surface outside it
+/// (another compound, or a surface kept as it is) along edges that bound
+/// both, the shared lines keep the meshes conforming. Where they share
+/// input nodes elsewhere (a surface that touches another's inside, a
+/// non-manifold corner) the meshes do not meet node to node there: say so,
+/// once per pair, with a place; nothing is changed.
+fn warn_unshared_boundaries(model: &Model, shared: &remesh::shared_lines::SharedLines) {
+    use remesh::shared_lines::{owner_of, Owner};
     use std::collections::HashMap;
-    // the owner of every node: the compound it is remeshed in, or the
-    // plain surface whose triangles keep it
-    let owner_of = |s: Tag| match model.compound_of(s) {
-        Some(c) => (true, c.tag),
-        None => (false, s),
-    };
-    // (whether a compound, its tag)
-    type Owner = (bool, Tag);
     // one compound over every surface (the usual script): nothing to check
-    let owners: Vec<Owner> = model.surfaces.keys().map(|&s| owner_of(s)).collect();
+    let owners: Vec<Owner> = model.surfaces.keys().map(|&s| owner_of(model, s)).collect();
     if !owners.iter().any(|o| o.0) || owners.iter().all(|o| *o == owners[0]) {
         return;
     }
@@ -117,6 +120,9 @@ fn warn_unshared_boundaries(model: &Model) {
         nodes.sort_unstable();
         nodes.dedup();
         for v in nodes {
+            if shared.nodes_on_lines.contains(&v) {
+                continue; // on a shared line: conforming
+            }
             let other = *first.entry(v).or_insert(me);
             if other == me || !(me.0 || other.0) {
                 continue; // the same owner, or two surfaces both kept as they are

@@ -642,3 +642,95 @@ fn the_report_counts_fidelity_passes_and_agrees_with_the_mesh() {
         0
     );
 }
+
+/// Surfaces remeshed apart meet node to node where they share a boundary
+/// line. A box given as six solids (one per face), one compound per face:
+/// the six meshes make one closed genus-0 surface (without shared lines they
+/// would be six open squares), and it bounds a volume. A tube given as two
+/// halves: the half remeshed and the half kept as it is still make one
+/// tube with its two end loops; with both halves remeshed (several charts
+/// meet the shared circle, so interfaces end on it) the same.
+#[test]
+fn compounds_remeshed_apart_share_their_common_lines() {
+    use harmesh::mesh::shapes;
+    let dir = tempfile::tempdir().unwrap();
+    let stats = |file: &str| {
+        let o = run_cli(&["stats", file, "--json"], dir.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_str::<serde_json::Value>(&stdout(&o)).unwrap()
+    };
+    let (b, faces) = shapes::box_surface([0.0; 3], [1.0, 1.0, 1.0], 4);
+    let solids: Vec<Vec<[u32; 3]>> = faces
+        .iter()
+        .map(|r| b.triangles[r.clone()].to_vec())
+        .collect();
+    std::fs::write(
+        dir.path().join("faces.stl"),
+        shapes::to_multi_solid_ascii(&b.nodes, &solids),
+    )
+    .unwrap();
+    let compounds: String = (1..=6)
+        .map(|i| format!("Compound Surface{{{i}}};\n"))
+        .collect();
+    std::fs::write(
+        dir.path().join("faces.geo"),
+        format!(
+            "Merge \"faces.stl\";\n{compounds}Surface Loop(1) = {{1:6}};\nVolume(1) = {{1}};\n"
+        ),
+    )
+    .unwrap();
+    let o = run_cli(
+        &["faces.geo", "-3", "-clscale", "0.15", "-o", "faces.msh"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("not be conforming"), "{}", stderr(&o));
+    let v = stats("faces.msh");
+    assert_eq!(v["components"], 1, "{v}");
+    assert_eq!(v["boundary_loops"], 0, "{v}");
+    assert_eq!(v["genus"], 0.0, "{v}");
+    assert_eq!(v["edge_manifold"], true, "{v}");
+    assert!(v["tetrahedra"].as_u64().unwrap() > 0, "{v}");
+    assert!(v["kappa"]["min"].as_f64().unwrap() > 0.6, "{v}");
+
+    let tube = shapes::open_cylinder(1.0, 16.0, 24, 64);
+    let half = tube.triangles.len() / 2;
+    std::fs::write(
+        dir.path().join("tube.stl"),
+        shapes::to_multi_solid_ascii(
+            &tube.nodes,
+            &[
+                tube.triangles[..half].to_vec(),
+                tube.triangles[half..].to_vec(),
+            ],
+        ),
+    )
+    .unwrap();
+    // charts of aspect ratio below 1.5: several along each half
+    for compounds in [
+        "Compound Surface{1};\n",
+        "Mesh.RemeshMaxAspectRatio = 1.5;\nCompound Surface{1};\nCompound Surface{2};\n",
+    ] {
+        std::fs::write(
+            dir.path().join("tube.geo"),
+            format!("Merge \"tube.stl\";\n{compounds}"),
+        )
+        .unwrap();
+        let o = run_cli(
+            &[
+                "tube.geo", "-2", "-clscale", "0.05", "-o", "tube.msh", "--report", "r.json",
+            ],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v = stats("tube.msh");
+        assert_eq!(v["components"], 1, "{compounds}{v}");
+        assert_eq!(v["boundary_loops"], 2, "{compounds}{v}");
+        assert_eq!(v["edge_manifold"], true, "{compounds}{v}");
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join("r.json")).unwrap())
+                .unwrap();
+        let charts = r["compounds"][0]["charts"].as_u64().unwrap();
+        assert!(charts >= 4 || !compounds.contains("Ratio"), "{r}");
+    }
+}

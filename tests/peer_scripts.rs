@@ -224,13 +224,15 @@ fn object_stl_groove_with_fading_rims_is_a_patch_of_its_own() {
     assert!(c["kappa"]["min"].as_f64().unwrap() >= 0.65, "{c}");
 }
 
-/// A compound is remeshed apart from its neighbours: where it shares input
-/// nodes with another compound or a surface kept as it is, the meshes will
-/// not meet node to node, and a warning says so with a place (multi_solid's
-/// four surfaces meet along one curve). One compound over one closed
-/// surface says nothing.
+/// Compounds remeshed apart meet node to node along the lines they share
+/// with each other and with surfaces kept as they are (multi_solid's four
+/// surfaces meet along one curve: the output is one component, no
+/// boundary). Surfaces 2 and 3 are the same wall given twice (the same 23
+/// triangles): they share inner nodes, not a boundary line, and a warning
+/// names them with a place. One compound over one closed surface says
+/// nothing.
 #[test]
-fn compounds_remeshed_apart_from_a_neighbour_are_named() {
+fn compounds_remeshed_apart_share_lines_and_overlaps_are_named() {
     let out = tempfile::tempdir().unwrap();
     let run = |script: &str| {
         let geo = out.path().join("s.geo");
@@ -250,17 +252,86 @@ fn compounds_remeshed_apart_from_a_neighbour_are_named() {
         ms.display()
     ));
     assert!(
-        err.contains("Compound Surface 1 and Compound Surface 2 share")
-            && err.contains("not be conforming"),
+        !err.contains("Compound Surface 1 and Compound Surface 2 share"),
         "{err}"
     );
     assert!(
-        err.contains("Compound Surface 1 and Surface 3 share"),
+        err.contains("Compound Surface 2 and Surface 3 share 6 input node(s)")
+            && err.contains("not be conforming"),
         "{err}"
+    );
+    let o = harmesh()
+        .args(["stats", "--json"])
+        .arg(out.path().join("s.msh"))
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (&v["components"], &v["boundary_loops"]),
+        (&1.into(), &0.into()),
+        "{v}"
     );
     let err = run(&format!(
         "Merge \"{}\";\nCompound Surface(100) = {{1}};\n",
         peer().join("2.16/stl/skull.stl").display()
     ));
     assert!(!err.contains("remeshed apart"), "{err}");
+}
+
+/// The 2.16 sp2tmp01 example (three STL surfaces, two volumes sharing the
+/// middle one) remeshed surface by surface: the three compounds meet node to
+/// node along their common curve, so both surface loops close and TetGen
+/// fills both volumes (without shared lines the loops are open and `-3`
+/// fails).
+#[test]
+fn a_two_region_model_remeshed_surface_by_surface_fills_both_volumes() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = peer().join("2.16/stl");
+    let merges: String = (1..=3)
+        .map(|i| {
+            format!(
+                "Merge \"{}\";\n",
+                dir.join(format!("sp2tmp01_{i}.stl")).display()
+            )
+        })
+        .collect();
+    let geo = out.path().join("sp.geo");
+    std::fs::write(
+        &geo,
+        format!(
+            "Mesh.CharacteristicLengthFactor = 0.2;\n{merges}Coherence Mesh;\n\
+             Compound Surface{{1}};\nCompound Surface{{2}};\nCompound Surface{{3}};\n\
+             Surface Loop(1) = {{1, 2}};\nSurface Loop(2) = {{-2, 3}};\n\
+             Volume(1) = {{1}};\nVolume(2) = {{2}};\n"
+        ),
+    )
+    .unwrap();
+    let msh = out.path().join("sp.msh");
+    let o = harmesh()
+        .arg(&geo)
+        .args(["-3", "-o"])
+        .arg(&msh)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(!err.contains("not be conforming"), "{err}");
+    let volumes: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("tetrahedra, gamma"))
+        .collect();
+    assert_eq!(volumes.len(), 2, "{err}");
+    let o = harmesh()
+        .args(["stats", "--json"])
+        .arg(&msh)
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (&v["components"], &v["boundary_loops"]),
+        (&1.into(), &0.into()),
+        "{v}"
+    );
+    assert!(v["kappa"]["min"].as_f64().unwrap() > 0.65, "{v}");
+    assert!(v["gamma"]["min"].as_f64().unwrap() > 0.25, "{v}");
 }

@@ -36,6 +36,16 @@ pub struct Discretisation {
 
 /// The model edges of an atlas, in a deterministic order.
 pub fn model_edges(tris: &[[u32; 3]], chart_of: &[u32]) -> Vec<ModelEdge> {
+    model_edges_ending_at(tris, chart_of, &|_| false)
+}
+
+/// `model_edges`, also ending every edge at the nodes where `end` holds
+/// (where a line shared with a surface remeshed apart stops).
+pub fn model_edges_ending_at(
+    tris: &[[u32; 3]],
+    chart_of: &[u32],
+    end: &dyn Fn(u32) -> bool,
+) -> Vec<ModelEdge> {
     let topo = EdgeTopology::build(tris);
     // feature edges grouped by chart pair
     let mut by_pair: BTreeMap<ChartPair, Vec<[u32; 2]>> = BTreeMap::new();
@@ -60,7 +70,7 @@ pub fn model_edges(tris: &[[u32; 3]], chart_of: &[u32]) -> Vec<ModelEdge> {
     }
     let is_corner = |v: u32| {
         let d = &degree[&v];
-        d.len() != 2 || d[0] != d[1]
+        d.len() != 2 || d[0] != d[1] || end(v)
     };
     let mut out = Vec::new();
     for (pair, edges) in by_pair {

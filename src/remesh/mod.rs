@@ -18,6 +18,7 @@ pub mod partition;
 pub mod planar;
 pub mod project;
 pub mod sampling;
+pub mod shared_lines;
 pub mod size;
 pub mod surface;
 pub mod surface_opt;
@@ -63,11 +64,14 @@ pub struct CompoundReport {
 pub type CompoundMesh = (Vec<(Tag, Vec<[u32; 3]>)>, CompoundReport);
 
 /// Remesh a compound. Triangles index into `nodes`, which starts as the
-/// model's node pool; new nodes are appended.
+/// model's node pool; new nodes are appended. Where its boundary lies on a
+/// line of `shared`, it takes that line's points, and its triangles use
+/// those nodes.
 pub fn remesh_compound(
     model: &Model,
     compound: &Compound,
     nodes: &mut Vec<Point>,
+    shared: &shared_lines::SharedLines,
 ) -> Result<CompoundMesh> {
     for m in &compound.members {
         let nm = &model.surfaces[m].clean_report.non_manifold_edges;
@@ -112,12 +116,20 @@ pub fn remesh_compound(
             q[1],
             q[2]
         ))
-        .with_hint("make one compound per closed shell (e.g. Compound Surface{1}; Compound Surface{2};), or leave the shared surfaces out"));
+        .with_hint("make one compound per closed shell or per surface (e.g. Compound Surface{1}; Compound Surface{2};): the lines they share are meshed once, so their meshes meet node to node"));
     }
     let subset: Vec<u32> = (0..all.len() as u32).collect();
     let local = crate::timing::time("remesh: local copy", || {
         atlas::extract(nodes, &all, &subset)
     });
+    let boundary = shared.for_local(&local.nodes, nodes, &local.tris);
+    if let Some(b) = &boundary {
+        log::info(&format!(
+            "Compound Surface {}: {} boundary edge(s) take the points of lines shared with surfaces remeshed apart",
+            compound.tag,
+            b.on_edge.len()
+        ));
+    }
     let size = size::for_model(model)?;
     log::info(&format!(
         "Compound Surface {}: mesh size {}",
@@ -134,6 +146,7 @@ pub fn remesh_compound(
         // HARMESH_NO_OPTIMISE=1 shows the stitched charts as they come out of (u,v)
         optimise: std::env::var_os("HARMESH_NO_OPTIMISE").is_none(),
         feature_angle: feature_angle(model),
+        boundary: boundary.as_ref(),
         ..RemeshOptions::default()
     };
     let chordal = model.options.num("Mesh.RemeshChordalError");
@@ -229,9 +242,18 @@ pub fn remesh_compound(
         seconds_fidelity,
         stages: out.report.clone(),
     };
-    let base = nodes.len() as u32;
-    nodes.extend_from_slice(&out.points);
-    let shifted = out.tris.iter().map(|t| t.map(|v| v + base));
+    // points of shared lines are the nodes both sides use; the rest are new
+    let id: Vec<u32> = out
+        .points
+        .iter()
+        .map(|&p| {
+            shared.node_at(p).unwrap_or_else(|| {
+                nodes.push(p);
+                (nodes.len() - 1) as u32
+            })
+        })
+        .collect();
+    let shifted = out.tris.iter().map(|t| t.map(|v| id[v as usize]));
     let parts = match compound.style {
         CompoundStyle::NewEntity => vec![(compound.tag, shifted.collect())],
         CompoundStyle::InPlace => {

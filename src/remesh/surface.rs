@@ -15,18 +15,21 @@ use super::atlas::{build_atlas_in_patches, Atlas, AtlasOptions, Timings};
 use super::edit_mesh::EditMesh;
 use super::features::{feature_patches, MAX_FEATURE_COVER};
 use super::harmonic::uv_area;
-use super::lines::{discretise_at_least, discretise_exact, model_edges, Discretisation, ModelEdge};
+use super::lines::{
+    discretise_at_least, discretise_exact, model_edges_ending_at, Discretisation, ModelEdge,
+};
 use super::planar::{triangulate, ChartPoints, PlanarError};
 use super::project::SurfaceProjector;
 use super::sampling::{poisson_disk, Sample};
+use super::shared_lines::BoundaryPoints;
 use super::size::SizeField;
 use super::surface_opt::{OptStats, Optimiser};
 use crate::mesh::grid::cell_size;
-use crate::mesh::vec3::{cross, dot, sub};
+use crate::mesh::vec3::{cross, dist, dot, sub};
 use crate::model::Point;
 
 #[derive(Debug, Clone, Copy)]
-pub struct RemeshOptions {
+pub struct RemeshOptions<'a> {
     pub atlas: AtlasOptions,
     /// Rounds of split/collapse/flip/relax.
     pub rounds: usize,
@@ -35,15 +38,19 @@ pub struct RemeshOptions {
     /// Dihedral angle (radians) above which an input edge is a feature line
     /// to keep; None: no feature lines.
     pub feature_angle: Option<f64>,
+    /// Points the boundary must take where it is shared with a surface
+    /// remeshed apart (`shared_lines.rs`); None: all its own.
+    pub boundary: Option<&'a BoundaryPoints>,
 }
 
-impl Default for RemeshOptions {
+impl Default for RemeshOptions<'_> {
     fn default() -> Self {
         RemeshOptions {
             atlas: AtlasOptions::default(),
             rounds: 6,
             optimise: true,
             feature_angle: None,
+            boundary: None,
         }
     }
 }
@@ -238,7 +245,8 @@ pub fn initial_mesh(
     report.charts = atlas.charts.len();
 
     let clock = Instant::now();
-    let edges = model_edges(tris, &atlas.chart_of);
+    let shared_end = |v: u32| opts.boundary.is_some_and(|b| b.ends.contains(&v));
+    let edges = model_edges_ending_at(tris, &atlas.chart_of, &shared_end);
     report.model_edges = edges.len();
     let chart_patch = |c: u32| patch[atlas.charts[c as usize].triangles[0] as usize];
     let is_feature: Vec<bool> = edges
@@ -251,7 +259,7 @@ pub fn initial_mesh(
         .collect();
     report.feature_lines = is_feature.iter().filter(|&&f| f).count();
     let mut refine = vec![1u32; edges.len()];
-    let first = build_lines(&edges, &is_feature, nodes, size, &refine);
+    let first = build_lines(&edges, &is_feature, nodes, size, &refine, opts.boundary);
     report.seconds_lines = clock.elapsed().as_secs_f64();
 
     let clock = Instant::now();
@@ -322,7 +330,7 @@ pub fn initial_mesh(
                     refine[e] = if refine[e] >= 4 { 0 } else { refine[e] * 2 };
                 }
             }
-            lines = build_lines(&edges, &is_feature, nodes, size, &refine);
+            lines = build_lines(&edges, &is_feature, nodes, size, &refine, opts.boundary);
             continue;
         }
         let mut out_tris = Vec::new();
@@ -454,12 +462,14 @@ struct Lines {
 }
 
 /// `refine[e]`: 1, 2, 4 = that many times N segments; 0 = every input node.
+/// Boundary edges on a shared line take its points instead (`boundary`).
 fn build_lines(
     edges: &[ModelEdge],
     is_feature: &[bool],
     nodes: &[Point],
     size: &dyn SizeField,
     refine: &[u32],
+    boundary: Option<&BoundaryPoints>,
 ) -> Lines {
     let mut lines = Lines {
         points: Vec::new(),
@@ -467,7 +477,6 @@ fn build_lines(
         ids: Vec::with_capacity(edges.len()),
         disc: Vec::with_capacity(edges.len()),
     };
-    let mut corner: HashMap<u32, u32> = HashMap::new();
     let ends = |e: &ModelEdge| {
         let (a, b) = (e.vertices[0], *e.vertices.last().expect("edge vertices"));
         (a.min(b), a.max(b))
@@ -476,7 +485,17 @@ fn build_lines(
     for e in edges.iter().filter(|e| !e.closed) {
         *same_ends.entry(ends(e)).or_default() += 1;
     }
+    let mut prescribed = vec![false; edges.len()];
+    let mut discs: Vec<Discretisation> = Vec::with_capacity(edges.len());
     for (e, edge) in edges.iter().enumerate() {
+        let shared = boundary
+            .filter(|_| edge.charts.1.is_none())
+            .and_then(|b| b.discretisation(edge, nodes));
+        if let Some(d) = shared {
+            prescribed[e] = true;
+            discs.push(d);
+            continue;
+        }
         let min_segments = if edge.closed || ends(edge).0 == ends(edge).1 {
             3
         } else if same_ends[&ends(edge)] > 1 {
@@ -484,10 +503,16 @@ fn build_lines(
         } else {
             1
         };
-        let d = match refine[e] {
+        discs.push(match refine[e] {
             0 => discretise_exact(edge, nodes),
             k => discretise_at_least(edge, nodes, &Scaled(size, 1.0 / k as f64), min_segments),
-        };
+        });
+    }
+    let corner_at = boundary.map_or_else(HashMap::new, |b| {
+        shared_corners(edges, &prescribed, &mut discs, b, nodes)
+    });
+    let mut corner: HashMap<u32, u32> = HashMap::new();
+    for ((e, edge), d) in edges.iter().enumerate().zip(discs) {
         let on_boundary = edge.charts.1.is_none() || is_feature[e];
         let n = d.points.len();
         let mut ids = Vec::with_capacity(n);
@@ -525,7 +550,75 @@ fn build_lines(
         lines.ids.push(ids);
         lines.disc.push(d);
     }
+    for (v, p) in corner_at {
+        if let Some(&id) = corner.get(&v) {
+            lines.points[id as usize] = p;
+        }
+    }
     lines
+}
+
+/// Where the corners of shared boundary pieces go. A corner that is a point
+/// of the shared line stays at its input node, exactly (the other side has
+/// the same node). A corner inside the line (where two charts' interface
+/// meets it) takes the place of the nearest point of a piece it ends, which
+/// that piece then drops: both sides keep the same points, the interface
+/// ends a fraction of δ along the boundary from its input node, and in
+/// (u,v) the corner stays where it was, so the chart's polygon keeps its
+/// order.
+fn shared_corners(
+    edges: &[ModelEdge],
+    prescribed: &[bool],
+    discs: &mut [Discretisation],
+    boundary: &BoundaryPoints,
+    nodes: &[Point],
+) -> HashMap<u32, Point> {
+    let mut at: HashMap<u32, Point> = HashMap::new();
+    for (e, edge) in edges.iter().enumerate() {
+        if !prescribed[e] || edge.closed {
+            continue;
+        }
+        for v in [
+            edge.vertices[0],
+            *edge.vertices.last().expect("edge vertices"),
+        ] {
+            if at.contains_key(&v) {
+                continue;
+            }
+            if boundary.at_node.contains(&v) {
+                at.insert(v, nodes[v as usize]);
+                continue;
+            }
+            // the nearest inner point of a shared piece ending at v
+            let mut best: Option<(f64, usize, usize)> = None;
+            for (f, other) in edges.iter().enumerate() {
+                if !prescribed[f] || other.closed || discs[f].points.len() < 3 {
+                    continue;
+                }
+                let n = discs[f].points.len();
+                let mut ks = Vec::new();
+                if other.vertices[0] == v {
+                    ks.push(1);
+                }
+                if *other.vertices.last().expect("edge vertices") == v {
+                    ks.push(n - 2);
+                }
+                for k in ks {
+                    let d = dist(discs[f].points[k], nodes[v as usize]);
+                    if best.is_none_or(|b| d < b.0) {
+                        best = Some((d, f, k));
+                    }
+                }
+            }
+            if let Some((_, f, k)) = best {
+                let d = &mut discs[f];
+                at.insert(v, d.points.remove(k));
+                d.location.remove(k);
+                d.segments -= 1;
+            }
+        }
+    }
+    at
 }
 
 /// A size field scaled by a constant.
