@@ -279,7 +279,8 @@ fn compounds_remeshed_apart_share_lines_and_overlaps_are_named() {
 }
 
 /// The 2.16 sp2tmp01 example (three STL surfaces, two volumes sharing the
-/// middle one) remeshed surface by surface: the three compounds meet node to
+/// middle one) remeshed surface by surface, by one compound per surface or
+/// by Gmsh 4's `ClassifySurfaces; CreateGeometry;`: the three meet node to
 /// node along their common curve, so both surface loops close and TetGen
 /// fills both volumes (without shared lines the loops are open and `-3`
 /// fails).
@@ -295,43 +296,47 @@ fn a_two_region_model_remeshed_surface_by_surface_fills_both_volumes() {
             )
         })
         .collect();
-    let geo = out.path().join("sp.geo");
-    std::fs::write(
-        &geo,
-        format!(
-            "Mesh.CharacteristicLengthFactor = 0.2;\n{merges}Coherence Mesh;\n\
-             Compound Surface{{1}};\nCompound Surface{{2}};\nCompound Surface{{3}};\n\
-             Surface Loop(1) = {{1, 2}};\nSurface Loop(2) = {{-2, 3}};\n\
-             Volume(1) = {{1}};\nVolume(2) = {{2}};\n"
-        ),
-    )
-    .unwrap();
-    let msh = out.path().join("sp.msh");
-    let o = harmesh()
-        .arg(&geo)
-        .args(["-3", "-o"])
-        .arg(&msh)
-        .output()
+    for remesh in [
+        "Compound Surface{1};\nCompound Surface{2};\nCompound Surface{3};\n",
+        "ClassifySurfaces{Pi, 1, 1, Pi};\nCreateGeometry;\n",
+    ] {
+        let geo = out.path().join("sp.geo");
+        std::fs::write(
+            &geo,
+            format!(
+                "Mesh.CharacteristicLengthFactor = 0.2;\n{merges}Coherence Mesh;\n{remesh}\
+                 Surface Loop(1) = {{1, 2}};\nSurface Loop(2) = {{-2, 3}};\n\
+                 Volume(1) = {{1}};\nVolume(2) = {{2}};\n"
+            ),
+        )
         .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
-    let err = stderr(&o);
-    assert!(!err.contains("not be conforming"), "{err}");
-    let volumes: Vec<&str> = err
-        .lines()
-        .filter(|l| l.contains("tetrahedra, gamma"))
-        .collect();
-    assert_eq!(volumes.len(), 2, "{err}");
-    let o = harmesh()
-        .args(["stats", "--json"])
-        .arg(&msh)
-        .output()
-        .unwrap();
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(
-        (&v["components"], &v["boundary_loops"]),
-        (&1.into(), &0.into()),
-        "{v}"
-    );
-    assert!(v["kappa"]["min"].as_f64().unwrap() > 0.65, "{v}");
-    assert!(v["gamma"]["min"].as_f64().unwrap() > 0.25, "{v}");
+        let msh = out.path().join("sp.msh");
+        let o = harmesh()
+            .arg(&geo)
+            .args(["-3", "-o"])
+            .arg(&msh)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{remesh}{}", stderr(&o));
+        let err = stderr(&o);
+        assert!(!err.contains("not be conforming"), "{err}");
+        let volumes = err
+            .lines()
+            .filter(|l| l.contains("tetrahedra, gamma"))
+            .count();
+        assert_eq!(volumes, 2, "{err}");
+        let o = harmesh()
+            .args(["stats", "--json"])
+            .arg(&msh)
+            .output()
+            .unwrap();
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(
+            (&v["components"], &v["boundary_loops"]),
+            (&1.into(), &0.into()),
+            "{v}"
+        );
+        assert!(v["kappa"]["min"].as_f64().unwrap() > 0.65, "{remesh}{v}");
+        assert!(v["gamma"]["min"].as_f64().unwrap() > 0.25, "{remesh}{v}");
+    }
 }
