@@ -734,3 +734,46 @@ fn compounds_remeshed_apart_share_their_common_lines() {
         assert!(charts >= 4 || !compounds.contains("Ratio"), "{r}");
     }
 }
+
+/// The bundled two-region example: three surfaces remeshed as three
+/// compounds meet node to node on the wall's rim (one component, no
+/// boundary), both volumes are filled, and the physical groups name the
+/// outer shell, the wall and the two regions.
+#[test]
+fn the_two_region_example_meshes_both_regions_with_their_names() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("two.msh");
+    let o = run_cli(
+        &[
+            "examples/two_regions/remesh.geo",
+            "-3",
+            "-clscale",
+            "0.2",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        root,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.matches("tetrahedra, gamma").count(), 2, "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    for name in [
+        "2 1 \"outer\"",
+        "2 2 \"wall\"",
+        "3 3 \"upper\"",
+        "3 4 \"lower\"",
+    ] {
+        assert!(text.contains(name), "{name}");
+    }
+    let o = run_cli(&["stats", out.to_str().unwrap(), "--json"], root);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(
+        (&v["components"], &v["boundary_loops"]),
+        (&1.into(), &0.into()),
+        "{v}"
+    );
+    assert!(v["kappa"]["min"].as_f64().unwrap() > 0.65, "{v}");
+    assert!(v["gamma"]["min"].as_f64().unwrap() > 0.25, "{v}");
+}

@@ -610,11 +610,20 @@ fn shared_corners(
                     }
                 }
             }
-            if let Some((_, f, k)) = best {
-                let d = &mut discs[f];
-                at.insert(v, d.points.remove(k));
-                d.location.remove(k);
-                d.segments -= 1;
+            match best {
+                Some((_, f, k)) => {
+                    let d = &mut discs[f];
+                    at.insert(v, d.points.remove(k));
+                    d.location.remove(k);
+                    d.segments -= 1;
+                }
+                None => {
+                    let p = nodes[v as usize];
+                    crate::log::warn(&format!(
+                        "a chart corner at ({:.6}, {:.6}, {:.6}) lies on a line shared with a surface remeshed apart, with no point of that line near it to take: the two meshes are not conforming there (a smaller mesh size puts more points on the line)",
+                        p[0], p[1], p[2]
+                    ));
+                }
             }
         }
     }
