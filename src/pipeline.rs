@@ -72,6 +72,7 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
             remesh::shared_lines::SharedLines::build(model, size.as_ref(), &mut fe.nodes)
         };
         warn_unshared_boundaries(model, &shared);
+        warn_coincident_boundaries(model);
         for c in model.compounds.values() {
             let (parts, report) = remesh::remesh_compound(model, c, &mut fe.nodes, &shared)?;
             fe.remesh_reports.push(report);
@@ -154,6 +155,72 @@ fn warn_unshared_boundaries(model: &Model, shared: &remesh::shared_lines::Shared
             p[0],
             p[1],
             p[2]
+        ));
+    }
+}
+
+/// Surfaces merged from separate STL files meet along a curve without
+/// sharing its nodes unless `Coherence Mesh;` joins them: their meshes are
+/// then not conforming there and a volume they bound is not closed. Where
+/// boundary nodes of two surfaces lie at the same place (within
+/// `Geometry.Tolerance` of the model size) but are different nodes, say so
+/// once per pair, with a place and the remedy; nothing is changed.
+fn warn_coincident_boundaries(model: &Model) {
+    use std::collections::{BTreeMap, HashMap};
+    if model.surfaces.len() < 2 {
+        return;
+    }
+    // (surface, node) for every node on a surface's boundary
+    let mut on_boundary: Vec<(Tag, u32)> = Vec::new();
+    for s in model.surfaces.values() {
+        let mut count: HashMap<[u32; 2], u32> = HashMap::new();
+        for t in &s.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                *count.entry([a.min(b), a.max(b)]).or_default() += 1;
+            }
+        }
+        let mut nodes: Vec<u32> = count
+            .into_iter()
+            .filter(|&(_, n)| n == 1)
+            .flat_map(|(e, _)| e)
+            .collect();
+        nodes.sort_unstable();
+        nodes.dedup();
+        on_boundary.extend(nodes.into_iter().map(|v| (s.tag, v)));
+    }
+    if on_boundary.is_empty() {
+        return;
+    }
+    let points: Vec<crate::model::Point> = on_boundary
+        .iter()
+        .map(|&(_, v)| model.nodes[v as usize])
+        .collect();
+    let diag = crate::mesh::weld::bbox_diagonal(model.nodes.iter());
+    let tol = model.options.num("Geometry.Tolerance") * diag;
+    let welded = crate::mesh::weld::weld(&points, tol);
+    // per place: the (surface, node) pairs there
+    let mut at: HashMap<u32, Vec<(Tag, u32)>> = HashMap::new();
+    for (i, &w) in welded.corner_to_node.iter().enumerate() {
+        at.entry(w).or_default().push(on_boundary[i]);
+    }
+    // (surface, surface) → (how many places, one of them)
+    let mut pairs: BTreeMap<(Tag, Tag), (usize, u32)> = BTreeMap::new();
+    for group in at.values() {
+        for (i, &(s, v)) in group.iter().enumerate() {
+            for &(t, w) in &group[i + 1..] {
+                if s != t && v != w {
+                    let e = pairs.entry((s.min(t), s.max(t))).or_insert((0, v));
+                    e.0 += 1;
+                }
+            }
+        }
+    }
+    for ((a, b), (n, v)) in pairs {
+        let p = model.nodes[v as usize];
+        crate::log::warn(&format!(
+            "Surfaces {a} and {b} have {n} boundary node(s) at the same place as each other's (one at ({:.6}, {:.6}, {:.6})) but not the same nodes: their meshes will not be conforming there, and a volume they bound would not be closed; `Coherence Mesh;` after the Merges joins them",
+            p[0], p[1], p[2]
         ));
     }
 }

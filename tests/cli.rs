@@ -777,3 +777,51 @@ fn the_two_region_example_meshes_both_regions_with_their_names() {
     assert!(v["kappa"]["min"].as_f64().unwrap() > 0.65, "{v}");
     assert!(v["gamma"]["min"].as_f64().unwrap() > 0.25, "{v}");
 }
+
+/// Two halves of a tube in two STL files: merged, their common circle is two
+/// sets of nodes at the same places. A warning names the pair, a place and
+/// `Coherence Mesh;`; with it, the halves share the circle and the two
+/// compounds meet node to node (one component, two end loops).
+#[test]
+fn surfaces_from_two_files_that_meet_without_sharing_nodes_are_named() {
+    use harmesh::mesh::shapes::{open_cylinder, Shape};
+    let dir = tempfile::tempdir().unwrap();
+    let tube = open_cylinder(1.0, 4.0, 16, 8);
+    let half = tube.triangles.len() / 2;
+    for (name, tris) in [
+        ("a.stl", &tube.triangles[..half]),
+        ("b.stl", &tube.triangles[half..]),
+    ] {
+        let part = Shape {
+            nodes: tube.nodes.clone(),
+            triangles: tris.to_vec(),
+        };
+        write_shape(&dir.path().join(name), &part);
+    }
+    let run = |coherence: &str| {
+        std::fs::write(
+            dir.path().join("t.geo"),
+            format!("Merge \"a.stl\";\nMerge \"b.stl\";\n{coherence}Compound Surface{{1}};\nCompound Surface{{2}};\n"),
+        )
+        .unwrap();
+        let o = run_cli(&["t.geo", "-2", "-o", "t.msh"], dir.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let o2 = run_cli(&["stats", "t.msh", "--json"], dir.path());
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o2)).unwrap();
+        (stderr(&o), v)
+    };
+    let (err, v) = run("");
+    assert!(
+        err.contains("Surfaces 1 and 2 have 16 boundary node(s) at the same place")
+            && err.contains("Coherence Mesh;"),
+        "{err}"
+    );
+    assert_eq!(v["components"], 2, "{v}");
+    let (err, v) = run("Coherence Mesh;\n");
+    assert!(!err.contains("at the same place"), "{err}");
+    assert_eq!(
+        (&v["components"], &v["boundary_loops"]),
+        (&1.into(), &2.into()),
+        "{v}"
+    );
+}
