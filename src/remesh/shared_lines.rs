@@ -66,6 +66,13 @@ impl SharedLines {
     /// input nodes are appended to `nodes` (the pool the meshes index).
     pub fn build(model: &Model, size: &dyn SizeField, nodes: &mut Vec<Point>) -> SharedLines {
         let mut out = SharedLines::default();
+        // one owner (the usual script: one compound over everything), or no
+        // compound: nothing is shared, and nothing is counted
+        let owners: std::collections::BTreeSet<Owner> =
+            model.surfaces.keys().map(|&s| owner_of(model, s)).collect();
+        if owners.len() < 2 || !owners.iter().any(|o| o.0) {
+            return out;
+        }
         // per owner: how many of its triangles hold each edge
         let mut per_owner: BTreeMap<Owner, HashMap<[u32; 2], u32>> = BTreeMap::new();
         for s in model.surfaces.values() {
@@ -76,9 +83,6 @@ impl SharedLines {
                     *count.entry([a.min(b), a.max(b)]).or_default() += 1;
                 }
             }
-        }
-        if per_owner.len() < 2 || !per_owner.keys().any(|o| o.0) {
-            return out;
         }
         // edges that bound two or more owners (and are inside none), with
         // the owners they bound
