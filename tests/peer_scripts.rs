@@ -14,6 +14,17 @@ fn peer() -> PathBuf {
     p
 }
 
+/// `harmesh stats --json` of a mesh file.
+fn stats_json(path: &std::path::Path) -> serde_json::Value {
+    let o = harmesh()
+        .args(["stats", "--json"])
+        .arg(path)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
 fn geo_files(dir: &Path, out: &mut Vec<PathBuf>) {
     for e in std::fs::read_dir(dir).unwrap() {
         let p = e.unwrap().path();
@@ -260,12 +271,7 @@ fn compounds_remeshed_apart_share_lines_and_overlaps_are_named() {
             && err.contains("not be conforming"),
         "{err}"
     );
-    let o = harmesh()
-        .args(["stats", "--json"])
-        .arg(out.path().join("s.msh"))
-        .output()
-        .unwrap();
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let v = stats_json(&out.path().join("s.msh"));
     assert_eq!(
         (&v["components"], &v["boundary_loops"]),
         (&1.into(), &0.into()),
@@ -325,12 +331,7 @@ fn a_two_region_model_remeshed_surface_by_surface_fills_both_volumes() {
             .filter(|l| l.contains("tetrahedra, gamma"))
             .count();
         assert_eq!(volumes, 2, "{err}");
-        let o = harmesh()
-            .args(["stats", "--json"])
-            .arg(&msh)
-            .output()
-            .unwrap();
-        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let v = stats_json(&msh);
         assert_eq!(
             (&v["components"], &v["boundary_loops"]),
             (&1.into(), &0.into()),

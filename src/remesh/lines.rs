@@ -74,72 +74,79 @@ pub fn model_edges_ending_at(
     };
     let mut out = Vec::new();
     for (pair, edges) in by_pair {
-        let mut adj: HashMap<u32, Vec<(u32, usize)>> = HashMap::new();
-        for (i, e) in edges.iter().enumerate() {
-            adj.entry(e[0]).or_default().push((e[1], i));
-            adj.entry(e[1]).or_default().push((e[0], i));
+        for (vertices, closed) in polylines(&edges, &is_corner) {
+            out.push(ModelEdge {
+                charts: pair,
+                vertices,
+                closed,
+            });
         }
-        let mut used = vec![false; edges.len()];
-        let walk = |start: u32, first: usize, used: &mut Vec<bool>| {
-            let mut vs = vec![start];
-            let mut cur = start;
-            let mut e = first;
-            loop {
-                used[e] = true;
-                let next = if edges[e][0] == cur {
-                    edges[e][1]
-                } else {
-                    edges[e][0]
-                };
-                if next == start {
-                    // back at a corner: an open edge from the corner to itself
-                    if is_corner(start) {
-                        vs.push(next);
-                        return (vs, false);
-                    }
-                    return (vs, true);
-                }
-                vs.push(next);
-                if is_corner(next) {
+    }
+    out
+}
+
+/// Walk `edges` (node pairs) into polylines that end at nodes where
+/// `is_corner` holds, or close on themselves: (nodes in order, closed; a
+/// closed one does not repeat its first node). Open ones come first, from
+/// their corners in node order, then the closed loops; the order depends
+/// only on the edges' order.
+pub fn polylines(edges: &[[u32; 2]], is_corner: &dyn Fn(u32) -> bool) -> Vec<(Vec<u32>, bool)> {
+    let mut adj: HashMap<u32, Vec<(u32, usize)>> = HashMap::new();
+    for (i, e) in edges.iter().enumerate() {
+        adj.entry(e[0]).or_default().push((e[1], i));
+        adj.entry(e[1]).or_default().push((e[0], i));
+    }
+    let mut used = vec![false; edges.len()];
+    let walk = |start: u32, first: usize, used: &mut Vec<bool>| {
+        let mut vs = vec![start];
+        let mut cur = start;
+        let mut e = first;
+        loop {
+            used[e] = true;
+            let next = if edges[e][0] == cur {
+                edges[e][1]
+            } else {
+                edges[e][0]
+            };
+            if next == start {
+                // back at a corner: an open edge from the corner to itself
+                if is_corner(start) {
+                    vs.push(next);
                     return (vs, false);
                 }
-                match adj[&next].iter().find(|(_, i)| !used[*i]) {
-                    Some(&(_, i)) => {
-                        cur = next;
-                        e = i;
-                    }
-                    None => return (vs, false),
-                }
+                return (vs, true);
             }
-        };
-        // open polylines start at corners, in node order
-        let mut corners: Vec<u32> = adj.keys().copied().filter(|&v| is_corner(v)).collect();
-        corners.sort_unstable();
-        for c in corners {
-            let mut starts: Vec<(u32, usize)> = adj[&c].clone();
-            starts.sort_unstable();
-            for (_, i) in starts {
-                if !used[i] {
-                    let (vertices, closed) = walk(c, i, &mut used);
-                    out.push(ModelEdge {
-                        charts: pair,
-                        vertices,
-                        closed,
-                    });
+            vs.push(next);
+            if is_corner(next) {
+                return (vs, false);
+            }
+            match adj[&next].iter().find(|(_, i)| !used[*i]) {
+                Some(&(_, i)) => {
+                    cur = next;
+                    e = i;
                 }
+                None => return (vs, false),
             }
         }
-        // what is left are closed loops without corners
-        for i in 0..edges.len() {
+    };
+    let mut out = Vec::new();
+    // open polylines start at corners, in node order
+    let mut corners: Vec<u32> = adj.keys().copied().filter(|&v| is_corner(v)).collect();
+    corners.sort_unstable();
+    for c in corners {
+        let mut starts: Vec<(u32, usize)> = adj[&c].clone();
+        starts.sort_unstable();
+        for (_, i) in starts {
             if !used[i] {
-                let start = edges[i][0].min(edges[i][1]);
-                let (vertices, closed) = walk(start, i, &mut used);
-                out.push(ModelEdge {
-                    charts: pair,
-                    vertices,
-                    closed,
-                });
+                out.push(walk(c, i, &mut used));
             }
+        }
+    }
+    // what is left are closed loops without corners
+    for i in 0..edges.len() {
+        if !used[i] {
+            let start = edges[i][0].min(edges[i][1]);
+            out.push(walk(start, i, &mut used));
         }
     }
     out

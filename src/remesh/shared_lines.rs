@@ -14,7 +14,7 @@
 
 use std::collections::{BTreeMap, HashMap, HashSet};
 
-use super::lines::{discretise_at_least, Discretisation, ModelEdge};
+use super::lines::{discretise_at_least, polylines, Discretisation, ModelEdge};
 use super::size::SizeField;
 use crate::mesh::topology::EdgeTopology;
 use crate::model::{Model, Point, Tag};
@@ -233,75 +233,34 @@ impl SharedLines {
     }
 }
 
-/// Walk the shared edges into chains between ends: nodes where other than
-/// two shared edges meet, or where the owners of the edges change.
+/// The shared edges as chains between ends: nodes where other than two
+/// shared edges meet, or where the owners of the edges change.
 fn chains(shared: &BTreeMap<[u32; 2], Vec<Owner>>, ends: &mut HashSet<u32>) -> Vec<Chain> {
     let edges: Vec<[u32; 2]> = shared.keys().copied().collect();
-    let mut adj: BTreeMap<u32, Vec<usize>> = BTreeMap::new();
-    for (i, e) in edges.iter().enumerate() {
-        adj.entry(e[0]).or_default().push(i);
-        adj.entry(e[1]).or_default().push(i);
-    }
-    let owners = |i: usize| {
-        let mut o = shared[&edges[i]].clone();
+    let mut at: BTreeMap<u32, Vec<Vec<Owner>>> = BTreeMap::new();
+    for (e, owners) in shared {
+        let mut o = owners.clone();
         o.sort_unstable();
-        o
-    };
-    for (&v, es) in &adj {
-        if es.len() != 2 || owners(es[0]) != owners(es[1]) {
+        at.entry(e[0]).or_default().push(o.clone());
+        at.entry(e[1]).or_default().push(o);
+    }
+    for (&v, os) in &at {
+        if os.len() != 2 || os[0] != os[1] {
             ends.insert(v);
         }
     }
-    let exact = |i: usize| shared[&edges[i]].iter().any(|o| !o.0);
-    let mut used = vec![false; edges.len()];
-    let mut out = Vec::new();
-    let walk = |start: u32, first: usize, used: &mut Vec<bool>| {
-        let mut vs = vec![start];
-        let (mut cur, mut e) = (start, first);
-        loop {
-            used[e] = true;
-            let next = if edges[e][0] == cur {
-                edges[e][1]
-            } else {
-                edges[e][0]
-            };
-            if next == start && !ends.contains(&start) {
-                return (vs, true);
-            }
-            vs.push(next);
-            if ends.contains(&next) {
-                return (vs, false);
-            }
-            match adj[&next].iter().find(|&&i| !used[i]) {
-                Some(&i) => (cur, e) = (next, i),
-                None => return (vs, false),
-            }
-        }
-    };
-    let starts: Vec<u32> = adj.keys().copied().filter(|v| ends.contains(v)).collect();
-    for s in starts {
-        for &i in &adj[&s] {
-            if !used[i] {
-                let (vertices, closed) = walk(s, i, &mut used);
-                out.push(Chain {
-                    vertices,
-                    closed,
-                    exact: exact(i),
-                });
-            }
-        }
-    }
-    for i in 0..edges.len() {
-        if !used[i] {
-            let (vertices, closed) = walk(edges[i][0], i, &mut used);
-            out.push(Chain {
+    polylines(&edges, &|v| ends.contains(&v))
+        .into_iter()
+        .map(|(vertices, closed)| {
+            let (a, b) = (vertices[0], vertices[1]);
+            let exact = shared[&[a.min(b), a.max(b)]].iter().any(|o| !o.0);
+            Chain {
                 vertices,
                 closed,
-                exact: exact(i),
-            });
-        }
-    }
-    out
+                exact,
+            }
+        })
+        .collect()
 }
 
 /// The shared part of one surface's boundary, in its local node numbering:
