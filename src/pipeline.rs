@@ -14,28 +14,8 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
         save_all: model.options.num("Mesh.SaveAll") != 0.0,
         ..FeMesh::default()
     };
-    if dim >= 1 {
-        for c in model.curves.values() {
-            let mut conn = Vec::with_capacity(2 * c.nodes.len());
-            let n = c.nodes.len();
-            let segs = if c.closed { n } else { n.saturating_sub(1) };
-            for i in 0..segs {
-                conn.push(c.nodes[i]);
-                conn.push(c.nodes[(i + 1) % n]);
-            }
-            fe.entities.push(EntityInfo {
-                dim: 1,
-                tag: c.tag,
-                boundary: Vec::new(),
-            });
-            fe.blocks.push(ElementBlock {
-                dim: 1,
-                tag: c.tag,
-                etype: ElementType::Line2,
-                conn,
-            });
-        }
-    }
+    // each compound's boundary edges after the remesh: where its curves now lie
+    let mut remeshed_boundary: std::collections::HashMap<Tag, Vec<[u32; 2]>> = Default::default();
     if dim >= 2 {
         let bounding_curves = |members: &[Tag]| -> Vec<Tag> {
             model
@@ -76,6 +56,10 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
         for c in model.compounds.values() {
             let (parts, report) = remesh::remesh_compound(model, c, &mut fe.nodes, &shared)?;
             fe.remesh_reports.push(report);
+            remeshed_boundary.insert(
+                c.tag,
+                boundary_edges(parts.iter().flat_map(|(_, t)| t.iter())),
+            );
             for (tag, tris) in parts {
                 let members = match c.style {
                     CompoundStyle::NewEntity => c.members.clone(),
@@ -84,6 +68,9 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
                 push_surface(&mut fe, tag, &members, tris);
             }
         }
+    }
+    if dim >= 1 {
+        push_curves(model, &mut fe, &remeshed_boundary);
     }
     if dim >= 3 {
         volume::mesh_volumes(model, &mut fe)?;
@@ -223,4 +210,95 @@ fn warn_coincident_boundaries(model: &Model) {
             p[0], p[1], p[2]
         ));
     }
+}
+
+/// Edges used by one triangle of `tris`.
+fn boundary_edges<'a>(tris: impl Iterator<Item = &'a [u32; 3]>) -> Vec<[u32; 2]> {
+    let mut count: std::collections::HashMap<[u32; 2], (u32, [u32; 2])> = Default::default();
+    for t in tris {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            count.entry([a.min(b), a.max(b)]).or_insert((0, [a, b])).0 += 1;
+        }
+    }
+    let mut out: Vec<[u32; 2]> = count
+        .into_values()
+        .filter(|(n, _)| *n == 1)
+        .map(|(_, e)| e)
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+/// The line elements of every curve, before the surfaces' blocks: a curve
+/// that bounds a remeshed compound runs along the compound's new boundary
+/// edges (`remesh::curves`), any other along its input nodes. A `Compound
+/// Line` is the union of its curves' elements.
+fn push_curves(
+    model: &Model,
+    fe: &mut FeMesh,
+    remeshed_boundary: &std::collections::HashMap<Tag, Vec<[u32; 2]>>,
+) {
+    let diag = crate::mesh::weld::bbox_diagonal(model.nodes.iter());
+    let mut entities = Vec::new();
+    let mut blocks = Vec::new();
+    let mut conns: std::collections::HashMap<Tag, Vec<u32>> = Default::default();
+    for c in model.curves.values() {
+        let remeshed: Vec<&Vec<[u32; 2]>> = c
+            .surfaces
+            .iter()
+            .filter_map(|&s| model.compound_of(s))
+            .filter_map(|k| remeshed_boundary.get(&k.tag))
+            .collect();
+        let conn: Vec<u32> = if remeshed.is_empty() {
+            let n = c.nodes.len();
+            let segs = if c.closed { n } else { n.saturating_sub(1) };
+            (0..segs)
+                .flat_map(|i| [c.nodes[i], c.nodes[(i + 1) % n]])
+                .collect()
+        } else {
+            let poly: Vec<crate::model::Point> =
+                c.nodes.iter().map(|&v| model.nodes[v as usize]).collect();
+            let mut edges: Vec<[u32; 2]> = remeshed.into_iter().flatten().copied().collect();
+            edges.sort_unstable_by_key(|e| [e[0].min(e[1]), e[0].max(e[1])]);
+            edges.dedup_by_key(|e| [e[0].min(e[1]), e[0].max(e[1])]);
+            remesh::curves::curve_on_mesh(&poly, c.closed, &fe.nodes, &edges, 1e-9 * diag)
+                .into_iter()
+                .flatten()
+                .collect()
+        };
+        conns.insert(c.tag, conn.clone());
+        entities.push(EntityInfo {
+            dim: 1,
+            tag: c.tag,
+            boundary: Vec::new(),
+        });
+        blocks.push(ElementBlock {
+            dim: 1,
+            tag: c.tag,
+            etype: ElementType::Line2,
+            conn,
+        });
+    }
+    for (&tag, members) in &model.compound_curves {
+        let conn: Vec<u32> = members
+            .iter()
+            .filter_map(|m| conns.get(m))
+            .flatten()
+            .copied()
+            .collect();
+        entities.push(EntityInfo {
+            dim: 1,
+            tag,
+            boundary: Vec::new(),
+        });
+        blocks.push(ElementBlock {
+            dim: 1,
+            tag,
+            etype: ElementType::Line2,
+            conn,
+        });
+    }
+    fe.entities.splice(0..0, entities);
+    fe.blocks.splice(0..0, blocks);
 }

@@ -825,3 +825,100 @@ fn surfaces_from_two_files_that_meet_without_sharing_nodes_are_named() {
         "{v}"
     );
 }
+
+/// The blocks of an MSH 4.1 file's $Elements: (dim, entity tag, element
+/// type, node tags of each element).
+fn msh41_blocks(text: &str) -> Vec<(i32, i32, i32, Vec<Vec<u64>>)> {
+    let body = text
+        .split("$Elements\n")
+        .nth(1)
+        .unwrap()
+        .split("$EndElements")
+        .next()
+        .unwrap();
+    let mut lines = body.lines().skip(1);
+    let mut out = Vec::new();
+    while let Some(header) = lines.next() {
+        let h: Vec<i64> = header
+            .split_whitespace()
+            .map(|x| x.parse().unwrap())
+            .collect();
+        let elements = (0..h[3])
+            .map(|_| {
+                let l = lines.next().unwrap();
+                l.split_whitespace()
+                    .skip(1)
+                    .map(|x| x.parse().unwrap())
+                    .collect()
+            })
+            .collect();
+        out.push((h[0] as i32, h[1] as i32, h[2] as i32, elements));
+    }
+    out
+}
+
+/// `CreateTopology` makes the tube's two end rings into curves 1 and 2.
+/// After the remesh, their line elements run along the remeshed boundary:
+/// every node is a node of the triangles, each ring is one closed chain
+/// (every node in two elements) of about 2π/δ segments, and a `Compound
+/// Line` over a ring carries the same elements.
+#[test]
+fn curves_of_a_remeshed_compound_follow_its_new_boundary() {
+    let dir = fixture_dir();
+    std::fs::write(
+        dir.path().join("rings.geo"),
+        "Merge \"tube.stl\";\nCreateTopology;\nCompound Surface(100) = {1};\nCompound Line(11) = {1};\n\
+         Physical Surface(1) = {100};\nPhysical Line(2) = {1, 2};\nPhysical Line(3) = {11};\n",
+    )
+    .unwrap();
+    let o = run_cli(
+        &["rings.geo", "-2", "-clscale", "0.3", "-o", "rings.msh"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(dir.path().join("rings.msh")).unwrap();
+    let blocks = msh41_blocks(&text);
+    let tri_nodes: std::collections::HashSet<u64> = blocks
+        .iter()
+        .filter(|b| b.2 == 2)
+        .flat_map(|b| b.3.iter().flatten().copied())
+        .collect();
+    let line = |tag: i32| {
+        blocks
+            .iter()
+            .find(|b| b.0 == 1 && b.1 == tag)
+            .unwrap_or_else(|| panic!("no curve {tag}"))
+            .3
+            .clone()
+    };
+    // the tube: radius 1, length 4, δ = 0.3 × the default 0.1 × diagonal (≈ 4.9)
+    let delta = 0.3 * 0.1 * (2.0f64 * 2.0 + 2.0 * 2.0 + 4.0 * 4.0).sqrt();
+    for tag in [1, 2] {
+        let elements = line(tag);
+        let expected = 2.0 * std::f64::consts::PI / delta;
+        assert!(
+            (elements.len() as f64 - expected).abs() <= 0.25 * expected,
+            "curve {tag}: {} elements, about {expected:.1} expected",
+            elements.len()
+        );
+        let mut uses: std::collections::HashMap<u64, usize> = Default::default();
+        for e in &elements {
+            for v in e {
+                assert!(
+                    tri_nodes.contains(v),
+                    "curve {tag}: node {v} is not a triangle's"
+                );
+                *uses.entry(*v).or_default() += 1;
+            }
+        }
+        assert!(
+            uses.values().all(|&n| n == 2),
+            "curve {tag} is not one closed chain"
+        );
+        // oriented and in order: each element starts where the one before ended
+        for w in elements.windows(2) {
+            assert_eq!(w[0][1], w[1][0], "curve {tag}: {elements:?}");
+        }
+    }
+    assert_eq!(line(11), line(1));
+}

@@ -8,6 +8,7 @@
 
 pub mod adapted_size;
 pub mod atlas;
+pub mod curves;
 pub mod edit_mesh;
 pub mod features;
 pub mod fidelity_refine;
