@@ -336,7 +336,14 @@ pub fn initial_mesh(
         let mut out_tris = Vec::new();
         let mut tri_chart = Vec::new();
         for (c, r) in results.into_iter().enumerate() {
-            let t = r.map_err(|e| format!("chart {c}: {e}"))?;
+            let t = r.map_err(|e| {
+                let shared = if opts.boundary.is_some() && matches!(e, PlanarError::Crossing(_)) {
+                    " (its boundary takes the points of a line shared with a surface remeshed apart, which cannot be refined on one side only; a smaller mesh size puts more points on it)"
+                } else {
+                    ""
+                };
+                format!("chart {c}: {e}{shared}")
+            })?;
             tri_chart.extend(std::iter::repeat_n(c, t.len()));
             out_tris.extend(t);
         }
