@@ -16,6 +16,7 @@ Examples:
   harmesh skull.geo -3                         ... and fill the volumes (writes skull.msh)
   harmesh study.geo -2 -setnumber lc 0.01      set a script parameter (DefineConstant)
   harmesh femur.stl -2 -clmax 2 -format vtk    a bare STL works like Merge \"femur.stl\";
+  harmesh old.msh -2 -o old.stl                so does a bare ASCII MSH (a conversion)
   harmesh stats out.msh --json                 mesh statistics and quality
   harmesh stats in.stl --compare out.msh --png q.png   before/after table and histograms
   harmesh view out.msh -o out.png --view all   a picture, coloured by triangle quality
@@ -213,14 +214,15 @@ fn run_script(a: &RunArgs) -> Result<()> {
 
     let started = std::time::Instant::now();
     let mut ev = Evaluator::new(&settings);
-    let is_stl = file
+    // a bare STL or MSH file acts as `Merge "file";`
+    let is_mesh = file
         .extension()
         .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("stl"));
-    if is_stl {
+        .is_some_and(|e| e.eq_ignore_ascii_case("stl") || e.eq_ignore_ascii_case("msh"));
+    if is_mesh {
         ev.merge_file(file)?;
         if a.dim == Some(3) {
-            // a bare STL with -3: fill each merged surface as its own volume
+            // a bare mesh file with -3: fill each merged surface as its own volume
             ev.add_volume_per_surface();
         }
     } else {
@@ -243,7 +245,13 @@ fn run_script(a: &RunArgs) -> Result<()> {
         None => Format::from_path(&out, ev.model.options.num("Mesh.MshFileVersion"))
             .unwrap_or(Format::Msh41),
     };
-    if same_file(&out, file) {
+    if io::same_file(&out, file)
+        || ev
+            .model
+            .surfaces
+            .values()
+            .any(|s| io::same_file(&out, &s.source))
+    {
         return Err(Error::other(format!(
             "the output {} would overwrite the input",
             out.display()
@@ -335,13 +343,6 @@ fn report_json(
 /// Gmsh's default output name: the input with the extension `.msh`, in the same directory.
 fn default_output(input: &Path) -> PathBuf {
     input.with_extension("msh")
-}
-
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
-    }
 }
 
 #[cfg(test)]

@@ -922,3 +922,101 @@ fn curves_of_a_remeshed_compound_follow_its_new_boundary() {
     }
     assert_eq!(line(11), line(1));
 }
+
+/// `Merge` of an ASCII MSH surface mesh (here harmesh's own output of the
+/// two-region example): one surface per entity with the file's tags and
+/// its shared nodes, so it can be remeshed surface by surface and filled
+/// again; tetrahedra in it are left out with a warning. A bare `.msh`
+/// argument is merged like a bare STL (a conversion). No output may
+/// replace a merged input, by `-o` or by `Save`; a file without triangles
+/// is refused.
+#[test]
+fn msh_files_merge_as_surfaces_and_are_never_overwritten() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let two = dir.path().join("two.msh");
+    let o = run_cli(
+        &[
+            "examples/two_regions/remesh.geo",
+            "-3",
+            "-clscale",
+            "0.3",
+            "-o",
+            two.to_str().unwrap(),
+        ],
+        root,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stats = |file: &str| {
+        let o = run_cli(&["stats", file, "--json"], dir.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_str::<serde_json::Value>(&stdout(&o)).unwrap()
+    };
+    let triangles = stats("two.msh")["triangles"].clone();
+    // a bare .msh: merged and written as it is
+    let o = run_cli(&["two.msh", "-2", "-o", "two.stl"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("tetrahedra left out"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("surface(s) 1, 2, 3"), "{}", stderr(&o));
+    assert_eq!(stats("two.stl")["triangles"], triangles);
+    // remeshed coarser, surface by surface, and filled again
+    std::fs::write(
+        dir.path().join("again.geo"),
+        "Merge \"two.msh\";\nCompound Surface{1};\nCompound Surface{2};\nCompound Surface{3};\n\
+         Surface Loop(1) = {1, 2};\nSurface Loop(2) = {-2, 3};\nVolume(1) = {1};\nVolume(2) = {2};\n",
+    )
+    .unwrap();
+    let o = run_cli(
+        &["again.geo", "-3", "-clscale", "0.6", "-o", "again.msh"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o).matches("tetrahedra, gamma").count(),
+        2,
+        "{}",
+        stderr(&o)
+    );
+    let v = stats("again.msh");
+    assert!(
+        v["triangles"].as_u64().unwrap() < triangles.as_u64().unwrap() / 2,
+        "{v}"
+    );
+    assert_eq!(
+        (&v["components"], &v["boundary_loops"]),
+        (&1.into(), &0.into()),
+        "{v}"
+    );
+    // never over an input
+    let before = std::fs::read(&two).unwrap();
+    let o = run_cli(&["again.geo", "-2", "-o", "two.msh"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("would overwrite the input"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::write(
+        dir.path().join("save.geo"),
+        "Merge \"two.msh\";\nSave \"two.msh\";\n",
+    )
+    .unwrap();
+    let o = run_cli(&["save.geo", "-2", "-o", "other.msh"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("would overwrite a merged input"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read(&two).unwrap(), before);
+    // a mesh without triangles
+    std::fs::write(
+        dir.path().join("empty.msh"),
+        "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n0 0 0 0\n$EndNodes\n$Elements\n0 0 0 0\n$EndElements\n",
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("empty.geo"), "Merge \"empty.msh\";\n").unwrap();
+    let o = run_cli(&["empty.geo", "-2", "-o", "e.msh"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("no triangles"), "{}", stderr(&o));
+}

@@ -133,7 +133,7 @@ impl Evaluator {
 
     /// Treat a bare STL file given on the command line as `Merge "file";`.
     pub fn merge_file(&mut self, path: &Path) -> Result<()> {
-        self.merge_stl(path)
+        self.merge(path)
     }
 
     /// `Surface Loop(t) = {t}; Volume(t) = {t};` for every discrete surface
@@ -184,7 +184,7 @@ impl Evaluator {
             StmtKind::Merge(e) => {
                 let name = self.string(e)?;
                 let path = self.resolve(&name);
-                self.merge_stl(&path).map_err(|err| err.within_statement(sp))?;
+                self.merge(&path).map_err(|err| err.within_statement(sp))?;
             }
             StmtKind::Include(e) => {
                 let name = self.string(e)?;
@@ -322,6 +322,10 @@ impl Evaluator {
                     Error::script(&e.span, format!("cannot tell the format of '{name}'"))
                         .with_hint("use a .msh, .stl or .vtk file name")
                 })?;
+                if self.model.surfaces.values().any(|s| io::same_file(&path, &s.source)) {
+                    return Err(Error::script(&e.span, format!("Save '{name}' would overwrite a merged input"))
+                        .with_hint("save under another name"));
+                }
                 if self.mesh.is_none() {
                     log::info("Save without a mesh: meshing in 2-D first");
                     let mesh = pipeline::mesh_model(&self.model, 2).map_err(|err| err.within_statement(sp))?;
@@ -730,18 +734,24 @@ impl Evaluator {
 
     // ---- model operations --------------------------------------------------
 
-    fn merge_stl(&mut self, path: &Path) -> Result<()> {
+    /// `Merge "file";`: an STL file, or an ASCII MSH file's triangles.
+    fn merge(&mut self, path: &Path) -> Result<()> {
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
             .unwrap_or("")
             .to_ascii_lowercase();
-        if ext != "stl" {
-            return Err(Error::other(format!(
-                "not supported: Merge of '{}' (harmesh merges STL files)",
+        match ext.as_str() {
+            "stl" => self.merge_stl(path),
+            "msh" => self.merge_msh(path),
+            _ => Err(Error::other(format!(
+                "not supported: Merge of '{}' (harmesh merges STL and ASCII MSH files)",
                 path.display()
-            )));
+            ))),
         }
+    }
+
+    fn merge_stl(&mut self, path: &Path) -> Result<()> {
         let (solids, _format) = crate::timing::time("read STL", || io::stl::read_stl(path))?;
         let corners: Vec<Point> = solids
             .iter()
@@ -769,35 +779,8 @@ impl Evaluator {
                 ));
                 continue;
             }
-            let opts = clean::CleanOptions {
-                repair_non_manifold: self.model.options.num("Mesh.RepairNonManifold") != 0.0,
-                min_component_triangles: self
-                    .model
-                    .options
-                    .num("Geometry.MinComponentTriangles")
-                    .max(0.0) as usize,
-            };
-            let (tris, clean_report) =
-                crate::timing::time("clean", || clean::clean(&mut self.model.nodes, tris, opts));
             let tag = self.model.next_surface_tag();
-            let fixes = clean_report.summary();
-            if !fixes.is_empty() {
-                log::warn(&format!(
-                    "Merge '{}', surface {tag}: {fixes}",
-                    path.display()
-                ));
-            }
-            created.push((tag, tris.len()));
-            self.model.surfaces.insert(
-                tag,
-                DiscreteSurface {
-                    tag,
-                    triangles: tris,
-                    source: path.to_path_buf(),
-                    solid_name: solid.name,
-                    clean_report,
-                },
-            );
+            created.push(self.add_merged_surface(path, tag, solid.name, tris));
         }
         log::info(&format!(
             "Merged '{}': {} triangles, {} corners welded into {} nodes, surface(s) {}",
@@ -807,11 +790,108 @@ impl Evaluator {
             welded.nodes.len(),
             created
                 .iter()
-                .map(|(t, _)| t.to_string())
+                .map(|t| t.to_string())
                 .collect::<Vec<_>>()
                 .join(", ")
         ));
         Ok(())
+    }
+
+    /// A MSH file's triangles, one discrete surface per elementary entity,
+    /// with the file's tag where it is free (as Gmsh keeps them); its nodes
+    /// as they are (shared between entities, as the file says). Other
+    /// elements are left out, with a note.
+    fn merge_msh(&mut self, path: &Path) -> Result<()> {
+        let mesh = crate::timing::time("read MSH", || io::msh_read::read_msh(path))?;
+        if mesh.triangles.is_empty() {
+            return Err(Error::input(
+                path,
+                None,
+                "the file has no triangles: harmesh merges surface meshes".to_string(),
+            ));
+        }
+        if !mesh.tetrahedra.is_empty() {
+            log::warn(&format!(
+                "Merge '{}': {} tetrahedra left out (only the triangles are merged)",
+                path.display(),
+                mesh.tetrahedra.len()
+            ));
+        }
+        let base = self.model.nodes.len() as u32;
+        self.model.nodes.extend_from_slice(&mesh.nodes);
+        let mut by_entity: indexmap::IndexMap<i32, Vec<[u32; 3]>> = Default::default();
+        for (t, &e) in mesh.triangles.iter().zip(&mesh.triangle_entity) {
+            by_entity.entry(e).or_default().push(t.map(|v| base + v));
+        }
+        by_entity.sort_keys();
+        let mut created = Vec::new();
+        for (entity, tris) in by_entity {
+            let own = Tag::try_from(entity).ok().filter(|t| {
+                *t > 0
+                    && !self.model.surfaces.contains_key(t)
+                    && !self.model.compounds.contains_key(t)
+            });
+            let tag = own.unwrap_or_else(|| {
+                let t = self.model.next_surface_tag();
+                log::warn(&format!(
+                    "Merge '{}': surface {entity} of the file is taken already; it becomes surface {t}",
+                    path.display()
+                ));
+                t
+            });
+            created.push(self.add_merged_surface(path, tag, format!("entity {entity}"), tris));
+        }
+        log::info(&format!(
+            "Merged '{}': {} triangles on {} nodes, surface(s) {}",
+            path.display(),
+            mesh.triangles.len(),
+            mesh.nodes.len(),
+            created
+                .iter()
+                .map(|t| t.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+        Ok(())
+    }
+
+    /// Clean merged triangles (the repairs `Merge` applies, reported in one
+    /// line) and add them as discrete surface `tag`.
+    fn add_merged_surface(
+        &mut self,
+        path: &Path,
+        tag: Tag,
+        name: String,
+        tris: Vec<[u32; 3]>,
+    ) -> Tag {
+        let opts = clean::CleanOptions {
+            repair_non_manifold: self.model.options.num("Mesh.RepairNonManifold") != 0.0,
+            min_component_triangles: self
+                .model
+                .options
+                .num("Geometry.MinComponentTriangles")
+                .max(0.0) as usize,
+        };
+        let (tris, clean_report) =
+            crate::timing::time("clean", || clean::clean(&mut self.model.nodes, tris, opts));
+        let fixes = clean_report.summary();
+        if !fixes.is_empty() {
+            log::warn(&format!(
+                "Merge '{}', surface {tag}: {fixes}",
+                path.display()
+            ));
+        }
+        self.model.surfaces.insert(
+            tag,
+            DiscreteSurface {
+                tag,
+                triangles: tris,
+                source: path.to_path_buf(),
+                solid_name: name,
+                clean_report,
+            },
+        );
+        tag
     }
 
     /// Boundary loops of the discrete surfaces become discrete curves 1..N

@@ -87,6 +87,15 @@ pub fn write_atomic(
     result.map_err(out_err)
 }
 
+/// Whether two paths name the same existing file (an output must never
+/// replace an input).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
+
 /// Write a mesh in the given format.
 pub fn write_mesh(mesh: &FeMesh, path: &Path, format: Format) -> Result<()> {
     match format {
