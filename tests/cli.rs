@@ -569,6 +569,25 @@ fn a_compound_over_solids_that_share_faces_is_refused_with_a_hint() {
     let o = run_cli(&["two.geo", "-2", "-o", "two.msh"], dir.path());
     assert_eq!(o.status.code(), Some(1));
     let err = stderr(&o);
+    // the same sphere twice: said as such
+    assert!(
+        err.contains("surfaces 1 and 2 are the same 320 triangles"),
+        "{err}"
+    );
+    assert!(err.contains("leave one of them out"), "{err}");
+    assert!(!dir.path().join("two.msh").exists());
+    // two unit boxes side by side, each closed: their common face is in both
+    let (a, _) = harmesh::mesh::shapes::box_surface([0.0; 3], [1.0; 3], 2);
+    let (b, _) = harmesh::mesh::shapes::box_surface([1.0, 0.0, 0.0], [2.0, 1.0, 1.0], 2);
+    let mut nodes = a.nodes.clone();
+    let base = nodes.len() as u32;
+    nodes.extend(b.nodes.iter().copied());
+    let b_tris: Vec<[u32; 3]> = b.triangles.iter().map(|t| t.map(|v| v + base)).collect();
+    let text = harmesh::mesh::shapes::to_multi_solid_ascii(&nodes, &[a.triangles.clone(), b_tris]);
+    std::fs::write(dir.path().join("two.stl"), text).unwrap();
+    let o = run_cli(&["two.geo", "-2", "-o", "two.msh"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
     assert!(err.contains("together they are not a manifold"), "{err}");
     assert!(err.contains("one compound per closed shell"), "{err}");
     assert!(!dir.path().join("two.msh").exists());

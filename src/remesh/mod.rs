@@ -104,6 +104,13 @@ pub fn remesh_compound(
         crate::mesh::topology::EdgeTopology::build(&all)
     });
     if let Some(e) = topo.non_manifold_edges().next() {
+        if let Some((a, b, n)) = same_triangles(model, &compound.members) {
+            return Err(Error::other(format!(
+                "Compound Surface {}: surfaces {a} and {b} are the same {n} triangles (one wall given twice)",
+                compound.tag
+            ))
+            .with_hint(format!("leave one of them out (e.g. Surface {b}): the volumes on both sides can share the other, as Surface Loop(1) = {{..., {a}}}; Surface Loop(2) = {{-{a}, ...}};")));
+        }
         let [p, q] = topo.edges[e].map(|v| nodes[v as usize]);
         return Err(Error::other(format!(
             "Compound Surface {}: its surfaces {:?} meet at {} edge(s) shared by more than two triangles (the first from ({:.6}, {:.6}, {:.6}) to ({:.6}, {:.6}, {:.6})): together they are not a manifold",
@@ -273,4 +280,31 @@ pub fn remesh_compound(
         }
     };
     Ok((parts, report))
+}
+
+/// Two members made of the same triangles (whatever their corner order and
+/// orientation), and how many: (first, second, count).
+fn same_triangles(model: &Model, members: &[Tag]) -> Option<(Tag, Tag, usize)> {
+    let key = |t: Tag| {
+        let mut tris: Vec<[u32; 3]> = model.surfaces[&t]
+            .triangles
+            .iter()
+            .map(|t| {
+                let mut s = *t;
+                s.sort_unstable();
+                s
+            })
+            .collect();
+        tris.sort_unstable();
+        tris
+    };
+    let keys: Vec<(Tag, Vec<[u32; 3]>)> = members.iter().map(|&t| (t, key(t))).collect();
+    for (i, (a, ka)) in keys.iter().enumerate() {
+        for (b, kb) in &keys[i + 1..] {
+            if !ka.is_empty() && ka == kb {
+                return Some((*a, *b, ka.len()));
+            }
+        }
+    }
+    None
 }
