@@ -77,7 +77,10 @@ pub fn warn_unshared_boundaries(model: &Model, shared: &remesh::shared_lines::Sh
 /// once per pair, with a place and the remedy; nothing is changed.
 pub fn warn_coincident_boundaries(model: &Model) {
     use std::collections::{BTreeMap, HashMap};
-    if model.surfaces.len() < 2 {
+    // one file's solids are welded together on Merge: only surfaces from
+    // different files can meet without sharing nodes
+    let first = model.surfaces.values().next().map(|s| &s.source);
+    if model.surfaces.values().all(|s| Some(&s.source) == first) {
         return;
     }
     // (surface, node) for every node on a surface's boundary

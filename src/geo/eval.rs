@@ -788,11 +788,7 @@ impl Evaluator {
             corners.len() / 3,
             corners.len(),
             welded.nodes.len(),
-            created
-                .iter()
-                .map(|t| t.to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
+            join_tags(&created)
         ));
         Ok(())
     }
@@ -846,11 +842,7 @@ impl Evaluator {
             path.display(),
             mesh.triangles.len(),
             mesh.nodes.len(),
-            created
-                .iter()
-                .map(|t| t.to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
+            join_tags(&created)
         ));
         Ok(())
     }
@@ -1430,4 +1422,12 @@ fn check_math_eval(f: &str, value: &Expr) -> Result<()> {
     super::matheval::MathEval::compile(f)
         .map(|_| ())
         .map_err(relocate)
+}
+
+/// Tags as "1, 2, 3".
+fn join_tags(tags: &[Tag]) -> String {
+    tags.iter()
+        .map(|t| t.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
