@@ -56,8 +56,11 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
         for c in model.compounds.values() {
             let (parts, report) = remesh::remesh_compound(model, c, &mut fe.nodes, &shared)?;
             fe.remesh_reports.push(report);
-            let all: Vec<[u32; 3]> = parts.iter().flat_map(|(_, t)| t.iter().copied()).collect();
-            remeshed_boundary.insert(c.tag, boundary_edges(&all));
+            if !model.curves.is_empty() {
+                let all: Vec<[u32; 3]> =
+                    parts.iter().flat_map(|(_, t)| t.iter().copied()).collect();
+                remeshed_boundary.insert(c.tag, boundary_edges(&all));
+            }
             for (tag, tris) in parts {
                 let members = match c.style {
                     CompoundStyle::NewEntity => c.members.clone(),
