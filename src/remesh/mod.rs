@@ -218,6 +218,16 @@ pub fn remesh_compound(
         )));
     }
     let r = &out.report;
+    if let Some(p) = r.unshared_corners.first() {
+        log::warn(&format!(
+            "Compound Surface {}: {} chart corner(s) on lines shared with surfaces remeshed apart found no point of those lines near them to take, the first at ({:.6}, {:.6}, {:.6}): the meshes are not conforming there (a smaller mesh size puts more points on the lines)",
+            compound.tag,
+            r.unshared_corners.len(),
+            p[0],
+            p[1],
+            p[2]
+        ));
+    }
     if r.features_ignored {
         log::info(&format!(
             "Compound Surface {}: sharp edges are everywhere at this size (a staircase, not creases): no feature lines kept",

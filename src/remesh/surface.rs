@@ -74,6 +74,9 @@ pub struct RemeshReport {
     /// Faces of the result that still cross another (0 unless the input is
     /// thinner than the mesh size somewhere and `untangle` could not help).
     pub crossing_faces: usize,
+    /// Chart corners on a shared line with no point of it near them to take
+    /// (`shared_corners`): there the two sides' meshes do not conform.
+    pub unshared_corners: Vec<Point>,
     pub seconds_features: f64,
     pub seconds_atlas: f64,
     /// The atlas's own split of its time, summed over threads.
@@ -376,6 +379,7 @@ pub fn initial_mesh(
         resolve_shared_diagonals(&mut out_tris, &tri_chart)
             .map_err(|e| format!("charts overlap after stitching ({e}); try another mesh size"))?;
         report.line_points = lines.points.len();
+        report.unshared_corners = lines.unshared_corners.clone();
         report.initial_triangles = out_tris.len();
         report.seconds_planar = clock.elapsed().as_secs_f64();
         let mut points = lines.points;
@@ -466,6 +470,8 @@ struct Lines {
     locked: Vec<bool>,
     ids: Vec<Vec<u32>>,
     disc: Vec<Discretisation>,
+    /// See `RemeshReport::unshared_corners`.
+    unshared_corners: Vec<Point>,
 }
 
 /// `refine[e]`: 1, 2, 4 = that many times N segments; 0 = every input node.
@@ -483,6 +489,7 @@ fn build_lines(
         locked: Vec::new(),
         ids: Vec::with_capacity(edges.len()),
         disc: Vec::with_capacity(edges.len()),
+        unshared_corners: Vec::new(),
     };
     let ends = |e: &ModelEdge| {
         let (a, b) = (e.vertices[0], *e.vertices.last().expect("edge vertices"));
@@ -515,9 +522,10 @@ fn build_lines(
             k => discretise_at_least(edge, nodes, &Scaled(size, 1.0 / k as f64), min_segments),
         });
     }
-    let corner_at = boundary.map_or_else(HashMap::new, |b| {
+    let (corner_at, unshared) = boundary.map_or_else(Default::default, |b| {
         shared_corners(edges, &prescribed, &mut discs, b, nodes)
     });
+    lines.unshared_corners = unshared;
     let mut corner: HashMap<u32, u32> = HashMap::new();
     for ((e, edge), d) in edges.iter().enumerate().zip(discs) {
         let on_boundary = edge.charts.1.is_none() || is_feature[e];
@@ -579,62 +587,58 @@ fn shared_corners(
     discs: &mut [Discretisation],
     boundary: &BoundaryPoints,
     nodes: &[Point],
-) -> HashMap<u32, Point> {
-    let mut at: HashMap<u32, Point> = HashMap::new();
+) -> (HashMap<u32, Point>, Vec<Point>) {
+    // the open shared pieces by their end nodes: (piece, index of the inner
+    // point next to that end)
+    // (and the corners in the order the pieces name them)
+    let mut ending_at: HashMap<u32, Vec<(usize, bool)>> = HashMap::new();
+    let mut corners: Vec<u32> = Vec::new();
     for (e, edge) in edges.iter().enumerate() {
-        if !prescribed[e] || edge.closed {
-            continue;
-        }
-        for v in [
-            edge.vertices[0],
-            *edge.vertices.last().expect("edge vertices"),
-        ] {
-            if at.contains_key(&v) {
-                continue;
-            }
-            if boundary.at_node.contains(&v) {
-                at.insert(v, nodes[v as usize]);
-                continue;
-            }
-            // the nearest inner point of a shared piece ending at v
-            let mut best: Option<(f64, usize, usize)> = None;
-            for (f, other) in edges.iter().enumerate() {
-                if !prescribed[f] || other.closed || discs[f].points.len() < 3 {
-                    continue;
+        if prescribed[e] && !edge.closed {
+            let ends = [
+                edge.vertices[0],
+                *edge.vertices.last().expect("edge vertices"),
+            ];
+            for (v, at_start) in ends.into_iter().zip([true, false]) {
+                let pieces = ending_at.entry(v).or_default();
+                if pieces.is_empty() {
+                    corners.push(v);
                 }
-                let n = discs[f].points.len();
-                let mut ks = Vec::new();
-                if other.vertices[0] == v {
-                    ks.push(1);
-                }
-                if *other.vertices.last().expect("edge vertices") == v {
-                    ks.push(n - 2);
-                }
-                for k in ks {
-                    let d = dist(discs[f].points[k], nodes[v as usize]);
-                    if best.is_none_or(|b| d < b.0) {
-                        best = Some((d, f, k));
-                    }
-                }
-            }
-            match best {
-                Some((_, f, k)) => {
-                    let d = &mut discs[f];
-                    at.insert(v, d.points.remove(k));
-                    d.location.remove(k);
-                    d.segments -= 1;
-                }
-                None => {
-                    let p = nodes[v as usize];
-                    crate::log::warn(&format!(
-                        "a chart corner at ({:.6}, {:.6}, {:.6}) lies on a line shared with a surface remeshed apart, with no point of that line near it to take: the two meshes are not conforming there (a smaller mesh size puts more points on the line)",
-                        p[0], p[1], p[2]
-                    ));
-                }
+                pieces.push((e, at_start));
             }
         }
     }
-    at
+    let mut at: HashMap<u32, Point> = HashMap::new();
+    let mut unshared = Vec::new();
+    for v in corners {
+        if boundary.at_node.contains(&v) {
+            at.insert(v, nodes[v as usize]);
+            continue;
+        }
+        // the nearest inner point of a shared piece ending at v
+        let mut best: Option<(f64, usize, usize)> = None;
+        for &(f, at_start) in &ending_at[&v] {
+            let n = discs[f].points.len();
+            if n < 3 {
+                continue;
+            }
+            let k = if at_start { 1 } else { n - 2 };
+            let d = dist(discs[f].points[k], nodes[v as usize]);
+            if best.is_none_or(|b| d < b.0) {
+                best = Some((d, f, k));
+            }
+        }
+        match best {
+            Some((_, f, k)) => {
+                let d = &mut discs[f];
+                at.insert(v, d.points.remove(k));
+                d.location.remove(k);
+                d.segments -= 1;
+            }
+            None => unshared.push(nodes[v as usize]),
+        }
+    }
+    (at, unshared)
 }
 
 /// A size field scaled by a constant.
