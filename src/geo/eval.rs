@@ -815,11 +815,10 @@ impl Evaluator {
         }
         let base = self.model.nodes.len() as u32;
         self.model.nodes.extend_from_slice(&mesh.nodes);
-        let mut by_entity: indexmap::IndexMap<i32, Vec<[u32; 3]>> = Default::default();
+        let mut by_entity: std::collections::BTreeMap<i32, Vec<[u32; 3]>> = Default::default();
         for (t, &e) in mesh.triangles.iter().zip(&mesh.triangle_entity) {
             by_entity.entry(e).or_default().push(t.map(|v| base + v));
         }
-        by_entity.sort_keys();
         let mut created = Vec::new();
         for (entity, tris) in by_entity {
             let own = Tag::try_from(entity).ok().filter(|t| {
