@@ -252,6 +252,30 @@ impl EditMesh {
         Some(m)
     }
 
+    /// The three faces a split of face f at a new vertex `m` would create:
+    /// (a, b, m), (b, c, m), (c, a, m), in f's orientation.
+    pub fn split_face_result(&self, f: u32, m: u32) -> [[u32; 3]; 3] {
+        let [a, b, c] = self.tris[f as usize];
+        [[a, b, m], [b, c, m], [c, a, m]]
+    }
+
+    /// Split face f into three at p; returns the new vertex.
+    pub fn split_face(&mut self, f: u32, p: Point) -> Option<u32> {
+        if !self.alive[f as usize] {
+            return None;
+        }
+        let m = self.points.len() as u32;
+        let new = self.split_face_result(f, m);
+        self.points.push(p);
+        self.vfaces.push(Vec::new());
+        self.locked.push(false);
+        self.kill_face(f);
+        for t in new {
+            self.add_face(t);
+        }
+        Some(m)
+    }
+
     /// Whether collapsing edge ab keeps the surface a manifold: the common
     /// neighbours of a and b are exactly the apexes of the edge's faces.
     pub fn link_condition(&self, a: u32, b: u32) -> bool {
@@ -385,6 +409,25 @@ mod tests {
         let (pts, tris, _) = m.compact();
         assert_eq!(tris.len(), s.triangles.len());
         assert_eq!(pts.len(), n);
+        assert_eq!(genus(&m), 0.0);
+        let topo = EdgeTopology::build(&tris);
+        assert_eq!(topo.boundary_edges().count(), 0);
+        assert_eq!(crate::mesh::topology::inconsistent_edges(&tris, &topo), 0);
+    }
+
+    #[test]
+    fn a_face_split_in_three_keeps_a_closed_oriented_sphere() {
+        let s = shapes::icosphere(1.0, 1);
+        let n = s.nodes.len();
+        let mut m = EditMesh::new(s.nodes.clone(), s.triangles.clone(), vec![false; n]);
+        let [a, b, c] = m.face_points(3);
+        let g = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
+        let v = m.split_face(3, g).unwrap();
+        assert_eq!(m.neighbours(v).len(), 3);
+        // a dead face is not split again
+        assert!(m.split_face(3, g).is_none());
+        let (pts, tris, _) = m.compact();
+        assert_eq!((pts.len(), tris.len()), (n + 1, s.triangles.len() + 2));
         assert_eq!(genus(&m), 0.0);
         let topo = EdgeTopology::build(&tris);
         assert_eq!(topo.boundary_edges().count(), 0);

@@ -40,7 +40,7 @@ use crate::model::Point;
 /// Where the input stands off by more than this fraction of the Hausdorff
 /// target, the size is lowered to bring it there, so that the judge's
 /// samples between the measured points stay within the target.
-const TOLERANCE: f64 = 0.8;
+pub(crate) const TOLERANCE: f64 = 0.8;
 
 /// A remeshing for fidelity is kept only if its worst triangle stays at
 /// κ ≥ this (or no worse than before, when that was lower already).
@@ -58,7 +58,7 @@ const CLOSEST_TARGET: f64 = 0.2;
 
 /// The distance the input may stand off the mesh where δ is `delta`: the
 /// issue's min(δ/2, half the fidelity size), not below `CLOSEST_TARGET` δ.
-fn hausdorff_target(delta: f64, fidelity_size: f64) -> f64 {
+pub(crate) fn hausdorff_target(delta: f64, fidelity_size: f64) -> f64 {
     (0.5 * delta.min(fidelity_size)).max(CLOSEST_TARGET * delta)
 }
 
@@ -186,35 +186,40 @@ pub fn far_input(
         .filter_map(|(v, &p)| miss(p).map(|(r, h)| (r, vec![(v as u32, h)])));
     let between = input_tris.par_iter().filter_map(|t| {
         let [a, b, c] = t.map(|v| input[v as usize]);
-        let longest = dist(a, b).max(dist(b, c)).max(dist(c, a));
         let spacing = hausdorff_target(requested.size(a), fidelity_size);
-        // a lattice over the triangle, about `spacing` apart (at least its
-        // edge midpoints): a large input triangle has room for a crest
-        let k = ((longest / spacing).ceil() as usize).clamp(2, MAX_LATTICE);
         let mut worst: Option<(f64, Vec<(u32, f64)>)> = None;
-        let mut test = |p: Point| {
+        lattice(a, b, c, spacing, |p| {
             if let Some((r, h)) = miss(p) {
                 let w = worst.get_or_insert_with(|| (0.0, Vec::new()));
                 w.0 = w.0.max(r);
                 w.1.extend(t.iter().map(|&v| (v, h)));
             }
-        };
-        test([0, 1, 2].map(|i| (a[i] + b[i] + c[i]) / 3.0));
-        for i in 0..=k {
-            for j in 0..=k - i {
-                if i == k || j == k || i + j == 0 {
-                    continue; // the corners are measured as nodes
-                }
-                let (u, w) = (i as f64 / k as f64, j as f64 / k as f64);
-                test([0, 1, 2].map(|x| a[x] + u * (b[x] - a[x]) + w * (c[x] - a[x])));
-            }
-        }
+        });
         worst
     });
     let misses: Vec<(f64, Vec<(u32, f64)>)> = at_nodes.chain(between).collect();
     FarInput {
         worst: misses.iter().map(|m| m.0).fold(0.0, f64::max),
         wanted: misses.into_iter().flat_map(|m| m.1).collect(),
+    }
+}
+
+/// Visit points of the input triangle (a, b, c) about `spacing` apart: its
+/// centroid and a lattice of k steps per edge (2 ≤ k ≤ `MAX_LATTICE`, so at
+/// least the edge midpoints), not its corners (those are the input's nodes,
+/// measured apart). A large input triangle has room for a crest.
+pub(crate) fn lattice(a: Point, b: Point, c: Point, spacing: f64, mut visit: impl FnMut(Point)) {
+    let longest = dist(a, b).max(dist(b, c)).max(dist(c, a));
+    let k = ((longest / spacing).ceil() as usize).clamp(2, MAX_LATTICE);
+    visit([0, 1, 2].map(|i| (a[i] + b[i] + c[i]) / 3.0));
+    for i in 0..=k {
+        for j in 0..=k - i {
+            if i == k || j == k || i + j == 0 {
+                continue;
+            }
+            let (u, w) = (i as f64 / k as f64, j as f64 / k as f64);
+            visit([0, 1, 2].map(|x| a[x] + u * (b[x] - a[x]) + w * (c[x] - a[x])));
+        }
     }
 }
 
@@ -231,9 +236,48 @@ mod tests {
         shapes::grooved_sphere(0.35, 0.07)
     }
 
+    /// Remeshed without the optimiser's last insertions, which would
+    /// follow the groove by themselves (`insertion_alone_follows_the_groove`).
     fn remesh_shape(s: &shapes::Shape, f: &dyn SizeField) -> Result<Remeshed> {
-        let opts = RemeshOptions::default();
+        let opts = RemeshOptions {
+            fidelity_insert: false,
+            ..RemeshOptions::default()
+        };
         Ok(remesh_surface(&s.nodes, &s.triangles, f, &opts, &|_| {}).unwrap())
+    }
+
+    #[test]
+    fn insertion_alone_follows_the_groove() {
+        let s = grooved_sphere();
+        let delta = Uniform(0.4);
+        let with = remesh_surface(
+            &s.nodes,
+            &s.triangles,
+            &delta,
+            &RemeshOptions::default(),
+            &|_| {},
+        )
+        .unwrap();
+        let without = remesh_shape(&s, &delta).unwrap();
+        let miss = |m: &Remeshed| {
+            far_input(
+                &s.nodes,
+                &s.triangles,
+                &delta,
+                &delta,
+                f64::INFINITY,
+                &m.points,
+                &m.tris,
+            )
+            .worst
+        };
+        let (before, after) = (miss(&without), miss(&with));
+        assert!(before > 1.0, "the mesh follows the groove anyway: {before}");
+        assert!(after <= 1.0, "still {after} x the target");
+        let kmin = crate::mesh::quality::triangle_kappas(&with.points, &with.tris)
+            .into_iter()
+            .fold(1.0, f64::min);
+        assert!(kmin >= 0.65, "kappa min {kmin}");
     }
 
     /// The shape as the input of `refine`, with a fidelity size that does

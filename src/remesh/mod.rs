@@ -146,7 +146,7 @@ pub fn remesh_compound(
             .map(|d| format!("{d:.6}"))
             .unwrap_or_else(|| "from the background field".into())
     ));
-    let opts = RemeshOptions {
+    let mut opts = RemeshOptions {
         atlas: AtlasOptions {
             max_aspect_ratio: model.options.num("Mesh.RemeshMaxAspectRatio"),
             ..AtlasOptions::default()
@@ -155,6 +155,7 @@ pub fn remesh_compound(
         optimise: std::env::var_os("HARMESH_NO_OPTIMISE").is_none(),
         feature_angle: feature_angle(model),
         boundary: boundary.as_ref(),
+        requested: Some(size.as_ref()),
         ..RemeshOptions::default()
     };
     let chordal = model.options.num("Mesh.RemeshChordalError");
@@ -176,6 +177,8 @@ pub fn remesh_compound(
         ));
         adapted
     });
+    // as the fidelity passes: not where the size may not go down
+    opts.fidelity_insert = adapted.as_ref().is_some_and(|a| a.can_shrink());
     // a spinner on stderr, drawn only when stderr is a terminal
     let bar = indicatif::ProgressBar::new_spinner();
     bar.enable_steady_tick(std::time::Duration::from_millis(120));

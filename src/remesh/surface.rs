@@ -28,7 +28,7 @@ use crate::mesh::grid::cell_size;
 use crate::mesh::vec3::{cross, dist, dot, sub};
 use crate::model::Point;
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub struct RemeshOptions<'a> {
     pub atlas: AtlasOptions,
     /// Rounds of split/collapse/flip/relax.
@@ -41,6 +41,13 @@ pub struct RemeshOptions<'a> {
     /// Points the boundary must take where it is shared with a surface
     /// remeshed apart (`shared_lines.rs`); None: all its own.
     pub boundary: Option<&'a BoundaryPoints>,
+    /// δ as asked, before curvature, thickness and fidelity refinement: the
+    /// Hausdorff target of the last fidelity step is measured against it.
+    /// None: the size field the surface is remeshed with.
+    pub requested: Option<&'a dyn SizeField>,
+    /// End with `Optimiser::insert_far_input` (off where the size may not
+    /// go below δ: `Mesh.MeshSizeMin` at δ asks for a uniform mesh).
+    pub fidelity_insert: bool,
 }
 
 impl Default for RemeshOptions<'_> {
@@ -51,6 +58,8 @@ impl Default for RemeshOptions<'_> {
             optimise: true,
             feature_angle: None,
             boundary: None,
+            requested: None,
+            fidelity_insert: true,
         }
     }
 }
@@ -160,6 +169,14 @@ pub fn remesh_surface(
                 break;
             }
             opt.improve_quality();
+        }
+        // what the snaps and splits could not reach becomes a node
+        if opts.fidelity_insert {
+            let requested = opts.requested.unwrap_or(size);
+            let fidelity = opt.fidelity_size;
+            opt.insert_far_input(nodes, tris, &|p| {
+                super::fidelity_refine::hausdorff_target(requested.size(p), fidelity)
+            });
         }
         let crossing = opt.untangle(UNTANGLE_ROUNDS);
         if let Some(&f) = crossing.first() {

@@ -18,6 +18,8 @@ use crate::mesh::vec3::{cross, dist, dot, norm, sub};
 use crate::model::Point;
 use rayon::prelude::*;
 
+mod far_insert;
+
 /// What the optimiser did, for the report.
 #[derive(Debug, Clone, Default)]
 pub struct OptStats {
@@ -327,6 +329,17 @@ impl<'a> Optimiser<'a> {
     /// hold a flat tetrahedron on its two faces (the liver's γ 0.086, at a
     /// wedge of 6.5°).
     fn folds_sharply(&self, new: &[[u32; 3]], old: &[u32], pos: impl Fn(u32) -> Point) -> bool {
+        self.folds_sharper_than(SHARP_WEDGE_COS, new, old, pos)
+    }
+
+    /// `folds_sharply` at a wedge whose normals' cosine is below `limit`.
+    fn folds_sharper_than(
+        &self,
+        limit: f64,
+        new: &[[u32; 3]],
+        old: &[u32],
+        pos: impl Fn(u32) -> Point,
+    ) -> bool {
         let normal = |t: [u32; 3]| {
             let [x, y, z] = t.map(&pos);
             cross(sub(y, x), sub(z, x))
@@ -346,7 +359,7 @@ impl<'a> Optimiser<'a> {
                             .find(|f| !old.contains(f))
                             .map(|f| normal(self.mesh.tris[f as usize]))
                     });
-                beside.is_some_and(|n| normal_cos(normal(t), n) < SHARP_WEDGE_COS)
+                beside.is_some_and(|n| normal_cos(normal(t), n) < limit)
             })
         })
     }

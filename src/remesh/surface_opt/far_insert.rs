@@ -1,0 +1,390 @@
+//! The optimiser's last fidelity step: input points that the finished mesh
+//! still misses by more than the Hausdorff target become nodes of it.
+//!
+//! Why: `snap_to_far_input` moves a nearby node onto a far input node, which
+//! its star allows only while the miss is small (κ ≥ 0.7 after the move);
+//! the fidelity passes (`fidelity_refine.rs`) remesh from scratch with a
+//! smaller size, which moves every node and can miss elsewhere. What is left
+//! are spikes and pits of the input narrower than δ: a voxel column of a
+//! marching-cubes liver standing 0.65 δ above its neighbours, the bottom of
+//! a crevice between two folds of an intestine. An insertion changes only
+//! the faces over the miss: the mesh face nearest to the far point (or one
+//! of its edges) is split at the point itself, which lies on the input. From
+//! a face of size δ, three faces to a point 0.3–0.7 δ above or below it keep
+//! κ ≈ 0.7–0.98: the spike is followed by a pyramid instead of cut off.
+//!
+//! The split is the best (by worst κ) of: each face around the nearest one
+//! split in three at the point, each of their interior edges split in two
+//! there (where the point stands off beside a corner or an edge of the
+//! nearest face, a neighbour lies under it). It is kept only when its faces
+//! keep κ ≥ `INSERT_MIN_KAPPA`, have input facing their way under their
+//! centroids and stay within the target of the input at the midpoints of
+//! their new edges, and meet their neighbours at no wedge sharper than 40°;
+//! and only when the point lies on input that faces the way the nearest
+//! face does (not on the other face of a wall thinner than the miss).
+//!
+//! Each round measures again on the mesh as it is and inserts farthest
+//! first, at most once around a node. Rounds only add nodes, so they stop.
+//!
+//! Input: the input's nodes and triangles, the target distance at a point.
+//! Output: the mesh with the new nodes (tethered to their points); the count.
+
+use rayon::prelude::*;
+
+use super::{Optimiser, TETHER};
+use crate::mesh::grid::cell_size;
+use crate::mesh::vec3::{cross, sub};
+use crate::model::Point;
+use crate::remesh::edit_mesh::min_kappa;
+use crate::remesh::fidelity_refine::{lattice, TOLERANCE};
+use crate::remesh::project::SurfaceProjector;
+
+/// The new faces of an insertion keep at least this κ (the target is
+/// 0.65; the margin is for the moves that follow).
+const INSERT_MIN_KAPPA: f64 = 0.7;
+
+/// New faces meet their neighbours at no wedge sharper than 40° (the
+/// cosine of the angle between their normals): the walls of a crevice
+/// narrower than δ meet at its bottom at less than the optimiser's 60°
+/// (`SHARP_WEDGE_COS`), and a wedge of 40° still leaves TetGen room for
+/// tetrahedra of γ above 0.25.
+const INSERT_WEDGE_COS: f64 = -0.766;
+
+/// At most this many rounds of measuring and inserting.
+const INSERT_ROUNDS: usize = 6;
+
+/// A far point is taken to lie on the input triangle found for it when it is
+/// within this fraction of the target of it.
+const ON_INPUT: f64 = 1e-6;
+
+/// Where a new node goes in: a face split in three, or an edge in two.
+#[derive(Clone, Copy)]
+enum Split {
+    Face(u32),
+    Edge(u32, u32),
+}
+
+/// An input point the mesh misses: how many targets away, where, and the
+/// live mesh face nearest to it.
+struct Miss {
+    ratio: f64,
+    point: Point,
+    face: u32,
+}
+
+impl Optimiser<'_> {
+    /// Insert the input points (nodes of `input`, and a lattice over
+    /// `input_tris`) that stand off the mesh by more than `TOLERANCE` ×
+    /// `target(p)` as nodes, round after round until none is left or none
+    /// can be inserted. Returns the nodes added.
+    pub fn insert_far_input(
+        &mut self,
+        input: &[Point],
+        input_tris: &[[u32; 3]],
+        target: &(dyn Fn(Point) -> f64 + Sync),
+    ) -> usize {
+        let mut total = 0;
+        for _ in 0..INSERT_ROUNDS {
+            let misses = self.misses(input, input_tris, target);
+            let (count, worst) = (misses.len(), misses.first().map_or(0.0, |m| m.ratio));
+            let mut n = 0;
+            // nodes whose faces changed this round: a miss near them is
+            // measured again in the next (two input triangles that share
+            // an edge both find the same far point on it)
+            let mut touched = vec![false; self.mesh.points.len()];
+            for miss in misses {
+                let corners = self.mesh.tris[miss.face as usize];
+                if corners.iter().any(|&v| touched[v as usize]) {
+                    continue;
+                }
+                if let Some(ring) = self.insert_at(&miss, target) {
+                    touched.resize(self.mesh.points.len(), false);
+                    for v in ring {
+                        touched[v as usize] = true;
+                    }
+                    n += 1;
+                }
+            }
+            total += n;
+            crate::log::debug(&format!(
+                "fidelity insertion: {} missed point(s), the worst {:.2} x the target; {n} inserted",
+                count, worst
+            ));
+            if n == 0 {
+                break;
+            }
+        }
+        self.stats.splits += total;
+        total
+    }
+
+    /// The input points farther than `TOLERANCE` × the target from the
+    /// mesh, farthest first (on each input triangle only its farthest).
+    fn misses(
+        &self,
+        input: &[Point],
+        input_tris: &[[u32; 3]],
+        target: &(dyn Fn(Point) -> f64 + Sync),
+    ) -> Vec<Miss> {
+        let faces: Vec<u32> = (0..self.mesh.tris.len() as u32)
+            .filter(|&f| self.mesh.alive[f as usize])
+            .collect();
+        let tris: Vec<[u32; 3]> = faces.iter().map(|&f| self.mesh.tris[f as usize]).collect();
+        if tris.is_empty() {
+            return Vec::new();
+        }
+        let points = &self.mesh.points;
+        let proj = SurfaceProjector::new(points, &tris, cell_size(points, &tris, 0.0));
+        let miss = |p: Point| {
+            let t = target(p);
+            if proj.within(p, TOLERANCE * t) {
+                return None;
+            }
+            let foot = proj.project(p, None);
+            (foot.distance > TOLERANCE * t).then(|| Miss {
+                ratio: foot.distance / t,
+                point: p,
+                face: faces[foot.triangle as usize],
+            })
+        };
+        let at_nodes = input.par_iter().filter_map(|&p| miss(p));
+        let between = input_tris.par_iter().filter_map(|t| {
+            let [a, b, c] = t.map(|v| input[v as usize]);
+            let mut worst: Option<Miss> = None;
+            lattice(a, b, c, target(a), |p| {
+                if let Some(m) = miss(p) {
+                    if worst.as_ref().is_none_or(|w| m.ratio > w.ratio) {
+                        worst = Some(m);
+                    }
+                }
+            });
+            worst
+        });
+        let mut all: Vec<Miss> = at_nodes.chain(between).collect();
+        all.sort_by(|a, b| b.ratio.total_cmp(&a.ratio));
+        all
+    }
+
+    /// Put a node at the missed point: the best (by worst κ) of splitting
+    /// there a face around the nearest one, or one of their interior edges.
+    /// Returns the new node's neighbours, or None when nothing was good.
+    fn insert_at(
+        &mut self,
+        miss: &Miss,
+        target: &(dyn Fn(Point) -> f64 + Sync),
+    ) -> Option<Vec<u32>> {
+        let (f, p) = (miss.face, miss.point);
+        // the point must lie on input that faces the way the mesh face does
+        // (not on the far face of a wall thinner than the miss)
+        let foot = self.projector.project(p, Some(self.mesh.face_normal(f)));
+        if foot.distance > ON_INPUT * target(p) {
+            return None;
+        }
+        let n_in = self.projector.normal(foot.triangle);
+        let reach = TOLERANCE * target(p);
+        let m = self.mesh.points.len() as u32;
+        let mut best: Option<(f64, Split)> = None;
+        let mut consider = |q: Option<f64>, how: Split| {
+            if let Some(q) = q.filter(|&q| q >= INSERT_MIN_KAPPA) {
+                if best.is_none_or(|(b, _)| q > b) {
+                    best = Some((q, how));
+                }
+            }
+        };
+        // the faces around the nearest one: where the point stands off
+        // beside a corner or an edge of it, a neighbour lies under it
+        let mut faces: Vec<u32> = self.mesh.tris[f as usize]
+            .iter()
+            .flat_map(|&v| self.mesh.vfaces[v as usize].iter().copied())
+            .collect();
+        faces.sort_unstable();
+        faces.dedup();
+        let mut edges: Vec<[u32; 2]> = Vec::new();
+        for &g in &faces {
+            let new = self.mesh.split_face_result(g, m);
+            consider(
+                self.insertion_kappa(&new, &[g], m, p, reach),
+                Split::Face(g),
+            );
+            let t = self.mesh.tris[g as usize];
+            edges.extend((0..3).map(|k| {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                [a.min(b), a.max(b)]
+            }));
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        for [a, b] in edges {
+            let faces = self.mesh.edge_faces(a, b);
+            if faces.len() != 2 || self.mesh.is_fixed(a, b) {
+                continue; // boundary and feature lines keep their points
+            }
+            let Some(halves) = self.mesh.split_result(a, b, m) else {
+                continue;
+            };
+            let new: Vec<[u32; 3]> = halves.iter().flat_map(|(_, pair)| *pair).collect();
+            consider(
+                self.insertion_kappa(&new, &faces, m, p, reach),
+                Split::Edge(a, b),
+            );
+        }
+        let (_, how) = best?;
+        let added = match how {
+            Split::Face(g) => self.mesh.split_face(g, p),
+            Split::Edge(a, b) => self.mesh.split(a, b, p),
+        };
+        let v = added?;
+        self.input_normals.push(n_in);
+        self.anchors.push(Some((p, TETHER * self.size.size(p))));
+        let mut ring = self.mesh.neighbours(v);
+        ring.push(v);
+        Some(ring)
+    }
+
+    /// The worst κ of faces `new` (replacing `old`, with the new node `m`
+    /// at p), or None when it is below `INSERT_MIN_KAPPA`, or one of them
+    /// meets a neighbour at a wedge sharper than 40°, has no input facing
+    /// its way within `reach` of its centroid (turned over), or stands off
+    /// the input by more than `reach` at the midpoint of an edge to the new
+    /// node (a face from a point beside a crease across to its other side).
+    fn insertion_kappa(
+        &self,
+        new: &[[u32; 3]],
+        old: &[u32],
+        m: u32,
+        p: Point,
+        reach: f64,
+    ) -> Option<f64> {
+        let pos = |v: u32| if v == m { p } else { self.mesh.pos(v) };
+        if self.folds_sharper_than(INSERT_WEDGE_COS, new, old, pos) {
+            return None;
+        }
+        let kappa = min_kappa(new, pos);
+        if kappa < INSERT_MIN_KAPPA {
+            return None; // (the distances cost more than the rest)
+        }
+        let off_input = new.iter().any(|&t| {
+            let [x, y, z] = t.map(pos);
+            let centroid = [0, 1, 2].map(|k| (x[k] + y[k] + z[k]) / 3.0);
+            // input facing the face's way lies under it (a face turned
+            // over finds only the input facing the other way nearby; the
+            // input's normals at the corners are no reference down a
+            // crevice, whose walls stand across them)
+            let normal = cross(sub(y, x), sub(z, x));
+            if self.projector.project(centroid, Some(normal)).distance > reach {
+                return true;
+            }
+            let mids = t
+                .into_iter()
+                .filter(|&v| v != m)
+                .map(|v| [0, 1, 2].map(|k| (p[k] + pos(v)[k]) / 2.0));
+            std::iter::once(centroid)
+                .chain(mids)
+                .any(|q| !self.projector.within(q, reach))
+        });
+        (!off_input).then_some(kappa)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::vec3::dist;
+    use crate::remesh::edit_mesh::EditMesh;
+    use crate::remesh::size::Uniform;
+
+    /// An n × n grid of unit squares in z = 0, each in two triangles, with
+    /// `k` × `k` steps per square: (nodes, triangles).
+    fn grid(n: usize, k: usize) -> (Vec<Point>, Vec<[u32; 3]>) {
+        let m = n * k;
+        let mut nodes = Vec::new();
+        for j in 0..=m {
+            for i in 0..=m {
+                nodes.push([i as f64 / k as f64, j as f64 / k as f64, 0.0]);
+            }
+        }
+        let id = |i: usize, j: usize| (j * (m + 1) + i) as u32;
+        let mut tris = Vec::new();
+        for j in 0..m {
+            for i in 0..m {
+                tris.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                tris.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        (nodes, tris)
+    }
+
+    /// The input: a fine grid (4 steps per unit) with the node at
+    /// (2.75, 2.25) raised to `height` (a spike a quarter of δ wide); the
+    /// mesh: the coarse grid at δ = 1, flat under it. Returns the
+    /// optimiser's mesh after the insertion, how many nodes it added, and
+    /// the worst distance from the input's nodes to it.
+    fn insert_under_spike(height: f64) -> (EditMesh, usize, f64) {
+        let (mut input, input_tris) = grid(4, 4);
+        let spike = input
+            .iter()
+            .position(|p| (p[0] - 2.75).abs() < 1e-12 && (p[1] - 2.25).abs() < 1e-12)
+            .unwrap();
+        input[spike][2] = height;
+        let projector = SurfaceProjector::new(&input, &input_tris, 1.0);
+        let size = Uniform(1.0);
+        let (nodes, tris) = grid(4, 1);
+        // the grid's rim is its boundary
+        let locked = nodes
+            .iter()
+            .map(|p| p[0] == 0.0 || p[1] == 0.0 || p[0] == 4.0 || p[1] == 4.0)
+            .collect();
+        let mut opt = Optimiser::new(EditMesh::new(nodes, tris, locked), &projector, &size);
+        // the target δ/2
+        let added = opt.insert_far_input(&input, &input_tris, &|_| 0.5);
+        let (pts, tris, _) = opt.mesh.compact();
+        let proj = SurfaceProjector::new(&pts, &tris, 1.0);
+        let worst = input
+            .iter()
+            .map(|&p| proj.project(p, None).distance)
+            .fold(0.0, f64::max);
+        (opt.mesh, added, worst)
+    }
+
+    #[test]
+    fn a_spike_narrower_than_delta_becomes_a_node() {
+        let (mesh, added, worst) = insert_under_spike(0.6);
+        assert!(added >= 1, "nothing inserted");
+        // the tip is a node now, and the input within the tolerance
+        assert!(
+            mesh.points
+                .iter()
+                .any(|p| dist(*p, [2.75, 2.25, 0.6]) < 1e-12),
+            "no node on the tip"
+        );
+        assert!(worst <= TOLERANCE * 0.5, "the input stands {worst} off");
+        let kappa = (0..mesh.tris.len() as u32)
+            .filter(|&f| mesh.alive[f as usize])
+            .map(|f| mesh.face_kappa(f))
+            .fold(1.0, f64::min);
+        assert!(kappa >= INSERT_MIN_KAPPA, "kappa min {kappa}");
+    }
+
+    #[test]
+    fn a_pit_narrower_than_delta_becomes_a_node() {
+        let (_, added, worst) = insert_under_spike(-0.6);
+        assert!(added >= 1, "nothing inserted");
+        assert!(worst <= TOLERANCE * 0.5, "the input stands {worst} off");
+    }
+
+    #[test]
+    fn nothing_is_inserted_where_the_mesh_is_within_the_target() {
+        // 0.35 < 0.8 × 0.5
+        let (mesh, added, worst) = insert_under_spike(0.35);
+        assert_eq!(added, 0);
+        assert_eq!(mesh.points.len(), 25);
+        assert!((worst - 0.35).abs() < 1e-12, "{worst}");
+    }
+
+    #[test]
+    fn a_spike_too_tall_for_good_faces_is_left() {
+        // three faces up to 3 δ would be needles: κ below the floor
+        let (mesh, added, _) = insert_under_spike(3.0);
+        assert_eq!((added, mesh.points.len()), (0, 25));
+    }
+}
