@@ -19,7 +19,7 @@
 //! nearest face, a neighbour lies under it). It is kept only when its faces
 //! keep κ ≥ `INSERT_MIN_KAPPA`, have input facing their way under their
 //! centroids and stay within the target of the input at the midpoints of
-//! their new edges, and meet their neighbours at no wedge sharper than 40°;
+//! their new edges, and meet their neighbours at no wedge sharper than 20°;
 //! and only when the point lies on input that faces the way the nearest
 //! face does (not on the other face of a wall thinner than the miss).
 //!
@@ -33,6 +33,7 @@ use rayon::prelude::*;
 
 use super::{Optimiser, TETHER};
 use crate::mesh::grid::cell_size;
+use crate::mesh::intersect::faces_cross;
 use crate::mesh::vec3::{cross, sub};
 use crate::model::Point;
 use crate::remesh::edit_mesh::min_kappa;
@@ -43,12 +44,15 @@ use crate::remesh::project::SurfaceProjector;
 /// 0.65; the margin is for the moves that follow).
 const INSERT_MIN_KAPPA: f64 = 0.7;
 
-/// New faces meet their neighbours at no wedge sharper than 40° (the
+/// New faces meet their neighbours at no wedge sharper than 20° (the
 /// cosine of the angle between their normals): the walls of a crevice
 /// narrower than δ meet at its bottom at less than the optimiser's 60°
-/// (`SHARP_WEDGE_COS`), and a wedge of 40° still leaves TetGen room for
-/// tetrahedra of γ above 0.25.
-const INSERT_WEDGE_COS: f64 = -0.766;
+/// (`SHARP_WEDGE_COS`). Measured: at 40° the ileum's fold stays 0.70 % of
+/// the diagonal off, at 30° 0.51 %, at 20° 0.49 % (the target: 0.5 %). The
+/// cost, at 20°: the liver's tetrahedra γ min 0.302 (0.314 at 40°), the
+/// large intestine's 0.215 (0.343), slivers beside a crevice that the
+/// fidelity passes no longer refine (`scripts/check-volume`).
+const INSERT_WEDGE_COS: f64 = -0.94;
 
 /// At most this many rounds of measuring and inserting.
 const INSERT_ROUNDS: usize = 6;
@@ -199,11 +203,20 @@ impl Optimiser<'_> {
             .collect();
         faces.sort_unstable();
         faces.dedup();
+        // the faces a new one could cross: one ring further
+        let mut near: Vec<u32> = faces
+            .iter()
+            .flat_map(|&g| self.mesh.tris[g as usize])
+            .flat_map(|v| self.mesh.vfaces[v as usize].iter().copied())
+            .collect();
+        near.sort_unstable();
+        near.dedup();
+        let near = &near;
         let mut edges: Vec<[u32; 2]> = Vec::new();
         for &g in &faces {
             let new = self.mesh.split_face_result(g, m);
             consider(
-                self.insertion_kappa(&new, &[g], m, p, reach),
+                self.insertion_kappa(&new, &[g], m, p, reach, near),
                 Split::Face(g),
             );
             let t = self.mesh.tris[g as usize];
@@ -224,7 +237,7 @@ impl Optimiser<'_> {
             };
             let new: Vec<[u32; 3]> = halves.iter().flat_map(|(_, pair)| *pair).collect();
             consider(
-                self.insertion_kappa(&new, &faces, m, p, reach),
+                self.insertion_kappa(&new, &faces, m, p, reach, near),
                 Split::Edge(a, b),
             );
         }
@@ -243,10 +256,13 @@ impl Optimiser<'_> {
 
     /// The worst κ of faces `new` (replacing `old`, with the new node `m`
     /// at p), or None when it is below `INSERT_MIN_KAPPA`, or one of them
-    /// meets a neighbour at a wedge sharper than 40°, has no input facing
+    /// meets a neighbour at a wedge sharper than 20°, has no input facing
     /// its way within `reach` of its centroid (turned over), or stands off
     /// the input by more than `reach` at the midpoint of an edge to the new
     /// node (a face from a point beside a crease across to its other side).
+    /// Also None when one of them crosses a face of `near` (the walls of a
+    /// groove narrower than the faces: the untangling that would follow
+    /// costs more κ than the insertion gains).
     fn insertion_kappa(
         &self,
         new: &[[u32; 3]],
@@ -254,6 +270,7 @@ impl Optimiser<'_> {
         m: u32,
         p: Point,
         reach: f64,
+        near: &[u32],
     ) -> Option<f64> {
         let pos = |v: u32| if v == m { p } else { self.mesh.pos(v) };
         if self.folds_sharper_than(INSERT_WEDGE_COS, new, old, pos) {
@@ -282,7 +299,35 @@ impl Optimiser<'_> {
                 .chain(mids)
                 .any(|q| !self.projector.within(q, reach))
         });
-        (!off_input).then_some(kappa)
+        if off_input || self.crosses_near(new, old, m, p, near) {
+            return None;
+        }
+        Some(kappa)
+    }
+}
+
+impl Optimiser<'_> {
+    /// Whether a face of `new` (with the new node `m` at p) crosses a live
+    /// face of `near` that `new` does not replace.
+    fn crosses_near(&self, new: &[[u32; 3]], old: &[u32], m: u32, p: Point, near: &[u32]) -> bool {
+        let others: Vec<[u32; 3]> = near
+            .iter()
+            .filter(|&&g| self.mesh.alive[g as usize] && !old.contains(&g))
+            .map(|&g| self.mesh.tris[g as usize])
+            .collect();
+        // a local copy of the points involved, with m at p
+        let mut local: Vec<Point> = Vec::new();
+        let mut index = rustc_hash::FxHashMap::default();
+        let mut at = |v: u32| {
+            *index.entry(v).or_insert_with(|| {
+                local.push(if v == m { p } else { self.mesh.pos(v) });
+                (local.len() - 1) as u32
+            })
+        };
+        let new: Vec<[u32; 3]> = new.iter().map(|t| t.map(&mut at)).collect();
+        let others: Vec<[u32; 3]> = others.iter().map(|t| t.map(&mut at)).collect();
+        new.iter()
+            .any(|&s| others.iter().any(|&t| faces_cross(&local, s, t)))
     }
 }
 
