@@ -313,6 +313,7 @@ fn report_json(
                     "collapses": s.optimiser.collapses,
                     "flips": s.optimiser.flips,
                     "moves": s.optimiser.moves,
+                    "inserted": s.optimiser.inserted,
                 },
                 "seconds": {
                     "features": s.seconds_features,

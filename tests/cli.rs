@@ -652,6 +652,7 @@ fn the_report_counts_fidelity_passes_and_agrees_with_the_mesh() {
             .fold(1.0, f64::min);
         assert!((c["kappa"]["min"].as_f64().unwrap() - kmin).abs() < 1e-9);
         assert!(c["seconds_fidelity"].as_f64().unwrap() >= 0.0);
+        assert!(c["optimiser"]["inserted"].is_u64());
         c["fidelity_passes"].as_u64().unwrap()
     };
     let passes = report("Mesh.RemeshChordalError = 0;\n");

@@ -229,6 +229,26 @@ pub fn torus(major: f64, minor: f64, n_major: usize, n_minor: usize) -> Shape {
     s
 }
 
+/// The square [0, side]² in z = 0 as an n × n grid, each cell in two
+/// triangles, counter-clockwise (normal +z): genus 0, one boundary loop.
+pub fn square_grid(side: f64, n: usize) -> Shape {
+    let mut s = Shape::default();
+    for j in 0..=n {
+        for i in 0..=n {
+            s.nodes
+                .push([side * i as f64 / n as f64, side * j as f64 / n as f64, 0.0]);
+        }
+    }
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    for j in 0..n {
+        for i in 0..n {
+            s.triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            s.triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    s
+}
+
 /// Open cylinder of radius r along z from 0 to `length`: genus 0, two boundary loops.
 pub fn open_cylinder(radius: f64, length: f64, n_around: usize, n_along: usize) -> Shape {
     let mut s = Shape::default();

@@ -322,21 +322,8 @@ mod tests {
 
     /// A triangulated n×n grid of the square [0,1]², counter-clockwise.
     fn square(n: usize) -> (Vec<Point>, Vec<[u32; 3]>) {
-        let mut nodes = Vec::new();
-        for j in 0..=n {
-            for i in 0..=n {
-                nodes.push([i as f64 / n as f64, j as f64 / n as f64, 0.0]);
-            }
-        }
-        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-        let mut tris = Vec::new();
-        for j in 0..n {
-            for i in 0..n {
-                tris.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-                tris.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-            }
-        }
-        (nodes, tris)
+        let s = crate::mesh::shapes::square_grid(1.0, n);
+        (s.nodes, s.triangles)
     }
 
     #[test]

@@ -238,7 +238,7 @@ pub fn remesh_compound(
         ));
     }
     log::info(&format!(
-        "Compound Surface {}: {} charts, {} triangles -> {} triangles ({} nodes); atlas {:.2} s, lines {:.2} s, points {:.2} s, planar {:.2} s, optimisation {:.2} s; fidelity passes {} ({:.2} s)",
+        "Compound Surface {}: {} charts, {} triangles -> {} triangles ({} nodes); atlas {:.2} s, lines {:.2} s, points {:.2} s, planar {:.2} s, optimisation {:.2} s; {} input point(s) inserted; fidelity passes {} ({:.2} s)",
         compound.tag,
         r.charts,
         all.len(),
@@ -249,6 +249,7 @@ pub fn remesh_compound(
         r.seconds_sampling,
         r.seconds_planar,
         r.seconds_optimise,
+        r.optimiser.inserted,
         fidelity_passes,
         seconds_fidelity
     ));

@@ -27,6 +27,8 @@ pub struct OptStats {
     pub collapses: usize,
     pub flips: usize,
     pub moves: usize,
+    /// Input points made nodes by `insert_far_input` (not in `splits`).
+    pub inserted: usize,
 }
 
 pub struct Optimiser<'a> {

@@ -21,7 +21,8 @@
 //! centroids and stay within the target of the input at the midpoints of
 //! their new edges, and meet their neighbours at no wedge sharper than 20°;
 //! and only when the point lies on input that faces the way the nearest
-//! face does (not on the other face of a wall thinner than the miss).
+//! face does (not on the other face of a wall thinner than the miss) and
+//! no node lies within `MIN_GAP` × the local size of it.
 //!
 //! Each round measures again on the mesh as it is and inserts farthest
 //! first, at most once around a node. Rounds only add nodes, so they stop.
@@ -32,9 +33,11 @@
 use rayon::prelude::*;
 
 use super::{Optimiser, TETHER};
-use crate::mesh::grid::cell_size;
+use rustc_hash::FxHashMap;
+
+use crate::mesh::grid::{cell_key, cell_size};
 use crate::mesh::intersect::faces_cross;
-use crate::mesh::vec3::{cross, sub};
+use crate::mesh::vec3::{cross, dist, sub};
 use crate::model::Point;
 use crate::remesh::edit_mesh::min_kappa;
 use crate::remesh::fidelity_refine::{lattice, TOLERANCE};
@@ -48,11 +51,16 @@ const INSERT_MIN_KAPPA: f64 = 0.7;
 /// cosine of the angle between their normals): the walls of a crevice
 /// narrower than δ meet at its bottom at less than the optimiser's 60°
 /// (`SHARP_WEDGE_COS`). Measured: at 40° the ileum's fold stays 0.70 % of
-/// the diagonal off, at 30° 0.51 %, at 20° 0.49 % (the target: 0.5 %). The
-/// cost, at 20°: the liver's tetrahedra γ min 0.302 (0.314 at 40°), the
-/// large intestine's 0.215 (0.343), slivers beside a crevice that the
-/// fidelity passes no longer refine (`scripts/check-volume`).
+/// the diagonal off, at 30° 0.51 %, at 20° 0.49 % (the target: 0.5 %).
+/// The tetrahedra (`scripts/check-volume`): the liver's γ min 0.310, the
+/// large intestine's 0.256 (0.343 before any insertion; 0.215 before
+/// `MIN_GAP`).
 const INSERT_WEDGE_COS: f64 = -0.94;
+
+/// No node of the mesh may lie within this × the local size of a new one:
+/// two pits pressed into a wall from both sides (the large intestine) would
+/// leave it 0.13 δ thick between them, and TetGen only slivers there (γ 0.215).
+const MIN_GAP: f64 = 0.25;
 
 /// At most this many rounds of measuring and inserting.
 const INSERT_ROUNDS: usize = 6;
@@ -66,6 +74,33 @@ const ON_INPUT: f64 = 1e-6;
 enum Split {
     Face(u32),
     Edge(u32, u32),
+}
+
+/// Mesh nodes binned on a grid, to find those near a point.
+struct NodeGrid {
+    cell: f64,
+    cells: FxHashMap<[i32; 3], Vec<u32>>,
+}
+
+impl NodeGrid {
+    fn add(&mut self, points: &[Point], v: u32) {
+        let key = cell_key(points[v as usize], self.cell);
+        self.cells.entry(key).or_default().push(v);
+    }
+
+    /// Whether a node lies within r (≤ the cell size) of p.
+    fn any_within(&self, points: &[Point], p: Point, r: f64) -> bool {
+        let [x, y, z] = cell_key(p, self.cell);
+        (-1..=1).any(|i| {
+            (-1..=1).any(|j| {
+                (-1..=1).any(|k| {
+                    self.cells
+                        .get(&[x + i, y + j, z + k])
+                        .is_some_and(|list| list.iter().any(|&v| dist(points[v as usize], p) < r))
+                })
+            })
+        })
+    }
 }
 
 /// An input point the mesh misses: how many targets away, where, and the
@@ -96,12 +131,21 @@ impl Optimiser<'_> {
             // measured again in the next (two input triangles that share
             // an edge both find the same far point on it)
             let mut touched = vec![false; self.mesh.points.len()];
+            let mut nodes = self.node_grid();
             for miss in misses {
                 let corners = self.mesh.tris[miss.face as usize];
                 if corners.iter().any(|&v| touched[v as usize]) {
                     continue;
                 }
+                if nodes.any_within(
+                    &self.mesh.points,
+                    miss.point,
+                    MIN_GAP * self.size.size(miss.point),
+                ) {
+                    continue;
+                }
                 if let Some(ring) = self.insert_at(&miss, target) {
+                    nodes.add(&self.mesh.points, (self.mesh.points.len() - 1) as u32);
                     touched.resize(self.mesh.points.len(), false);
                     for v in ring {
                         touched[v as usize] = true;
@@ -118,8 +162,29 @@ impl Optimiser<'_> {
                 break;
             }
         }
-        self.stats.splits += total;
+        self.stats.inserted += total;
         total
+    }
+
+    /// The live nodes binned in cells of `MIN_GAP` × the largest size at
+    /// any of them, so that every node within `MIN_GAP` × the size of a
+    /// point lies in one of the 27 cells around it.
+    fn node_grid(&self) -> NodeGrid {
+        let used: Vec<u32> = (0..self.mesh.points.len() as u32)
+            .filter(|&v| !self.mesh.vfaces[v as usize].is_empty())
+            .collect();
+        let largest = used
+            .par_iter()
+            .map(|&v| self.size.size(self.mesh.pos(v)))
+            .reduce(|| 0.0, f64::max);
+        let mut grid = NodeGrid {
+            cell: (MIN_GAP * largest).max(f64::MIN_POSITIVE),
+            cells: FxHashMap::default(),
+        };
+        for v in used {
+            grid.add(&self.mesh.points, v);
+        }
+        grid
     }
 
     /// The input points farther than `TOLERANCE` × the target from the
@@ -304,9 +369,7 @@ impl Optimiser<'_> {
         }
         Some(kappa)
     }
-}
 
-impl Optimiser<'_> {
     /// Whether a face of `new` (with the new node `m` at p) crosses a live
     /// face of `near` that `new` does not replace.
     fn crosses_near(&self, new: &[[u32; 3]], old: &[u32], m: u32, p: Point, near: &[u32]) -> bool {
@@ -334,29 +397,14 @@ impl Optimiser<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::vec3::dist;
     use crate::remesh::edit_mesh::EditMesh;
     use crate::remesh::size::Uniform;
 
     /// An n × n grid of unit squares in z = 0, each in two triangles, with
     /// `k` × `k` steps per square: (nodes, triangles).
     fn grid(n: usize, k: usize) -> (Vec<Point>, Vec<[u32; 3]>) {
-        let m = n * k;
-        let mut nodes = Vec::new();
-        for j in 0..=m {
-            for i in 0..=m {
-                nodes.push([i as f64 / k as f64, j as f64 / k as f64, 0.0]);
-            }
-        }
-        let id = |i: usize, j: usize| (j * (m + 1) + i) as u32;
-        let mut tris = Vec::new();
-        for j in 0..m {
-            for i in 0..m {
-                tris.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-                tris.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-            }
-        }
-        (nodes, tris)
+        let s = crate::mesh::shapes::square_grid(n as f64, n * k);
+        (s.nodes, s.triangles)
     }
 
     /// The input: a fine grid (4 steps per unit) with the node at
@@ -365,10 +413,16 @@ mod tests {
     /// optimiser's mesh after the insertion, how many nodes it added, and
     /// the worst distance from the input's nodes to it.
     fn insert_under_spike(height: f64) -> (EditMesh, usize, f64) {
-        let (mut input, input_tris) = grid(4, 4);
+        insert_under([2.75, 2.25], 4, height)
+    }
+
+    /// `insert_under_spike` with the spike at `at` on a fine grid of `k`
+    /// steps per unit.
+    fn insert_under(at: [f64; 2], k: usize, height: f64) -> (EditMesh, usize, f64) {
+        let (mut input, input_tris) = grid(4, k);
         let spike = input
             .iter()
-            .position(|p| (p[0] - 2.75).abs() < 1e-12 && (p[1] - 2.25).abs() < 1e-12)
+            .position(|p| (p[0] - at[0]).abs() < 1e-9 && (p[1] - at[1]).abs() < 1e-9)
             .unwrap();
         input[spike][2] = height;
         let projector = SurfaceProjector::new(&input, &input_tris, 1.0);
@@ -389,6 +443,45 @@ mod tests {
             .map(|&p| proj.project(p, None).distance)
             .fold(0.0, f64::max);
         (opt.mesh, added, worst)
+    }
+
+    /// A slab 1 thick (two sheets of the 4 × 4 grid, z = 0 facing down and
+    /// z = 1 facing up), meshed at δ = 1, with a pit 0.45 deep pressed into
+    /// it from each side at (2.75, 2.25): the pits' bottoms are 0.1 apart.
+    /// Returns how many nodes the insertion adds, with the target 0.5.
+    fn pits_from_both_sides() -> usize {
+        let (fine, fine_tris) = grid(4, 4);
+        let (coarse, coarse_tris) = grid(4, 1);
+        let sheets = |nodes: &[Point], tris: &[[u32; 3]], pit: Option<usize>| {
+            let n = nodes.len() as u32;
+            let mut points: Vec<Point> = nodes.to_vec();
+            points.extend(nodes.iter().map(|p| [p[0], p[1], 1.0]));
+            if let Some(v) = pit {
+                points[v][2] = 0.45;
+                points[v + nodes.len()][2] = 0.55;
+            }
+            // the bottom sheet reversed, so that both face out of the slab
+            let mut all: Vec<[u32; 3]> = tris.iter().map(|t| [t[0], t[2], t[1]]).collect();
+            all.extend(tris.iter().map(|t| t.map(|v| v + n)));
+            (points, all)
+        };
+        let pit = fine
+            .iter()
+            .position(|p| (p[0] - 2.75).abs() < 1e-9 && (p[1] - 2.25).abs() < 1e-9);
+        let (input, input_tris) = sheets(&fine, &fine_tris, pit);
+        let (nodes, tris) = sheets(&coarse, &coarse_tris, None);
+        let projector = SurfaceProjector::new(&input, &input_tris, 1.0);
+        let size = Uniform(1.0);
+        let locked = vec![false; nodes.len()];
+        let mut opt = Optimiser::new(EditMesh::new(nodes, tris, locked), &projector, &size);
+        opt.insert_far_input(&input, &input_tris, &|_| 0.5)
+    }
+
+    #[test]
+    fn no_node_goes_next_to_another() {
+        // one pit gets its node; the other's bottom is then 0.1 from it
+        // (within MIN_GAP × δ), and a wall 0.1 thick would be left
+        assert_eq!(pits_from_both_sides(), 1);
     }
 
     #[test]
