@@ -53,7 +53,7 @@ const INSERT_MIN_KAPPA: f64 = 0.7;
 /// (`SHARP_WEDGE_COS`). Measured: at 40° the ileum's fold stays 0.70 % of
 /// the diagonal off, at 30° 0.51 %, at 20° 0.49 % (the target: 0.5 %).
 /// The tetrahedra (`scripts/check-volume`): the liver's γ min 0.310, the
-/// large intestine's 0.256 (0.343 before any insertion; 0.215 before
+/// large intestine's 0.256 (0.335 before any insertion; 0.215 before
 /// `MIN_GAP`).
 const INSERT_WEDGE_COS: f64 = -0.94;
 
