@@ -18,8 +18,9 @@
 //! there (where the point stands off beside a corner or an edge of the
 //! nearest face, a neighbour lies under it). It is kept only when its faces
 //! keep κ ≥ `INSERT_MIN_KAPPA`, have input facing their way under their
-//! centroids and stay within the target of the input at the midpoints of
-//! their new edges, and meet their neighbours at no wedge sharper than 20°;
+//! centroids, stay within the target of the input at the midpoints of
+//! their new edges, cross no face around them, and meet their neighbours at
+//! no wedge sharper than 20°;
 //! and only when the point lies on input that faces the way the nearest
 //! face does (not on the other face of a wall thinner than the miss) and
 //! no node lies within `MIN_GAP` × the local size of it.
