@@ -755,26 +755,31 @@ fn compounds_remeshed_apart_share_their_common_lines() {
     }
 }
 
+/// `harmesh examples/two_regions/remesh.geo -3 -clscale SCALE -o OUT`, run
+/// from the repository.
+fn mesh_two_regions(scale: &str, out: &std::path::Path) -> std::process::Output {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = out.to_str().unwrap();
+    let args = [
+        "examples/two_regions/remesh.geo",
+        "-3",
+        "-clscale",
+        scale,
+        "-o",
+        out,
+    ];
+    run_cli(&args, root)
+}
+
 /// The bundled two-region example: three surfaces remeshed as three
 /// compounds meet node to node on the wall's rim (one component, no
 /// boundary), both volumes are filled, and the physical groups name the
 /// outer shell, the wall and the two regions.
 #[test]
 fn the_two_region_example_meshes_both_regions_with_their_names() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("two.msh");
-    let o = run_cli(
-        &[
-            "examples/two_regions/remesh.geo",
-            "-3",
-            "-clscale",
-            "0.2",
-            "-o",
-            out.to_str().unwrap(),
-        ],
-        root,
-    );
+    let o = mesh_two_regions("0.2", &out);
     assert!(o.status.success(), "{}", stderr(&o));
     let err = stderr(&o);
     assert_eq!(err.matches("tetrahedra, gamma").count(), 2, "{err}");
@@ -787,7 +792,7 @@ fn the_two_region_example_meshes_both_regions_with_their_names() {
     ] {
         assert!(text.contains(name), "{name}");
     }
-    let o = run_cli(&["stats", out.to_str().unwrap(), "--json"], root);
+    let o = run_cli(&["stats", out.to_str().unwrap(), "--json"], dir.path());
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(
         (&v["components"], &v["boundary_loops"]),
@@ -952,20 +957,9 @@ fn curves_of_a_remeshed_compound_follow_its_new_boundary() {
 /// is refused.
 #[test]
 fn msh_files_merge_as_surfaces_and_are_never_overwritten() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = tempfile::tempdir().unwrap();
     let two = dir.path().join("two.msh");
-    let o = run_cli(
-        &[
-            "examples/two_regions/remesh.geo",
-            "-3",
-            "-clscale",
-            "0.3",
-            "-o",
-            two.to_str().unwrap(),
-        ],
-        root,
-    );
+    let o = mesh_two_regions("0.3", &two);
     assert!(o.status.success(), "{}", stderr(&o));
     let stats = |file: &str| {
         let o = run_cli(&["stats", file, "--json"], dir.path());
