@@ -314,6 +314,7 @@ fn report_json(
                     "flips": s.optimiser.flips,
                     "moves": s.optimiser.moves,
                     "inserted": s.optimiser.inserted,
+                    "inserted_repaired": s.optimiser.inserted_repaired,
                 },
                 "seconds": {
                     "features": s.seconds_features,

@@ -622,15 +622,16 @@ fn a_thin_wall_is_meshed_at_its_thickness_unless_the_option_is_off() {
     assert!(bounded > 3.0 * unbounded, "{bounded} against {unbounded}");
 }
 
-/// `--report` counts the fidelity passes: a sphere with a groove narrower
-/// than the default size (0.1 × diagonal) is remeshed again with a smaller
-/// size there, unless `Mesh.RemeshFidelityPasses = 0`; the compound's
+/// `--report` counts the fidelity passes: a sphere with a groove about as
+/// wide as the default size (0.1 × diagonal; a narrower one is followed by
+/// the insertions alone) is remeshed again with a smaller size there,
+/// unless `Mesh.RemeshFidelityPasses = 0`; the compound's
 /// figures agree with the mesh written. The curvature bound is off: it
 /// would refine the groove beforehand.
 #[test]
 fn the_report_counts_fidelity_passes_and_agrees_with_the_mesh() {
     let dir = tempfile::tempdir().unwrap();
-    let s = harmesh::mesh::shapes::grooved_sphere(0.35, 0.07);
+    let s = harmesh::mesh::shapes::grooved_sphere(0.35, 0.15);
     write_shape(&dir.path().join("groove.stl"), &s);
     let report = |extra: &str| {
         let geo = format!("{extra}Merge \"groove.stl\";\nCompound Surface(100) = {{1}};\n");

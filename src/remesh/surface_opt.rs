@@ -29,6 +29,9 @@ pub struct OptStats {
     pub moves: usize,
     /// Input points made nodes by `insert_far_input` (not in `splits`).
     pub inserted: usize,
+    /// Of those, the ones whose faces reached κ ≥ 0.7 only after their
+    /// ring was relaxed and flipped.
+    pub inserted_repaired: usize,
 }
 
 pub struct Optimiser<'a> {
@@ -540,27 +543,29 @@ impl<'a> Optimiser<'a> {
     pub fn flip_quality(&mut self) -> usize {
         let mut n = 0;
         for [a, b] in self.mesh.edges() {
-            let Some((t1, t2, f1, f2)) = self.mesh.flip_result(a, b) else {
-                continue;
-            };
-            // a corner of valence 3 is what `remove_valence_three` takes away
-            let corner = |v: u32| {
-                self.mesh.vfaces[v as usize].len() <= 4 && !self.mesh.is_boundary_vertex(v)
-            };
-            if corner(a) || corner(b) {
-                continue;
-            }
-            let q_old = self.mesh.face_kappa(f1).min(self.mesh.face_kappa(f2));
-            let q_new = min_kappa(&[t1, t2], |v| self.mesh.pos(v));
-            if q_new > q_old + 1e-3
-                && self.flip_is_geometric(t1, t2, f1, f2)
-                && self.mesh.flip(a, b)
-            {
+            if self.try_flip_quality(a, b) {
                 n += 1;
             }
         }
         self.stats.flips += n;
         n
+    }
+
+    /// Flip edge ab when that raises the smaller κ of its two faces (and
+    /// neither end is a corner of valence 3, which `remove_valence_three`
+    /// takes away). Whether it flipped.
+    fn try_flip_quality(&mut self, a: u32, b: u32) -> bool {
+        let Some((t1, t2, f1, f2)) = self.mesh.flip_result(a, b) else {
+            return false;
+        };
+        let corner =
+            |v: u32| self.mesh.vfaces[v as usize].len() <= 4 && !self.mesh.is_boundary_vertex(v);
+        if corner(a) || corner(b) {
+            return false;
+        }
+        let q_old = self.mesh.face_kappa(f1).min(self.mesh.face_kappa(f2));
+        let q_new = min_kappa(&[t1, t2], |v| self.mesh.pos(v));
+        q_new > q_old + 1e-3 && self.flip_is_geometric(t1, t2, f1, f2) && self.mesh.flip(a, b)
     }
 
     /// Star quality of v if it sat at p (where the input's normal is

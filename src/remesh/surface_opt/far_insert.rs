@@ -25,6 +25,15 @@
 //! face does (not on the other face of a wall thinner than the miss) and
 //! no node lies within `MIN_GAP` × the local size of it.
 //!
+//! Where the point lies close to a node or an edge of the mesh, every split
+//! leaves a sliver (κ 0.3–0.7), however good the rest. The best of those
+//! (κ ≥ `REPAIR_MIN_KAPPA`, passing the other checks) is then made and its
+//! ring relaxed along the surface and flipped (`REPAIR_ROUNDS` times): it
+//! is kept when every face around the ring has κ ≥ `INSERT_MIN_KAPPA` and
+//! the new node's faces pass the checks above, and undone otherwise. On the
+//! 2.16 implant script (δ = 2 % of the diagonal, a coarse faceted input),
+//! the last misses were all of this kind.
+//!
 //! Each round measures again on the mesh as it is and inserts farthest
 //! first, at most once around a node. Rounds only add nodes, so they stop.
 //!
@@ -66,6 +75,13 @@ const MIN_GAP: f64 = 0.25;
 /// At most this many rounds of measuring and inserting.
 const INSERT_ROUNDS: usize = 6;
 
+/// A split whose worst new face is below `INSERT_MIN_KAPPA` but at least
+/// this is tried with a repair of its ring (relaxation and flips).
+const REPAIR_MIN_KAPPA: f64 = 0.3;
+
+/// Relaxation and flip sweeps over the ring of a repaired insertion.
+const REPAIR_ROUNDS: usize = 3;
+
 /// A far point is taken to lie on the input triangle found for it when it is
 /// within this fraction of the target of it.
 const ON_INPUT: f64 = 1e-6;
@@ -75,6 +91,20 @@ const ON_INPUT: f64 = 1e-6;
 enum Split {
     Face(u32),
     Edge(u32, u32),
+}
+
+/// What an insertion changed: the nodes whose faces changed (the new one
+/// among them), and whether its ring was repaired (nodes moved).
+struct Inserted {
+    touched: Vec<u32>,
+    repaired: bool,
+}
+
+/// The optimiser's state before a tried insertion, to undo it.
+struct Snapshot {
+    mesh: crate::remesh::edit_mesh::EditMesh,
+    input_normals: Vec<Point>,
+    anchors: Vec<Option<(Point, f64)>>,
 }
 
 /// Mesh nodes binned on a grid, to find those near a point.
@@ -145,10 +175,16 @@ impl Optimiser<'_> {
                 ) {
                     continue;
                 }
-                if let Some(ring) = self.insert_at(&miss, target) {
-                    nodes.add(&self.mesh.points, (self.mesh.points.len() - 1) as u32);
+                if let Some(done) = self.insert_at(&miss, target) {
+                    if done.repaired {
+                        // nodes moved: bin them again
+                        nodes = self.node_grid();
+                        self.stats.inserted_repaired += 1;
+                    } else {
+                        nodes.add(&self.mesh.points, (self.mesh.points.len() - 1) as u32);
+                    }
                     touched.resize(self.mesh.points.len(), false);
-                    for v in ring {
+                    for v in done.touched {
                         touched[v as usize] = true;
                     }
                     n += 1;
@@ -236,13 +272,14 @@ impl Optimiser<'_> {
     }
 
     /// Put a node at the missed point: the best (by worst κ) of splitting
-    /// there a face around the nearest one, or one of their interior edges.
-    /// Returns the new node's neighbours, or None when nothing was good.
+    /// there a face around the nearest one, or one of their interior edges
+    /// (below `INSERT_MIN_KAPPA`, with its ring repaired). None when nothing
+    /// was good.
     fn insert_at(
         &mut self,
         miss: &Miss,
         target: &(dyn Fn(Point) -> f64 + Sync),
-    ) -> Option<Vec<u32>> {
+    ) -> Option<Inserted> {
         let (f, p) = (miss.face, miss.point);
         // the point must lie on input that faces the way the mesh face does
         // (not on the far face of a wall thinner than the miss)
@@ -255,7 +292,7 @@ impl Optimiser<'_> {
         let m = self.mesh.points.len() as u32;
         let mut best: Option<(f64, Split)> = None;
         let mut consider = |q: Option<f64>, how: Split| {
-            if let Some(q) = q.filter(|&q| q >= INSERT_MIN_KAPPA) {
+            if let Some(q) = q {
                 if best.is_none_or(|(b, _)| q > b) {
                     best = Some((q, how));
                 }
@@ -282,7 +319,7 @@ impl Optimiser<'_> {
         for &g in &faces {
             let new = self.mesh.split_face_result(g, m);
             consider(
-                self.insertion_kappa(&new, &[g], m, p, reach, near),
+                self.insertion_kappa(&new, &[g], (m, p), reach, near, REPAIR_MIN_KAPPA),
                 Split::Face(g),
             );
             let t = self.mesh.tris[g as usize];
@@ -303,11 +340,16 @@ impl Optimiser<'_> {
             };
             let new: Vec<[u32; 3]> = halves.iter().flat_map(|(_, pair)| *pair).collect();
             consider(
-                self.insertion_kappa(&new, &faces, m, p, reach, near),
+                self.insertion_kappa(&new, &faces, (m, p), reach, near, REPAIR_MIN_KAPPA),
                 Split::Edge(a, b),
             );
         }
-        let (_, how) = best?;
+        let (kappa, how) = best?;
+        let saved = (kappa < INSERT_MIN_KAPPA).then(|| Snapshot {
+            mesh: self.mesh.clone(),
+            input_normals: self.input_normals.clone(),
+            anchors: self.anchors.clone(),
+        });
         let added = match how {
             Split::Face(g) => self.mesh.split_face(g, p),
             Split::Edge(a, b) => self.mesh.split(a, b, p),
@@ -315,13 +357,98 @@ impl Optimiser<'_> {
         let v = added?;
         self.input_normals.push(n_in);
         self.anchors.push(Some((p, TETHER * self.size.size(p))));
-        let mut ring = self.mesh.neighbours(v);
-        ring.push(v);
-        Some(ring)
+        let Some(saved) = saved else {
+            let mut touched = self.mesh.neighbours(v);
+            touched.push(v);
+            return Some(Inserted {
+                touched,
+                repaired: false,
+            });
+        };
+        if !self.repair_around(v, reach) {
+            self.mesh = saved.mesh;
+            self.input_normals = saved.input_normals;
+            self.anchors = saved.anchors;
+            return None;
+        }
+        let mut touched: Vec<u32> = self
+            .faces_around_ring(v)
+            .into_iter()
+            .flat_map(|f| self.mesh.tris[f as usize])
+            .collect();
+        touched.sort_unstable();
+        touched.dedup();
+        Some(Inserted {
+            touched,
+            repaired: true,
+        })
     }
 
-    /// The worst κ of faces `new` (replacing `old`, with the new node `m`
-    /// at p), or None when it is below `INSERT_MIN_KAPPA`, or one of them
+    /// After a split at v that left a face below `INSERT_MIN_KAPPA`: relax
+    /// v's ring along the surface and flip the edges around it, then
+    /// whether every face around the ring reaches `INSERT_MIN_KAPPA`, v's
+    /// faces pass `insertion_kappa`'s checks, and none of the faces
+    /// around the ring crosses one next to them. The moves and flips are
+    /// the optimiser's own, with their checks (not counted in its stats:
+    /// they are part of the insertion).
+    fn repair_around(&mut self, v: u32, reach: f64) -> bool {
+        for _ in 0..REPAIR_ROUNDS {
+            for w in self.mesh.neighbours(v) {
+                self.relax(w, true);
+            }
+            let mut edges: Vec<[u32; 2]> = self
+                .faces_around_ring(v)
+                .into_iter()
+                .flat_map(|f| {
+                    let t = self.mesh.tris[f as usize];
+                    (0..3).map(move |k| {
+                        let (a, b) = (t[k], t[(k + 1) % 3]);
+                        [a.min(b), a.max(b)]
+                    })
+                })
+                .collect();
+            edges.sort_unstable();
+            edges.dedup();
+            for [a, b] in edges {
+                self.try_flip_quality(a, b);
+            }
+        }
+        let region = self.faces_around_ring(v);
+        let tris: Vec<[u32; 3]> = region.iter().map(|&f| self.mesh.tris[f as usize]).collect();
+        if min_kappa(&tris, |w| self.mesh.pos(w)) < INSERT_MIN_KAPPA {
+            return false;
+        }
+        let mut near: Vec<u32> = tris
+            .iter()
+            .flatten()
+            .flat_map(|&w| self.mesh.vfaces[w as usize].iter().copied())
+            .collect();
+        near.sort_unstable();
+        near.dedup();
+        let p = self.mesh.pos(v);
+        let star = self.mesh.vfaces[v as usize].clone();
+        let star_tris: Vec<[u32; 3]> = star.iter().map(|&f| self.mesh.tris[f as usize]).collect();
+        self.insertion_kappa(&star_tris, &star, (v, p), reach, &near, INSERT_MIN_KAPPA)
+            .is_some()
+            && !self.crosses_near(&tris, &region, v, p, &near)
+    }
+
+    /// The live faces around v and its neighbours.
+    fn faces_around_ring(&self, v: u32) -> Vec<u32> {
+        let mut faces: Vec<u32> = self
+            .mesh
+            .neighbours(v)
+            .into_iter()
+            .chain(std::iter::once(v))
+            .flat_map(|w| self.mesh.vfaces[w as usize].iter().copied())
+            .collect();
+        faces.sort_unstable();
+        faces.dedup();
+        faces
+    }
+
+    /// The worst κ of faces `new` (replacing `old`, with the new node m at
+    /// p), or None when it is below `floor`, or one of them
     /// meets a neighbour at a wedge sharper than 20°, has no input facing
     /// its way within `reach` of its centroid (turned over), or stands off
     /// the input by more than `reach` at the midpoint of an edge to the new
@@ -333,17 +460,17 @@ impl Optimiser<'_> {
         &self,
         new: &[[u32; 3]],
         old: &[u32],
-        m: u32,
-        p: Point,
+        (m, p): (u32, Point),
         reach: f64,
         near: &[u32],
+        floor: f64,
     ) -> Option<f64> {
         let pos = |v: u32| if v == m { p } else { self.mesh.pos(v) };
         if self.folds_sharper_than(INSERT_WEDGE_COS, new, old, pos) {
             return None;
         }
         let kappa = min_kappa(new, pos);
-        if kappa < INSERT_MIN_KAPPA {
+        if kappa < floor {
             return None; // (the distances cost more than the rest)
         }
         let off_input = new.iter().any(|&t| {
@@ -400,6 +527,7 @@ mod tests {
     use super::*;
     use crate::remesh::edit_mesh::EditMesh;
     use crate::remesh::size::Uniform;
+    use crate::remesh::surface_opt::OptStats;
 
     /// An n × n grid of unit squares in z = 0, each in two triangles, with
     /// `k` × `k` steps per square: (nodes, triangles).
@@ -414,12 +542,19 @@ mod tests {
     /// optimiser's mesh after the insertion, how many nodes it added, and
     /// the worst distance from the input's nodes to it.
     fn insert_under_spike(height: f64) -> (EditMesh, usize, f64) {
-        insert_under([2.75, 2.25], 4, height)
+        let (mesh, stats, worst) = insert_under([2.75, 2.25], 4, height, false);
+        (mesh, stats.inserted, worst)
     }
 
     /// `insert_under_spike` with the spike at `at` on a fine grid of `k`
-    /// steps per unit.
-    fn insert_under(at: [f64; 2], k: usize, height: f64) -> (EditMesh, usize, f64) {
+    /// steps per unit (with `lock_all`, every node of the mesh locked); the
+    /// optimiser's stats instead of the count.
+    fn insert_under(
+        at: [f64; 2],
+        k: usize,
+        height: f64,
+        lock_all: bool,
+    ) -> (EditMesh, OptStats, f64) {
         let (mut input, input_tris) = grid(4, k);
         let spike = input
             .iter()
@@ -432,18 +567,26 @@ mod tests {
         // the grid's rim is its boundary
         let locked = nodes
             .iter()
-            .map(|p| p[0] == 0.0 || p[1] == 0.0 || p[0] == 4.0 || p[1] == 4.0)
+            .map(|p| lock_all || p[0] == 0.0 || p[1] == 0.0 || p[0] == 4.0 || p[1] == 4.0)
             .collect();
         let mut opt = Optimiser::new(EditMesh::new(nodes, tris, locked), &projector, &size);
         // the target δ/2
-        let added = opt.insert_far_input(&input, &input_tris, &|_| 0.5);
+        opt.insert_far_input(&input, &input_tris, &|_| 0.5);
         let (pts, tris, _) = opt.mesh.compact();
         let proj = SurfaceProjector::new(&pts, &tris, 1.0);
         let worst = input
             .iter()
             .map(|&p| proj.project(p, None).distance)
             .fold(0.0, f64::max);
-        (opt.mesh, added, worst)
+        (opt.mesh, opt.stats, worst)
+    }
+
+    /// The worst κ of the live faces.
+    fn kappa_min(mesh: &EditMesh) -> f64 {
+        (0..mesh.tris.len() as u32)
+            .filter(|&f| mesh.alive[f as usize])
+            .map(|f| mesh.face_kappa(f))
+            .fold(1.0, f64::min)
     }
 
     /// A slab 1 thick (two sheets of the 4 × 4 grid, z = 0 facing down and
@@ -497,10 +640,25 @@ mod tests {
             "no node on the tip"
         );
         assert!(worst <= TOLERANCE * 0.5, "the input stands {worst} off");
-        let kappa = (0..mesh.tris.len() as u32)
-            .filter(|&f| mesh.alive[f as usize])
-            .map(|f| mesh.face_kappa(f))
-            .fold(1.0, f64::min);
+        let kappa = kappa_min(&mesh);
+        assert!(kappa >= INSERT_MIN_KAPPA, "kappa min {kappa}");
+    }
+
+    #[test]
+    fn a_spike_beside_a_node_becomes_one_after_its_ring_is_repaired() {
+        // on an edge, δ/8 from the node at (3, 3) (0.47 δ away with the
+        // spike's height): every split there leaves a sliver
+        let at = [2.875, 3.0];
+        let (mesh, stats, worst) = insert_under(at, 8, 0.45, false);
+        assert_eq!((stats.inserted, stats.inserted_repaired), (1, 1));
+        assert!(
+            mesh.points
+                .iter()
+                .any(|p| dist(*p, [at[0], at[1], 0.45]) < 1e-12),
+            "no node on the tip"
+        );
+        assert!(worst <= TOLERANCE * 0.5, "the input stands {worst} off");
+        let kappa = kappa_min(&mesh);
         assert!(kappa >= INSERT_MIN_KAPPA, "kappa min {kappa}");
     }
 
@@ -525,5 +683,20 @@ mod tests {
         // three faces up to 3 δ would be needles: κ below the floor
         let (mesh, added, _) = insert_under_spike(3.0);
         assert_eq!((added, mesh.points.len()), (0, 25));
+    }
+
+    #[test]
+    fn a_repair_that_cannot_reach_the_floor_is_undone() {
+        // the same spike with the ring locked: the sliver stays, so the
+        // split is undone and the mesh is the grid as it was
+        let (mesh, stats, _) = insert_under([2.875, 3.0], 8, 0.45, true);
+        assert_eq!((stats.inserted, stats.inserted_repaired), (0, 0));
+        let (nodes, tris) = grid(4, 1);
+        assert_eq!(mesh.points, nodes);
+        let live: Vec<[u32; 3]> = (0..mesh.tris.len())
+            .filter(|&f| mesh.alive[f])
+            .map(|f| mesh.tris[f])
+            .collect();
+        assert_eq!(live, tris);
     }
 }
