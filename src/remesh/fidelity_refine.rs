@@ -115,11 +115,15 @@ pub fn refine(
     };
     let kappa_floor = kappa_min(&first).min(KAPPA_FLOOR);
     let crossings = first.report.crossing_faces;
+    // `far`: how the kept mesh misses; `last`: how the latest one does,
+    // where the next pass shrinks the size (a pass that is not kept may
+    // still lead to one that is: the sizes only go down)
     let mut far = measure(field, &first);
+    let mut last = far.clone();
     let mut kept = first;
     let mut passes = 0;
-    while passes < input.passes && far.worst > 1.0 && field.shrink_at(&far.wanted) > 0 {
-        say(&far);
+    while passes < input.passes && far.worst > 1.0 && field.shrink_at(&last.wanted) > 0 {
+        say(&last);
         let again = remesh(field)?;
         passes += 1;
         let far_again = measure(field, &again);
@@ -128,16 +132,16 @@ pub fn refine(
             && again.report.crossing_faces <= crossings
             && kappa >= kappa_floor;
         crate::log::debug(&format!(
-            "fidelity pass {passes}: worst {:.3} x the target (was {:.3}), {} crossing face(s), kappa min {kappa:.3}: {}",
+            "fidelity pass {passes}: worst {:.3} x the target (kept: {:.3}), {} crossing face(s), kappa min {kappa:.3}: {}",
             far_again.worst,
             far.worst,
             again.report.crossing_faces,
             if better { "kept" } else { "not kept" }
         ));
-        if !better {
-            break;
+        if better {
+            (kept, far) = (again, far_again.clone());
         }
-        (kept, far) = (again, far_again);
+        last = far_again;
     }
     Ok((kept, passes))
 }
@@ -335,6 +339,48 @@ mod tests {
             .into_iter()
             .fold(1.0, f64::min);
         assert!(kmin >= 0.6, "kappa min {kmin}");
+    }
+
+    #[test]
+    fn a_pass_that_is_not_kept_does_not_end_the_refinement() {
+        // the first pass gives back the first mesh (no better: not kept);
+        // the next ones, at the sizes shrunk once more, follow the groove
+        // closer than it
+        let s = grooved_sphere();
+        let delta = Uniform(0.4);
+        let mut field = AdaptedSize::new(&s.nodes, &s.triangles, &delta, 0.0, 0.0, 0.0);
+        let first = remesh_shape(&s, &field).unwrap();
+        let stale = first.clone();
+        let worst = |m: &Remeshed| {
+            far_input(
+                &s.nodes,
+                &s.triangles,
+                &delta,
+                &delta,
+                f64::INFINITY,
+                &m.points,
+                &m.tris,
+            )
+            .worst
+        };
+        let before = worst(&first);
+        let calls = std::cell::Cell::new(0);
+        let remesh = |f: &dyn SizeField| {
+            calls.set(calls.get() + 1);
+            if calls.get() == 1 {
+                Ok(stale.clone())
+            } else {
+                remesh_shape(&s, f)
+            }
+        };
+        let input = input_of(&s, &delta);
+        let (kept, passes) = refine(&input, &mut field, first, &remesh, &|_| {}).unwrap();
+        let after = worst(&kept);
+        assert!(passes >= 2, "{passes} pass(es)");
+        assert!(
+            after < 0.9 * before,
+            "{after} x the target after {passes} pass(es), {before} before"
+        );
     }
 
     #[test]
