@@ -29,12 +29,13 @@
 use rayon::prelude::*;
 
 use super::adapted_size::AdaptedSize;
+use super::edit_mesh::normal_cos;
 use super::project::SurfaceProjector;
 use super::size::SizeField;
 use super::surface::Remeshed;
 use crate::diag::Result;
 use crate::mesh::grid::cell_size;
-use crate::mesh::vec3::dist;
+use crate::mesh::vec3::{cross, dist, sub};
 use crate::model::Point;
 
 /// Where the input stands off by more than this fraction of the Hausdorff
@@ -45,6 +46,14 @@ pub(crate) const TOLERANCE: f64 = 0.8;
 /// A remeshing for fidelity is kept only if its worst triangle stays at
 /// κ ≥ this (or no worse than before, when that was lower already).
 const KAPPA_FLOOR: f64 = 0.65;
+
+/// A remeshing for fidelity is kept only if it folds at no wedge sharper than
+/// this (degrees; or than the first mesh, when that was sharper already): a
+/// finer mesh can follow a thin flap of the input to a razor edge (the large
+/// intestine at δ = 1 %, remeshed twice: 2.8°), which TetGen can fill only
+/// with a sliver (γ 0.046). Not higher: following a groove of the input,
+/// narrower than δ, takes wedges near 20° (the tests' grooved sphere).
+const WEDGE_FLOOR_DEG: f64 = 10.0;
 
 /// At most this many lattice steps along an input triangle's edge (a huge
 /// triangle on a flat face need not be sampled finely).
@@ -87,10 +96,11 @@ pub struct Input<'a> {
 /// off the mesh by more than the target somewhere, lower the size there
 /// (cumulatively, from the latest mesh's misses) and call `remesh` again,
 /// at most `input.passes` times. A remeshing is kept if it misses by less than
-/// the one before, with no more crossing faces and κ min ≥ min(the first's,
-/// `KAPPA_FLOOR`); the passes stop at the first that is not kept (it moved
-/// every node, and missed elsewhere). `say` hears of each pass. Returns the
-/// mesh kept and how many remeshings were made.
+/// the one before, with no more crossing faces, κ min ≥ min(the first's,
+/// `KAPPA_FLOOR`) and no wedge sharper than min(the first's,
+/// `WEDGE_FLOOR_DEG`); the passes stop at the first that is not kept (it
+/// moved every node, and missed elsewhere). `say` hears of each pass.
+/// Returns the mesh kept and how many remeshings were made.
 pub fn refine(
     input: &Input,
     field: &mut AdaptedSize,
@@ -114,36 +124,52 @@ pub fn refine(
         )
     };
     let kappa_floor = kappa_min(&first).min(KAPPA_FLOOR);
+    let wedge_floor = sharpest_wedge_deg(&first).min(WEDGE_FLOOR_DEG);
     let crossings = first.report.crossing_faces;
-    // `far`: how the kept mesh misses; `last`: how the latest one does,
-    // where the next pass shrinks the size (a pass that is not kept may
-    // still lead to one that is: the sizes only go down)
     let mut far = measure(field, &first);
-    let mut last = far.clone();
     let mut kept = first;
     let mut passes = 0;
-    while passes < input.passes && far.worst > 1.0 && field.shrink_at(&last.wanted) > 0 {
-        say(&last);
+    while passes < input.passes && far.worst > 1.0 && field.shrink_at(&far.wanted) > 0 {
+        say(&far);
         let again = remesh(field)?;
         passes += 1;
         let far_again = measure(field, &again);
         let kappa = kappa_min(&again);
+        let wedge = sharpest_wedge_deg(&again);
         let better = far_again.worst < far.worst
             && again.report.crossing_faces <= crossings
-            && kappa >= kappa_floor;
+            && kappa >= kappa_floor
+            && wedge >= wedge_floor;
         crate::log::debug(&format!(
-            "fidelity pass {passes}: worst {:.3} x the target (kept: {:.3}), {} crossing face(s), kappa min {kappa:.3}: {}",
+            "fidelity pass {passes}: worst {:.3} x the target (was {:.3}), {} crossing face(s), kappa min {kappa:.3}, sharpest wedge {wedge:.1} deg: {}",
             far_again.worst,
             far.worst,
             again.report.crossing_faces,
             if better { "kept" } else { "not kept" }
         ));
-        if better {
-            (kept, far) = (again, far_again.clone());
+        if !better {
+            break;
         }
-        last = far_again;
+        (kept, far) = (again, far_again);
     }
     Ok((kept, passes))
+}
+
+/// The sharpest wedge (degrees) between two faces of m that share an edge:
+/// 180 where they are coplanar, 0 where one folds back onto the other.
+fn sharpest_wedge_deg(m: &Remeshed) -> f64 {
+    let topo = crate::mesh::topology::EdgeTopology::build(&m.tris);
+    let normal = |t: u32| {
+        let [a, b, c] = m.tris[t as usize].map(|v| m.points[v as usize]);
+        cross(sub(b, a), sub(c, a))
+    };
+    let most_opposed = (0..topo.edges.len())
+        .filter_map(|e| match topo.tris_of(e) {
+            &[s, t] => Some(normal_cos(normal(s), normal(t))),
+            _ => None,
+        })
+        .fold(1.0f64, f64::min);
+    180.0 - most_opposed.clamp(-1.0, 1.0).acos().to_degrees()
 }
 
 fn kappa_min(m: &Remeshed) -> f64 {
@@ -341,46 +367,27 @@ mod tests {
         assert!(kmin >= 0.6, "kappa min {kmin}");
     }
 
+    /// Two faces on the edge (0,0,0)-(1,0,0): the first in z = 0 with its
+    /// apex at y = 1, the second with its apex at `apex`.
+    fn hinge(apex: Point) -> Remeshed {
+        Remeshed {
+            points: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, 1.0, 0.0], apex],
+            tris: vec![[0, 1, 2], [1, 0, 3]],
+            origin: vec![0, 0],
+            report: Default::default(),
+        }
+    }
+
     #[test]
-    fn a_pass_that_is_not_kept_does_not_end_the_refinement() {
-        // the first pass gives back the first mesh (no better: not kept);
-        // the next ones, at the sizes shrunk once more, follow the groove
-        // closer than it
-        let s = grooved_sphere();
-        let delta = Uniform(0.4);
-        let mut field = AdaptedSize::new(&s.nodes, &s.triangles, &delta, 0.0, 0.0, 0.0);
-        let first = remesh_shape(&s, &field).unwrap();
-        let stale = first.clone();
-        let worst = |m: &Remeshed| {
-            far_input(
-                &s.nodes,
-                &s.triangles,
-                &delta,
-                &delta,
-                f64::INFINITY,
-                &m.points,
-                &m.tris,
-            )
-            .worst
-        };
-        let before = worst(&first);
-        let calls = std::cell::Cell::new(0);
-        let remesh = |f: &dyn SizeField| {
-            calls.set(calls.get() + 1);
-            if calls.get() == 1 {
-                Ok(stale.clone())
-            } else {
-                remesh_shape(&s, f)
-            }
-        };
-        let input = input_of(&s, &delta);
-        let (kept, passes) = refine(&input, &mut field, first, &remesh, &|_| {}).unwrap();
-        let after = worst(&kept);
-        assert!(passes >= 2, "{passes} pass(es)");
-        assert!(
-            after < 0.9 * before,
-            "{after} x the target after {passes} pass(es), {before} before"
-        );
+    fn the_sharpest_wedge_is_measured_between_faces_on_an_edge() {
+        let flat = sharpest_wedge_deg(&hinge([0.5, -1.0, 0.0]));
+        let square = sharpest_wedge_deg(&hinge([0.5, 0.0, 1.0]));
+        // folded back to 10° above the first face
+        let a = 10f64.to_radians();
+        let razor = sharpest_wedge_deg(&hinge([0.5, a.cos(), a.sin()]));
+        assert!((flat - 180.0).abs() < 1e-9, "{flat}");
+        assert!((square - 90.0).abs() < 1e-9, "{square}");
+        assert!((razor - 10.0).abs() < 1e-9, "{razor}");
     }
 
     #[test]

@@ -97,7 +97,6 @@ pub struct RemeshReport {
     pub optimiser: OptStats,
 }
 
-#[derive(Clone)]
 pub struct Remeshed {
     pub points: Vec<Point>,
     pub tris: Vec<[u32; 3]>,
