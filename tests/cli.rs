@@ -622,22 +622,33 @@ fn a_thin_wall_is_meshed_at_its_thickness_unless_the_option_is_off() {
     assert!(bounded > 3.0 * unbounded, "{bounded} against {unbounded}");
 }
 
-/// `--report` counts the fidelity passes: a sphere with a groove about as
-/// wide as the default size (0.1 × diagonal; a narrower one is followed by
-/// the insertions alone) is remeshed again with a smaller size there,
-/// unless `Mesh.RemeshFidelityPasses = 0`; the compound's
-/// figures agree with the mesh written. The curvature bound is off: it
-/// would refine the groove beforehand.
+/// `--report` counts the fidelity passes: the large intestine at δ = 1 %
+/// of its diagonal still misses its folds after the insertions (whatever
+/// grooved sphere we made, the insertions alone now follow the groove), so
+/// it is remeshed again with a smaller size there, unless
+/// `Mesh.RemeshFidelityPasses = 0`; the compound's figures agree with the
+/// mesh written.
 #[test]
 fn the_report_counts_fidelity_passes_and_agrees_with_the_mesh() {
     let dir = tempfile::tempdir().unwrap();
-    let s = harmesh::mesh::shapes::grooved_sphere(0.35, 0.15);
-    write_shape(&dir.path().join("groove.stl"), &s);
+    let stl = common::shared_dir().join("data/large_intestine_gca.stl");
     let report = |extra: &str| {
-        let geo = format!("{extra}Merge \"groove.stl\";\nCompound Surface(100) = {{1}};\n");
-        std::fs::write(dir.path().join("groove.geo"), geo).unwrap();
+        let geo = format!(
+            "{extra}Merge \"{}\";\nCompound Surface(100) = {{1}};\n",
+            stl.display()
+        );
+        std::fs::write(dir.path().join("intestine.geo"), geo).unwrap();
         let o = run_cli(
-            &["groove.geo", "-2", "-o", "out.msh", "--report", "r.json"],
+            &[
+                "intestine.geo",
+                "-2",
+                "-clscale",
+                "0.1",
+                "-o",
+                "out.msh",
+                "--report",
+                "r.json",
+            ],
             dir.path(),
         );
         assert!(o.status.success(), "{}", stderr(&o));
@@ -656,12 +667,9 @@ fn the_report_counts_fidelity_passes_and_agrees_with_the_mesh() {
         assert!(c["optimiser"]["inserted"].is_u64());
         c["fidelity_passes"].as_u64().unwrap()
     };
-    let passes = report("Mesh.RemeshChordalError = 0;\n");
+    let passes = report("");
     assert!((1..=3).contains(&passes), "{passes}");
-    assert_eq!(
-        report("Mesh.RemeshChordalError = 0;\nMesh.RemeshFidelityPasses = 0;\n"),
-        0
-    );
+    assert_eq!(report("Mesh.RemeshFidelityPasses = 0;\n"), 0);
 }
 
 /// Surfaces remeshed apart meet node to node where they share a boundary

@@ -154,53 +154,71 @@ impl Optimiser<'_> {
         target: &(dyn Fn(Point) -> f64 + Sync),
     ) -> usize {
         let mut total = 0;
-        for _ in 0..INSERT_ROUNDS {
-            let misses = self.misses(input, input_tris, target);
-            let (count, worst) = (misses.len(), misses.first().map_or(0.0, |m| m.ratio));
-            let mut n = 0;
-            // nodes whose faces changed this round: a miss near them is
-            // measured again in the next (two input triangles that share
-            // an edge both find the same far point on it)
-            let mut touched = vec![false; self.mesh.points.len()];
-            let mut nodes = self.node_grid();
-            for miss in misses {
-                let corners = self.mesh.tris[miss.face as usize];
-                if corners.iter().any(|&v| touched[v as usize]) {
-                    continue;
+        // first the splits that are good as they are; then, for what is
+        // left, those that need their ring repaired (moving nodes changes
+        // more of the mesh, so it comes last)
+        for floor in [INSERT_MIN_KAPPA, REPAIR_MIN_KAPPA] {
+            for _ in 0..INSERT_ROUNDS {
+                let n = self.insert_round(input, input_tris, target, floor);
+                total += n;
+                if n == 0 {
+                    break;
                 }
-                if nodes.any_within(
-                    &self.mesh.points,
-                    miss.point,
-                    MIN_GAP * self.size.size(miss.point),
-                ) {
-                    continue;
-                }
-                if let Some(done) = self.insert_at(&miss, target) {
-                    if done.repaired {
-                        // nodes moved: bin them again
-                        nodes = self.node_grid();
-                        self.stats.inserted_repaired += 1;
-                    } else {
-                        nodes.add(&self.mesh.points, (self.mesh.points.len() - 1) as u32);
-                    }
-                    touched.resize(self.mesh.points.len(), false);
-                    for v in done.touched {
-                        touched[v as usize] = true;
-                    }
-                    n += 1;
-                }
-            }
-            total += n;
-            crate::log::debug(&format!(
-                "fidelity insertion: {} missed point(s), the worst {:.2} x the target; {n} inserted",
-                count, worst
-            ));
-            if n == 0 {
-                break;
             }
         }
         self.stats.inserted += total;
         total
+    }
+
+    /// One round of `insert_far_input`, with splits down to κ `floor`
+    /// (below `INSERT_MIN_KAPPA`: repaired). Returns the nodes added.
+    fn insert_round(
+        &mut self,
+        input: &[Point],
+        input_tris: &[[u32; 3]],
+        target: &(dyn Fn(Point) -> f64 + Sync),
+        floor: f64,
+    ) -> usize {
+        let misses = self.misses(input, input_tris, target);
+        let (count, worst) = (misses.len(), misses.first().map_or(0.0, |m| m.ratio));
+        let mut n = 0;
+        // nodes whose faces changed this round: a miss near them is
+        // measured again in the next (two input triangles that share
+        // an edge both find the same far point on it)
+        let mut touched = vec![false; self.mesh.points.len()];
+        let mut nodes = self.node_grid();
+        for miss in misses {
+            let corners = self.mesh.tris[miss.face as usize];
+            if corners.iter().any(|&v| touched[v as usize]) {
+                continue;
+            }
+            if nodes.any_within(
+                &self.mesh.points,
+                miss.point,
+                MIN_GAP * self.size.size(miss.point),
+            ) {
+                continue;
+            }
+            if let Some(done) = self.insert_at(&miss, target, floor) {
+                if done.repaired {
+                    // nodes moved: bin them again
+                    nodes = self.node_grid();
+                    self.stats.inserted_repaired += 1;
+                } else {
+                    nodes.add(&self.mesh.points, (self.mesh.points.len() - 1) as u32);
+                }
+                touched.resize(self.mesh.points.len(), false);
+                for v in done.touched {
+                    touched[v as usize] = true;
+                }
+                n += 1;
+            }
+        }
+        crate::log::debug(&format!(
+                "fidelity insertion (kappa down to {floor}): {} missed point(s), the worst {:.2} x the target; {n} inserted",
+                count, worst
+            ));
+        n
     }
 
     /// The live nodes binned in cells of `MIN_GAP` × the largest size at
@@ -279,6 +297,7 @@ impl Optimiser<'_> {
         &mut self,
         miss: &Miss,
         target: &(dyn Fn(Point) -> f64 + Sync),
+        floor: f64,
     ) -> Option<Inserted> {
         let (f, p) = (miss.face, miss.point);
         // the point must lie on input that faces the way the mesh face does
@@ -319,7 +338,7 @@ impl Optimiser<'_> {
         for &g in &faces {
             let new = self.mesh.split_face_result(g, m);
             consider(
-                self.insertion_kappa(&new, &[g], (m, p), reach, near, REPAIR_MIN_KAPPA),
+                self.insertion_kappa(&new, &[g], (m, p), reach, near, floor),
                 Split::Face(g),
             );
             let t = self.mesh.tris[g as usize];
@@ -340,7 +359,7 @@ impl Optimiser<'_> {
             };
             let new: Vec<[u32; 3]> = halves.iter().flat_map(|(_, pair)| *pair).collect();
             consider(
-                self.insertion_kappa(&new, &faces, (m, p), reach, near, REPAIR_MIN_KAPPA),
+                self.insertion_kappa(&new, &faces, (m, p), reach, near, floor),
                 Split::Edge(a, b),
             );
         }
