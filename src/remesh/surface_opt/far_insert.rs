@@ -319,21 +319,9 @@ impl Optimiser<'_> {
         };
         // the faces around the nearest one: where the point stands off
         // beside a corner or an edge of it, a neighbour lies under it
-        let mut faces: Vec<u32> = self.mesh.tris[f as usize]
-            .iter()
-            .flat_map(|&v| self.mesh.vfaces[v as usize].iter().copied())
-            .collect();
-        faces.sort_unstable();
-        faces.dedup();
+        let faces = self.faces_at(self.mesh.tris[f as usize]);
         // the faces a new one could cross: one ring further
-        let mut near: Vec<u32> = faces
-            .iter()
-            .flat_map(|&g| self.mesh.tris[g as usize])
-            .flat_map(|v| self.mesh.vfaces[v as usize].iter().copied())
-            .collect();
-        near.sort_unstable();
-        near.dedup();
-        let near = &near;
+        let near = &self.faces_at(faces.iter().flat_map(|&g| self.mesh.tris[g as usize]));
         let mut edges: Vec<[u32; 2]> = Vec::new();
         for &g in &faces {
             let new = self.mesh.split_face_result(g, m);
@@ -437,13 +425,7 @@ impl Optimiser<'_> {
         if min_kappa(&tris, |w| self.mesh.pos(w)) < INSERT_MIN_KAPPA {
             return false;
         }
-        let mut near: Vec<u32> = tris
-            .iter()
-            .flatten()
-            .flat_map(|&w| self.mesh.vfaces[w as usize].iter().copied())
-            .collect();
-        near.sort_unstable();
-        near.dedup();
+        let near = self.faces_at(tris.iter().flatten().copied());
         let p = self.mesh.pos(v);
         let star = self.mesh.vfaces[v as usize].clone();
         let star_tris: Vec<[u32; 3]> = star.iter().map(|&f| self.mesh.tris[f as usize]).collect();
@@ -454,11 +436,15 @@ impl Optimiser<'_> {
 
     /// The live faces around v and its neighbours.
     fn faces_around_ring(&self, v: u32) -> Vec<u32> {
-        let mut faces: Vec<u32> = self
-            .mesh
-            .neighbours(v)
+        let mut ring = self.mesh.neighbours(v);
+        ring.push(v);
+        self.faces_at(ring)
+    }
+
+    /// The live faces around any of `nodes`, sorted, each once.
+    fn faces_at(&self, nodes: impl IntoIterator<Item = u32>) -> Vec<u32> {
+        let mut faces: Vec<u32> = nodes
             .into_iter()
-            .chain(std::iter::once(v))
             .flat_map(|w| self.mesh.vfaces[w as usize].iter().copied())
             .collect();
         faces.sort_unstable();
