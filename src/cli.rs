@@ -307,6 +307,8 @@ fn report_json(
                 "crossing_faces": s.crossing_faces,
                 "fidelity_passes": r.fidelity_passes,
                 "seconds_fidelity": r.seconds_fidelity,
+                "thickness_cap": r.thickness_cap.as_str(),
+                "seconds_thickness_trial": r.seconds_thickness_trial,
                 "kappa": {"min": r.kappa_min, "mean": r.kappa_mean},
                 "optimiser": {
                     "splits": s.optimiser.splits,

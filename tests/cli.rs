@@ -597,29 +597,92 @@ fn a_compound_over_solids_that_share_faces_is_refused_with_a_hint() {
 /// big faces are meshed at about the wall's thickness, unless
 /// `Mesh.RemeshThicknessFactor = 0` turns the bound off; the slab stays a
 /// closed genus-0 surface either way.
+/// A slab 0.6 thick at δ = 1.415 (0.42 δ): meshed without the thickness
+/// bound, its rims are bridged (sharp edges everywhere at this size keep no
+/// feature lines) and the mesh misses them by 5 × the Hausdorff target, so
+/// the bound applies and the big faces are meshed at the thickness; with
+/// the option off, at δ. The report says which.
 #[test]
-fn a_thin_wall_is_meshed_at_its_thickness_unless_the_option_is_off() {
+fn a_thin_wall_is_meshed_at_its_thickness_when_the_mesh_needs_it() {
     let dir = tempfile::tempdir().unwrap();
     let (slab, _) = harmesh::mesh::shapes::box_surface([0.0; 3], [10.0, 10.0, 0.6], 20);
     write_shape(&dir.path().join("slab.stl"), &slab);
     let count = |extra: &str| {
         let geo = format!("{extra}Merge \"slab.stl\";\nCompound Surface(100) = {{1}};\n");
         std::fs::write(dir.path().join("slab.geo"), geo).unwrap();
-        let o = run_cli(&["slab.geo", "-2", "-o", "out.stl"], dir.path());
+        let o = run_cli(
+            &["slab.geo", "-2", "-o", "out.stl", "--report", "r.json"],
+            dir.path(),
+        );
         assert!(o.status.success(), "{}", stderr(&o));
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join("r.json")).unwrap())
+                .unwrap();
         let o = run_cli(&["stats", "out.stl", "--json"], dir.path());
         let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
         assert_eq!(v["genus"], 0.0);
         assert_eq!(v["boundary_loops"], 0);
-        v["triangles"].as_f64().unwrap()
+        let c = &r["compounds"][0];
+        let trial = c["seconds_thickness_trial"].as_f64().unwrap();
+        (
+            v["triangles"].as_f64().unwrap(),
+            c["thickness_cap"].as_str().unwrap().to_string(),
+            trial,
+        )
     };
     // without the fidelity passes, which would refine the unbounded slab
     // where its mesh cuts through the wall
-    let bounded = count("Mesh.RemeshFidelityPasses = 0;\n");
-    let unbounded = count("Mesh.RemeshFidelityPasses = 0;\nMesh.RemeshThicknessFactor = 0;\n");
+    let (bounded, cap, trial) = count("Mesh.RemeshFidelityPasses = 0;\n");
+    assert_eq!((cap.as_str(), trial > 0.0), ("applied", true));
+    let (unbounded, cap, trial) =
+        count("Mesh.RemeshFidelityPasses = 0;\nMesh.RemeshThicknessFactor = 0;\n");
+    assert_eq!((cap.as_str(), trial), ("no thin wall", 0.0));
     // area 224: 224 / (√3/4 h²) ≈ 1,440 triangles at h = 0.6, 260 at 1.415
     // (1,286 and 260 when written)
     assert!(bounded > 3.0 * unbounded, "{bounded} against {unbounded}");
+}
+
+/// The shared tooth at δ = 1 % of its diagonal has plates 0.5–1 δ thick.
+/// Meshed without the thickness bound it keeps its genus (1) and stays
+/// within the Hausdorff target, so the bound is not applied, and the edges
+/// keep to δ: 81 % of them within [0.7 δ, 1.4 δ] with the bound, 100 %
+/// without it (meshq, scripts/check-remesh).
+#[test]
+fn the_tooth_needs_no_thickness_bound_and_keeps_its_edges_at_delta() {
+    let dir = tempfile::tempdir().unwrap();
+    let stl = common::shared_dir().join("data/tooth_part1_femap_ascii.stl");
+    let geo = format!(
+        "Merge \"{}\";\nCompound Surface(100) = {{1}};\n",
+        stl.display()
+    );
+    std::fs::write(dir.path().join("tooth.geo"), geo).unwrap();
+    let o = run_cli(
+        &[
+            "tooth.geo",
+            "-2",
+            "-clscale",
+            "0.1",
+            "-o",
+            "out.stl",
+            "--report",
+            "r.json",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("r.json")).unwrap()).unwrap();
+    let c = &r["compounds"][0];
+    assert_eq!(c["thickness_cap"], "not needed");
+    let delta = c["size"].as_f64().unwrap();
+    let o = run_cli(
+        &["stats", "out.stl", "--json", "--size", &delta.to_string()],
+        dir.path(),
+    );
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["genus"], 1.0);
+    let within = v["size"]["edges_within_0.7_1.4"].as_f64().unwrap();
+    assert!(within >= 0.9, "{within}");
 }
 
 /// `--report` counts the fidelity passes: the large intestine at δ = 1 %

@@ -33,6 +33,9 @@ pub struct AdaptedSize<'a> {
     /// below `Mesh.MeshSizeMin`).
     h: Vec<f64>,
     floor: Vec<f64>,
+    /// Nodes whose size the thickness bound lowered (below
+    /// `SHRINK_AT_LEAST` × the size without it).
+    thickness_capped: usize,
     cell: f64,
     /// The smallest node size in each grid cell: one lookup per query, which
     /// matters since the optimiser asks for a size at every edge it visits.
@@ -83,6 +86,7 @@ impl<'a> AdaptedSize<'a> {
         } else {
             delta.clone()
         };
+        let mut thickness_capped = 0;
         if thickness > 0.0 {
             // where Mesh.MeshSizeMin ≥ δ the cap cannot bind: no ray there
             // (the benchmark's MeshSizeMin = MeshSizeMax = δ)
@@ -92,7 +96,11 @@ impl<'a> AdaptedSize<'a> {
                 .collect();
             let t = local_thickness(nodes, tris, &range);
             for v in 0..n {
-                h[v] = h[v].min((thickness * t[v]).max(floor[v]));
+                let cap = (thickness * t[v]).max(floor[v]);
+                if cap < SHRINK_AT_LEAST * h[v] {
+                    thickness_capped += 1;
+                }
+                h[v] = h[v].min(cap);
             }
         }
         let mut field = AdaptedSize {
@@ -101,6 +109,7 @@ impl<'a> AdaptedSize<'a> {
             nbrs,
             h,
             floor,
+            thickness_capped,
             cell: (delta_min / 2.0).max(mean_edge),
             grid: FxHashMap::default(),
         };
@@ -135,6 +144,12 @@ impl<'a> AdaptedSize<'a> {
                 .or_insert(f64::INFINITY);
             *e = e.min(hv);
         }
+    }
+
+    /// How many input nodes the thickness bound made smaller (0: no wall
+    /// thinner than the size, or no thickness bound).
+    pub fn thickness_capped(&self) -> usize {
+        self.thickness_capped
     }
 
     /// Whether some node's size can still go down.
@@ -311,8 +326,17 @@ mod tests {
         let centre = [5.0, 5.0, 0.8];
         let f = AdaptedSize::new(&s.nodes, &s.triangles, &base, 0.0, 1.0, 0.0);
         assert!((f.size(centre) - 0.8).abs() < 1e-9, "{}", f.size(centre));
+        // the nodes of both big faces (21 × 21 each), not those on the rim
+        // (their normal leans out of the wall), are counted as capped
+        let capped = f.thickness_capped();
+        assert!((2 * 19 * 19..=2 * 21 * 21).contains(&capped), "{capped}");
         let f = AdaptedSize::new(&s.nodes, &s.triangles, &base, 0.0, 0.0, 0.0);
         assert_eq!(f.size(centre), 2.0);
+        assert_eq!(f.thickness_capped(), 0);
+        // a wall as thick as δ: nothing to cap
+        let (thick, _) = shapes::box_surface([0.0; 3], [10.0, 10.0, 2.5], 20);
+        let f = AdaptedSize::new(&thick.nodes, &thick.triangles, &base, 0.0, 1.0, 0.0);
+        assert_eq!(f.thickness_capped(), 0);
         // a thinner wall stops at δ/4
         let (s, _) = shapes::box_surface([0.0; 3], [10.0, 10.0, 0.2], 20);
         let f = AdaptedSize::new(&s.nodes, &s.triangles, &base, 0.0, 1.0, 0.0);

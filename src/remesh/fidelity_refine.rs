@@ -92,6 +92,16 @@ pub struct Input<'a> {
     pub passes: usize,
 }
 
+/// What `refine` kept.
+pub struct Refined {
+    pub mesh: Remeshed,
+    /// Remeshings made after the first mesh (kept or not).
+    pub passes: usize,
+    /// The kept mesh's largest miss over the Hausdorff target (≤ 1: none);
+    /// not measured (None) where the size could not go down anyway.
+    pub worst: Option<f64>,
+}
+
 /// Starting from the mesh `first` made with `field`: while the input stands
 /// off the mesh by more than the target somewhere, lower the size there
 /// (cumulatively, from the latest mesh's misses) and call `remesh` again,
@@ -100,18 +110,13 @@ pub struct Input<'a> {
 /// `KAPPA_FLOOR`) and no wedge sharper than min(the first's,
 /// `WEDGE_FLOOR_DEG`); the passes stop at the first that is not kept (it
 /// moved every node, and missed elsewhere). `say` hears of each pass.
-/// Returns the mesh kept and how many remeshings were made.
 pub fn refine(
     input: &Input,
     field: &mut AdaptedSize,
     first: Remeshed,
     remesh: &dyn Fn(&dyn SizeField) -> Result<Remeshed>,
     say: &dyn Fn(&FarInput),
-) -> Result<(Remeshed, usize)> {
-    // Mesh.MeshSizeMin at δ (the benchmark's scripts): nothing to refine
-    if !field.can_shrink() {
-        return Ok((first, 0));
-    }
+) -> Result<Refined> {
     let measure = |field: &AdaptedSize, m: &Remeshed| {
         far_input(
             input.nodes,
@@ -123,10 +128,18 @@ pub fn refine(
             &m.tris,
         )
     };
+    // Mesh.MeshSizeMin at δ (the benchmark's scripts): nothing to refine
+    if !field.can_shrink() {
+        return Ok(Refined {
+            mesh: first,
+            passes: 0,
+            worst: None,
+        });
+    }
+    let mut far = measure(field, &first);
     let kappa_floor = kappa_min(&first).min(KAPPA_FLOOR);
     let wedge_floor = sharpest_wedge_deg(&first).min(WEDGE_FLOOR_DEG);
     let crossings = first.report.crossing_faces;
-    let mut far = measure(field, &first);
     let mut kept = first;
     let mut passes = 0;
     while passes < input.passes && far.worst > 1.0 && field.shrink_at(&far.wanted) > 0 {
@@ -152,12 +165,16 @@ pub fn refine(
         }
         (kept, far) = (again, far_again);
     }
-    Ok((kept, passes))
+    Ok(Refined {
+        mesh: kept,
+        passes,
+        worst: Some(far.worst),
+    })
 }
 
 /// The sharpest wedge (degrees) between two faces of m that share an edge:
 /// 180 where they are coplanar, 0 where one folds back onto the other.
-fn sharpest_wedge_deg(m: &Remeshed) -> f64 {
+pub(crate) fn sharpest_wedge_deg(m: &Remeshed) -> f64 {
     let topo = crate::mesh::topology::EdgeTopology::build(&m.tris);
     let normal = |t: u32| {
         let [a, b, c] = m.tris[t as usize].map(|v| m.points[v as usize]);
@@ -347,7 +364,9 @@ mod tests {
         let before = miss(&field, &first);
         assert!(before > 1.0, "the first mesh follows the groove: {before}");
         let heard = std::cell::Cell::new(0);
-        let (kept, passes) = refine(&input, &mut field, first, &remesh, &|_| {
+        let Refined {
+            mesh: kept, passes, ..
+        } = refine(&input, &mut field, first, &remesh, &|_| {
             heard.set(heard.get() + 1)
         })
         .unwrap();
@@ -424,7 +443,9 @@ mod tests {
         let first = remesh(&field).unwrap();
         let n = first.tris.len();
         let input = input_of(&s, &delta);
-        let (kept, passes) = refine(&input, &mut field, first, &remesh, &|_| {}).unwrap();
+        let Refined {
+            mesh: kept, passes, ..
+        } = refine(&input, &mut field, first, &remesh, &|_| {}).unwrap();
         assert_eq!((passes, kept.tris.len()), (0, n));
     }
 

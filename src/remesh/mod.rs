@@ -24,9 +24,11 @@ pub mod size;
 pub mod surface;
 pub mod surface_opt;
 pub mod thickness;
+pub mod thickness_trial;
 
 use atlas::AtlasOptions;
 use surface::{RemeshOptions, RemeshReport};
+use thickness_trial::ThicknessCap;
 
 use crate::diag::{Error, Result};
 use crate::log;
@@ -58,6 +60,11 @@ pub struct CompoundReport {
     /// Wall time of those remeshings and their measurements; the stage
     /// times in `stages` are the kept mesh's only.
     pub seconds_fidelity: f64,
+    /// Whether the size was bounded by the wall thickness.
+    pub thickness_cap: ThicknessCap,
+    /// Wall time of the mesh made without the thickness bound and not
+    /// kept (0 when it was kept or not tried).
+    pub seconds_thickness_trial: f64,
     pub stages: RemeshReport,
 }
 
@@ -160,16 +167,19 @@ pub fn remesh_compound(
     };
     let chordal = model.options.num("Mesh.RemeshChordalError");
     let thickness = model.options.num("Mesh.RemeshThicknessFactor");
-    let mut adapted = (chordal > 0.0 || thickness > 0.0).then(|| {
-        let limits = size::SizeLimits::from_model(model);
-        let adapted = adapted_size::AdaptedSize::new(
+    let limits = size::SizeLimits::from_model(model);
+    let adapted_with = |thickness: f64| {
+        adapted_size::AdaptedSize::new(
             &local.points,
             &local.tris,
             size.as_ref(),
             chordal,
             thickness,
             limits.min * limits.factor,
-        );
+        )
+    };
+    let mut adapted = (chordal > 0.0 || thickness > 0.0).then(|| {
+        let adapted = adapted_with(thickness);
         log::info(&format!(
             "Compound Surface {}: curvature and thickness refine the size down to {:.6} (chordal error {chordal} x size, thickness factor {thickness})",
             compound.tag,
@@ -188,31 +198,78 @@ pub fn remesh_compound(
         surface::remesh_surface(&local.points, &local.tris, field, &opts, &progress)
             .map_err(|e| Error::other(format!("Compound Surface {}: {e}", compound.tag)))
     };
-    let mut out = remesh(adapted.as_ref().map_or(size.as_ref(), |a| a as _))?;
-    let mut fidelity_passes = 0;
-    let fidelity_clock = std::time::Instant::now();
-    if let Some(adapted) = adapted.as_mut() {
-        // where the mesh misses the input by more than the Hausdorff target:
-        // a smaller size there, and once more (`fidelity_refine.rs`)
-        let input = fidelity_refine::Input {
-            nodes: &local.points,
-            tris: &local.tris,
-            requested: size.as_ref(),
-            fidelity_size: surface::fidelity_size(&local.points),
-            passes: model.options.num("Mesh.RemeshFidelityPasses").max(0.0) as usize,
+    let input = fidelity_refine::Input {
+        nodes: &local.points,
+        tris: &local.tris,
+        requested: size.as_ref(),
+        fidelity_size: surface::fidelity_size(&local.points),
+        passes: model.options.num("Mesh.RemeshFidelityPasses").max(0.0) as usize,
+    };
+    let say = |far: &fidelity_refine::FarInput| {
+        progress("a smaller size where the mesh misses the input");
+        log::info(&format!(
+            "Compound Surface {}: the input stands off the remeshed surface by up to {:.2} x the Hausdorff target: remeshing with a smaller size at {} point(s)",
+            compound.tag,
+            far.worst,
+            far.wanted.len(),
+        ));
+    };
+    // smaller sizes where the mesh misses the input (`fidelity_refine.rs`);
+    // (what was kept, seconds of the passes)
+    let refined_from = |field: &mut adapted_size::AdaptedSize, first| {
+        let clock = std::time::Instant::now();
+        let r = fidelity_refine::refine(&input, field, first, &remesh, &say)?;
+        Ok::<_, Error>((r, clock.elapsed().as_secs_f64()))
+    };
+    let mut seconds_thickness_trial = 0.0;
+    let mut thickness_cap = ThicknessCap::NoThinWall;
+    let mut kept = None;
+    if let Some(capped) = adapted.as_ref().filter(|a| a.thickness_capped() > 0) {
+        // the cap is a repair: first the size without it, which the mesh
+        // then honours on thin walls too; the cap only if that mesh loses a
+        // tunnel or a loop, or misses the input (`ThicknessCap`)
+        let clock = std::time::Instant::now();
+        progress("the mesh size without the thickness bound");
+        let mut plain = adapted_with(0.0);
+        let first = remesh(&plain)?;
+        let verdict =
+            thickness_trial::judge(&local.tris, first, |first| refined_from(&mut plain, first))?;
+        log::info(&format!(
+            "Compound Surface {}: {} input node(s) lie on walls thinner than the size; {}",
+            compound.tag,
+            capped.thickness_capped(),
+            match &verdict {
+                Ok(_) => "the mesh without the thickness bound keeps the input's genus and boundary loops, and the input stays within the Hausdorff target of it: the bound is not needed".to_string(),
+                Err(why) => format!("without the thickness bound the mesh {why}: the size is bounded by the thickness"),
+            }
+        ));
+        thickness_cap = match verdict {
+            Ok(k) => {
+                kept = Some(k);
+                ThicknessCap::NotNeeded
+            }
+            Err(_) => {
+                seconds_thickness_trial = clock.elapsed().as_secs_f64();
+                ThicknessCap::Applied
+            }
         };
-        let say = |far: &fidelity_refine::FarInput| {
-            progress("a smaller size where the mesh misses the input");
-            log::info(&format!(
-                "Compound Surface {}: the input stands off the remeshed surface by up to {:.2} x the Hausdorff target: remeshing with a smaller size at {} point(s)",
-                compound.tag,
-                far.worst,
-                far.wanted.len(),
-            ));
-        };
-        (out, fidelity_passes) = fidelity_refine::refine(&input, adapted, out, &remesh, &say)?;
     }
-    let seconds_fidelity = fidelity_clock.elapsed().as_secs_f64();
+    let (kept, seconds_fidelity) = match (kept, adapted.as_mut()) {
+        (Some(k), _) => k,
+        (None, Some(adapted)) => {
+            let first = remesh(adapted)?;
+            refined_from(adapted, first)?
+        }
+        (None, None) => (
+            fidelity_refine::Refined {
+                mesh: remesh(size.as_ref())?,
+                passes: 0,
+                worst: None,
+            },
+            0.0,
+        ),
+    };
+    let (out, fidelity_passes) = (kept.mesh, kept.passes);
     bar.finish_and_clear();
     if out.tris.is_empty() && !all.is_empty() {
         return Err(Error::other(format!(
@@ -262,6 +319,8 @@ pub fn remesh_compound(
         kappa_mean: kappas.iter().sum::<f64>() / kappas.len().max(1) as f64,
         fidelity_passes,
         seconds_fidelity,
+        thickness_cap,
+        seconds_thickness_trial,
         stages: out.report.clone(),
     };
     // points of shared lines are the nodes both sides use; the rest are new
