@@ -277,10 +277,11 @@ mod tests {
     use crate::remesh::size::Uniform;
     use crate::remesh::surface::{remesh_surface, RemeshOptions};
 
-    /// A groove 0.35 deep and about 0.17 wide (σ = 0.07): narrower than
-    /// δ = 0.4, so a mesh at δ bridges it.
-    fn grooved_sphere() -> shapes::Shape {
-        shapes::grooved_sphere(0.35, 0.07)
+    /// A groove 0.35 deep and about 2.4 σ wide: at σ ≤ 0.05, narrower than
+    /// δ = 0.4 by far, so a mesh at δ bridges it. (At σ = 0.07 the mesh now
+    /// follows the groove by itself: no flip may bridge it.)
+    fn grooved_sphere(sigma: f64) -> shapes::Shape {
+        shapes::grooved_sphere(0.35, sigma)
     }
 
     /// Remeshed without the optimiser's last insertions, which would
@@ -295,7 +296,7 @@ mod tests {
 
     #[test]
     fn insertion_alone_follows_the_groove() {
-        let s = grooved_sphere();
+        let s = grooved_sphere(0.03);
         let delta = Uniform(0.4);
         let with = remesh_surface(
             &s.nodes,
@@ -341,7 +342,7 @@ mod tests {
 
     #[test]
     fn a_groove_narrower_than_delta_is_followed_after_refinement() {
-        let s = grooved_sphere();
+        let s = grooved_sphere(0.05);
         let delta = Uniform(0.4);
         // no curvature or thickness bound: only the refinement acts
         let mut field = AdaptedSize::new(&s.nodes, &s.triangles, &delta, 0.0, 0.0, 0.0);
@@ -436,7 +437,7 @@ mod tests {
     #[test]
     fn nothing_is_refined_when_the_size_cannot_go_down() {
         // Mesh.MeshSizeMin = δ: the field is at its floor everywhere
-        let s = grooved_sphere();
+        let s = grooved_sphere(0.05);
         let delta = Uniform(0.4);
         let mut field = AdaptedSize::new(&s.nodes, &s.triangles, &delta, 0.0, 0.0, 0.4);
         let remesh = |f: &dyn SizeField| remesh_shape(&s, f);

@@ -160,6 +160,7 @@ pub fn remesh_surface(
         .collect();
     let mut opt = Optimiser::new(mesh, &projector, size);
     opt.fidelity_size = fidelity_size(nodes);
+    opt.requested = opts.requested;
     if opts.optimise {
         opt.run(opts.rounds);
         for _ in 0..3 {

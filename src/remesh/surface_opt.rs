@@ -57,6 +57,10 @@ pub struct Optimiser<'a> {
     /// scripts, at 2 %), δ/2 alone would let the mesh cut the input's
     /// creases by up to 1 %.
     pub fidelity_size: f64,
+    /// δ as asked, before the size field's refinements (the size field
+    /// itself where None): the chordal error the field allows is a fraction
+    /// of it, and so is the standoff a flip may make (`flip_keeps_to_input`).
+    pub requested: Option<&'a dyn SizeField>,
 }
 
 fn mid(a: Point, b: Point) -> Point {
@@ -99,6 +103,12 @@ const TETHER: f64 = 0.2;
 /// Faces of a new configuration keep (roughly) the orientation of the old.
 const MIN_NORMAL_COS: f64 = 0.5;
 
+/// A flip may not make an edge whose midpoint stands off the input by more
+/// than this × δ as asked (the chordal error the size field allows,
+/// `Mesh.RemeshChordalError`'s default), unless the edge it replaces stood
+/// off by more (`flip_keeps_to_input`).
+const FLIP_STANDOFF: f64 = 0.1;
+
 /// A new face must also face the way the input does under it: the cosine
 /// between its normal and the summed input normals of its free corners
 /// ([`Optimiser::input_cos`]) may not fall below this (0: not turned over).
@@ -140,6 +150,7 @@ impl<'a> Optimiser<'a> {
             stats: OptStats::default(),
             input_normals,
             fidelity_size: f64::INFINITY,
+            requested: None,
         }
     }
 
@@ -536,7 +547,29 @@ impl<'a> Optimiser<'a> {
         {
             return false;
         }
-        normal_cos(m1, m2) >= normal_cos(n1, n2).min(0.9)
+        normal_cos(m1, m2) >= normal_cos(n1, n2).min(0.9) && self.flip_keeps_to_input(t1, t2)
+    }
+
+    /// The flip of `flip_result`'s pair (t1 = [a, d, c], t2 = [b, c, d])
+    /// does not make an edge cd that stands off the input, at its midpoint,
+    /// by more than `FLIP_STANDOFF` × δ as asked, or by more than ab did.
+    ///
+    /// Why: around a bar of the input thinner than δ (the zygomatic arch of
+    /// the paper's skull) the chord between nodes on opposite sides is
+    /// shorter than the way around, so flips for κ chose it, and the edge
+    /// cut through the bone half a δ off the surface (meshq's worst points
+    /// on skull.stl, skullU and the 2.16 skull script, and on the ileum and
+    /// the large intestine at folds). Relative to δ as asked, not to the
+    /// refined size: in the liver's regions refined to δ/4, 0.1 × the local
+    /// size refused the flips that kept its κ mean at 0.95 (check-remesh).
+    fn flip_keeps_to_input(&self, t1: [u32; 3], t2: [u32; 3]) -> bool {
+        let standoff = |x: u32, y: u32| {
+            let m = mid(self.mesh.pos(x), self.mesh.pos(y));
+            (self.projector.project(m, None).distance, m)
+        };
+        let (new, m) = standoff(t1[2], t1[1]);
+        let asked = self.requested.unwrap_or(self.size).size(m);
+        new <= FLIP_STANDOFF * asked || new <= standoff(t1[0], t2[0]).0
     }
 
     /// Flip when the smaller κ of the pair increases.
@@ -1135,6 +1168,42 @@ mod tests {
         );
         let mut opt = Optimiser::new(mesh, &projector, &size);
         check(&mut opt);
+    }
+
+    /// A bar of radius 0.3 (a cylinder along z): a and b on one generator,
+    /// c and d on opposite sides. The chord cd through the axis makes two
+    /// almost equilateral faces out of abc and abd (κ 0.999 against 0.862), but
+    /// stands off the input by the radius, so the flip for κ is refused; the
+    /// reverse flip, back onto the surface, is allowed.
+    #[test]
+    fn a_flip_may_not_cut_through_a_thin_bar() {
+        let bar = crate::mesh::shapes::open_cylinder(0.3, 4.0, 64, 40);
+        let shifted: Vec<Point> = bar.nodes.iter().map(|p| [p[0], p[1], p[2] - 2.0]).collect();
+        let projector = SurfaceProjector::new(&shifted, &bar.triangles, 0.2);
+        let size = Uniform(1.0);
+        let (a, b, c, d) = (
+            [0.3, 0.0, -0.4],
+            [0.3, 0.0, 0.4],
+            [0.0, 0.3, 0.0],
+            [0.0, -0.3, 0.0],
+        );
+        let quad = |tris: Vec<[u32; 3]>| {
+            let mesh = EditMesh::new(vec![a, b, c, d], tris, vec![false; 4]);
+            Optimiser::new(mesh, &projector, &size)
+        };
+        // along the surface: ab shared by abc and bad
+        let mut opt = quad(vec![[0, 1, 2], [1, 0, 3]]);
+        let (t1, t2, _, _) = opt.mesh.flip_result(0, 1).unwrap();
+        let q_new = min_kappa(&[t1, t2], |v| opt.mesh.pos(v));
+        let q_old = opt.mesh.face_kappa(0).min(opt.mesh.face_kappa(1));
+        assert!(q_new > q_old + 0.05, "{q_new} {q_old}");
+        assert!(!opt.flip_keeps_to_input(t1, t2));
+        assert!(!opt.try_flip_quality(0, 1));
+        assert_eq!(opt.mesh.edge_faces(0, 1).len(), 2);
+        // through the bar: cd shared by cda and dcb; back onto the surface
+        let opt = quad(vec![[2, 3, 0], [3, 2, 1]]);
+        let (t1, t2, _, _) = opt.mesh.flip_result(2, 3).unwrap();
+        assert!(opt.flip_keeps_to_input(t1, t2));
     }
 
     /// A face already tilted 70° away from the input may not be turned a
