@@ -1,10 +1,11 @@
 //! Compound-surface remeshing (the paper's method): atlas of disk-like charts,
 //! harmonic maps, conforming line meshes, parametric meshing, mapping back,
-//! optimisation.
-//!
-//! Status: the stages are being built (issues "Atlas" and "Compound Surface
-//! remeshing"); until they land, a compound's input triangulation is passed
-//! through unchanged, which keeps the rest of the pipeline complete.
+//! optimisation (`surface.rs` runs them in order). This file takes one
+//! compound of the model: it checks that its surfaces make a manifold, sets
+//! the size field (δ, refined by curvature and, where needed, wall
+//! thickness: `thickness_trial.rs`), remeshes, refines where the mesh misses
+//! the input (`fidelity_refine.rs`), and hands the triangles back per output
+//! entity with a report.
 
 pub mod adapted_size;
 pub mod atlas;
