@@ -174,7 +174,7 @@ pub fn refine(
 
 /// The sharpest wedge (degrees) between two faces of m that share an edge:
 /// 180 where they are coplanar, 0 where one folds back onto the other.
-pub(crate) fn sharpest_wedge_deg(m: &Remeshed) -> f64 {
+fn sharpest_wedge_deg(m: &Remeshed) -> f64 {
     let topo = crate::mesh::topology::EdgeTopology::build(&m.tris);
     let normal = |t: u32| {
         let [a, b, c] = m.tris[t as usize].map(|v| m.points[v as usize]);

@@ -55,14 +55,16 @@ pub fn judge(
     first: Remeshed,
     refine: impl FnOnce(Remeshed) -> Result<(Refined, f64)>,
 ) -> Result<std::result::Result<(Refined, f64), String>> {
-    if !same_topology(input, &first.tris) {
+    // the input's, once (the liver: 442,718 triangles)
+    let wanted = signature(input);
+    if signature(&first.tris) != wanted {
         return Ok(Err(
             "changes the input's genus, components or boundary loops".into(),
         ));
     }
     let (refined, seconds) = refine(first)?;
     Ok(match refined.worst {
-        _ if !same_topology(input, &refined.mesh.tris) => {
+        _ if signature(&refined.mesh.tris) != wanted => {
             Err("changes the input's genus, components or boundary loops once refined".into())
         }
         Some(w) if w <= 1.0 => Ok((refined, seconds)),
@@ -75,13 +77,15 @@ pub fn judge(
 
 /// Same number of components, same genus and same boundary loops in total.
 pub fn same_topology(a: &[[u32; 3]], b: &[[u32; 3]]) -> bool {
-    let signature = |tris: &[[u32; 3]]| {
-        let comps = component_topology(tris, &EdgeTopology::build(tris));
-        let genus: f64 = comps.iter().map(|c| c.genus).sum();
-        let loops: usize = comps.iter().map(|c| c.boundary_loops).sum();
-        (comps.len(), genus, loops)
-    };
     signature(a) == signature(b)
+}
+
+/// (components, genus, boundary loops) of a triangulation.
+fn signature(tris: &[[u32; 3]]) -> (usize, f64, usize) {
+    let comps = component_topology(tris, &EdgeTopology::build(tris));
+    let genus: f64 = comps.iter().map(|c| c.genus).sum();
+    let loops: usize = comps.iter().map(|c| c.boundary_loops).sum();
+    (comps.len(), genus, loops)
 }
 
 #[cfg(test)]
