@@ -75,12 +75,8 @@ pub fn judge(
     })
 }
 
-/// Same number of components, same genus and same boundary loops in total.
-pub fn same_topology(a: &[[u32; 3]], b: &[[u32; 3]]) -> bool {
-    signature(a) == signature(b)
-}
-
-/// (components, genus, boundary loops) of a triangulation.
+/// (components, genus, boundary loops) of a triangulation: two meshes of
+/// the same surface have the same.
 fn signature(tris: &[[u32; 3]]) -> (usize, f64, usize) {
     let comps = component_topology(tris, &EdgeTopology::build(tris));
     let genus: f64 = comps.iter().map(|c| c.genus).sum();
@@ -121,14 +117,17 @@ mod tests {
         let other_sphere = shapes::uv_sphere(2.0, 8, 12);
         let torus = shapes::torus(2.0, 0.5, 16, 8);
         let disk = shapes::square_grid(1.0, 4);
-        assert!(same_topology(&sphere.triangles, &other_sphere.triangles));
-        assert!(!same_topology(&sphere.triangles, &torus.triangles));
-        assert!(!same_topology(&sphere.triangles, &disk.triangles));
+        assert_eq!(
+            signature(&sphere.triangles),
+            signature(&other_sphere.triangles)
+        );
+        assert_ne!(signature(&sphere.triangles), signature(&torus.triangles));
+        assert_ne!(signature(&sphere.triangles), signature(&disk.triangles));
         // two spheres are two components
         let n = sphere.nodes.len() as u32;
         let mut two = sphere.triangles.clone();
         two.extend(sphere.triangles.iter().map(|t| t.map(|v| v + n)));
-        assert!(!same_topology(&sphere.triangles, &two));
+        assert_ne!(signature(&sphere.triangles), signature(&two));
     }
 
     #[test]
