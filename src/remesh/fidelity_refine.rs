@@ -102,14 +102,16 @@ pub struct Refined {
     pub worst: Option<f64>,
 }
 
-/// Starting from the mesh `first` made with `field`: while the input stands
-/// off the mesh by more than the target somewhere, lower the size there
-/// (cumulatively, from the latest mesh's misses) and call `remesh` again,
-/// at most `input.passes` times. A remeshing is kept if it misses by less than
-/// the one before, with no more crossing faces, κ min ≥ min(the first's,
+/// Starting from the mesh `first` made with `field`: while the best mesh so
+/// far misses the target somewhere, lower the size where the latest mesh
+/// missed (cumulatively) and call `remesh` again, at most `input.passes`
+/// times. A remeshing is kept (replaces the best) if it misses by less than
+/// the best, with no more crossing faces, κ min ≥ min(the first's,
 /// `KAPPA_FLOOR`) and no wedge sharper than min(the first's,
-/// `WEDGE_FLOOR_DEG`); the passes stop at the first that is not kept (it
-/// moved every node, and missed elsewhere). `say` hears of each pass.
+/// `WEDGE_FLOOR_DEG`). One that is not kept does not stop the passes: it
+/// moved every node and missed elsewhere, and those misses lower the size
+/// there too (the large intestine at δ = 1 %: 1.14 × the target, then 1.59,
+/// then 0.85). `say` hears of each pass.
 pub fn refine(
     input: &Input,
     field: &mut AdaptedSize,
@@ -136,39 +138,40 @@ pub fn refine(
             worst: None,
         });
     }
-    let mut far = measure(field, &first);
+    let far = measure(field, &first);
     let kappa_floor = kappa_min(&first).min(KAPPA_FLOOR);
     let wedge_floor = sharpest_wedge_deg(&first).min(WEDGE_FLOOR_DEG);
     let crossings = first.report.crossing_faces;
+    let mut best_worst = far.worst;
     let mut kept = first;
+    let mut latest = far;
     let mut passes = 0;
-    while passes < input.passes && far.worst > 1.0 && field.shrink_at(&far.wanted) > 0 {
-        say(&far);
+    while passes < input.passes && best_worst > 1.0 && field.shrink_at(&latest.wanted) > 0 {
+        say(&latest);
         let again = remesh(field)?;
         passes += 1;
         let far_again = measure(field, &again);
         let kappa = kappa_min(&again);
         let wedge = sharpest_wedge_deg(&again);
-        let better = far_again.worst < far.worst
+        let better = far_again.worst < best_worst
             && again.report.crossing_faces <= crossings
             && kappa >= kappa_floor
             && wedge >= wedge_floor;
         crate::log::debug(&format!(
-            "fidelity pass {passes}: worst {:.3} x the target (was {:.3}), {} crossing face(s), kappa min {kappa:.3}, sharpest wedge {wedge:.1} deg: {}",
+            "fidelity pass {passes}: worst {:.3} x the target (best so far {best_worst:.3}), {} crossing face(s), kappa min {kappa:.3}, sharpest wedge {wedge:.1} deg: {}",
             far_again.worst,
-            far.worst,
             again.report.crossing_faces,
             if better { "kept" } else { "not kept" }
         ));
-        if !better {
-            break;
+        if better {
+            (kept, best_worst) = (again, far_again.worst);
         }
-        (kept, far) = (again, far_again);
+        latest = far_again;
     }
     Ok(Refined {
         mesh: kept,
         passes,
-        worst: Some(far.worst),
+        worst: Some(best_worst),
     })
 }
 
@@ -385,6 +388,57 @@ mod tests {
             .into_iter()
             .fold(1.0, f64::min);
         assert!(kmin >= 0.6, "kappa min {kmin}");
+    }
+
+    #[test]
+    fn a_pass_that_misses_worse_does_not_stop_the_passes() {
+        let s = grooved_sphere(0.05);
+        let delta = Uniform(0.4);
+        let mut field = AdaptedSize::new(&s.nodes, &s.triangles, &delta, 0.0, 0.0, 0.0);
+        let first = remesh_shape(&s, &field).unwrap();
+        let before = far_input(
+            &s.nodes,
+            &s.triangles,
+            &field,
+            &delta,
+            f64::INFINITY,
+            &first.points,
+            &first.tris,
+        )
+        .worst;
+        // the first remeshing comes out bulging 30 % over the groove (|z| <
+        // 0.3): worse than `first` there, the same elsewhere
+        let calls = std::cell::Cell::new(0);
+        let remesh = |f: &dyn SizeField| {
+            calls.set(calls.get() + 1);
+            let mut m = remesh_shape(&s, f)?;
+            if calls.get() == 1 {
+                for p in m.points.iter_mut().filter(|p| p[2].abs() < 0.3) {
+                    *p = p.map(|x| 1.3 * x);
+                }
+            }
+            Ok(m)
+        };
+        let input = Input {
+            passes: 4,
+            ..input_of(&s, &delta)
+        };
+        let Refined {
+            mesh: kept,
+            passes,
+            worst,
+        } = refine(&input, &mut field, first, &remesh, &|_| {}).unwrap();
+        assert!(passes >= 2, "{passes} pass(es), worst {worst:?}");
+        // the passes after it land closer than the first mesh did
+        let worst = worst.unwrap();
+        assert!(worst < before, "{worst} x the target, first {before}");
+        // the kept mesh is a later remeshing, not the bulging one
+        let r = kept
+            .points
+            .iter()
+            .map(|p| dist(*p, [0.0; 3]))
+            .fold(0.0, f64::max);
+        assert!(r < 1.0 + 1e-9, "largest radius {r}");
     }
 
     /// Two faces on the edge (0,0,0)-(1,0,0): the first in z = 0 with its
