@@ -690,7 +690,10 @@ fn the_tooth_needs_no_thickness_bound_and_keeps_its_edges_at_delta() {
 /// grooved sphere we made, the insertions alone now follow the groove), so
 /// it is remeshed again with a smaller size there, unless
 /// `Mesh.RemeshFidelityPasses = 0`; the compound's figures agree with the
-/// mesh written.
+/// mesh written. Its thin flap is missed by the mesh made without the
+/// thickness bound, so the bound applies, and the passes do not follow the
+/// flap to a knife edge: no two faces meet at less than 20° (without the
+/// bound, refined: 15.4°, and tetrahedra down to γ 0.147 there).
 #[test]
 fn the_report_counts_fidelity_passes_and_agrees_with_the_mesh() {
     let dir = tempfile::tempdir().unwrap();
@@ -728,11 +731,39 @@ fn the_report_counts_fidelity_passes_and_agrees_with_the_mesh() {
         assert!((c["kappa"]["min"].as_f64().unwrap() - kmin).abs() < 1e-9);
         assert!(c["seconds_fidelity"].as_f64().unwrap() >= 0.0);
         assert!(c["optimiser"]["inserted"].is_u64());
-        c["fidelity_passes"].as_u64().unwrap()
+        assert_eq!(c["thickness_cap"], "applied");
+        (
+            c["fidelity_passes"].as_u64().unwrap(),
+            sharpest_wedge_deg(&m),
+        )
     };
-    let passes = report("");
+    let (passes, wedge) = report("");
     assert!((1..=3).contains(&passes), "{passes}");
-    assert_eq!(report("Mesh.RemeshFidelityPasses = 0;\n"), 0);
+    assert!(wedge >= 20.0, "{wedge} deg");
+    assert_eq!(report("Mesh.RemeshFidelityPasses = 0;\n").0, 0);
+}
+
+/// The sharpest angle (degrees) between two triangles of m on an edge.
+fn sharpest_wedge_deg(m: &harmesh::io::msh_read::ReadMesh) -> f64 {
+    use harmesh::mesh::vec3::{cross, dot, norm, sub};
+    let normal = |t: [u32; 3]| {
+        let [a, b, c] = t.map(|v| m.nodes[v as usize]);
+        let n = cross(sub(b, a), sub(c, a));
+        n.map(|x| x / norm(n))
+    };
+    let mut faces: std::collections::HashMap<(u32, u32), Vec<[u32; 3]>> = Default::default();
+    for &t in &m.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            faces.entry((a.min(b), a.max(b))).or_default().push(t);
+        }
+    }
+    let most_opposed = faces
+        .values()
+        .filter(|f| f.len() == 2)
+        .map(|f| dot(normal(f[0]), normal(f[1])))
+        .fold(1.0f64, f64::min);
+    180.0 - most_opposed.clamp(-1.0, 1.0).acos().to_degrees()
 }
 
 /// Surfaces remeshed apart meet node to node where they share a boundary

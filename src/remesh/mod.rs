@@ -217,24 +217,28 @@ pub fn remesh_compound(
     };
     // smaller sizes where the mesh misses the input (`fidelity_refine.rs`);
     // (what was kept, seconds of the passes)
-    let refined_from = |field: &mut adapted_size::AdaptedSize, first| {
-        let clock = std::time::Instant::now();
-        let r = fidelity_refine::refine(&input, field, first, &remesh, &say)?;
-        Ok::<_, Error>((r, clock.elapsed().as_secs_f64()))
-    };
+    let refined_from =
+        |field: &mut adapted_size::AdaptedSize, first, input: &fidelity_refine::Input| {
+            let clock = std::time::Instant::now();
+            let r = fidelity_refine::refine(input, field, first, &remesh, &say)?;
+            Ok::<_, Error>((r, clock.elapsed().as_secs_f64()))
+        };
     let mut seconds_thickness_trial = 0.0;
     let mut thickness_cap = ThicknessCap::NoThinWall;
     let mut kept = None;
     if let Some(capped) = adapted.as_ref().filter(|a| a.thickness_capped() > 0) {
         // the cap is a repair: first the size without it, which the mesh
         // then honours on thin walls too; the cap only if that mesh loses a
-        // tunnel or a loop, or misses the input (`ThicknessCap`)
+        // tunnel or a loop, or misses the input as it is, before any
+        // fidelity pass (`thickness_trial.rs`)
         let clock = std::time::Instant::now();
         progress("the mesh size without the thickness bound");
         let mut plain = adapted_with(0.0);
         let first = remesh(&plain)?;
-        let verdict =
-            thickness_trial::judge(&local.tris, first, |first| refined_from(&mut plain, first))?;
+        let measured_only = fidelity_refine::Input { passes: 0, ..input };
+        let verdict = thickness_trial::judge(&local.tris, first, |first| {
+            refined_from(&mut plain, first, &measured_only)
+        })?;
         log::info(&format!(
             "Compound Surface {}: {} input node(s) lie on walls thinner than the size; {}",
             compound.tag,
@@ -259,7 +263,7 @@ pub fn remesh_compound(
         (Some(k), _) => k,
         (None, Some(adapted)) => {
             let first = remesh(adapted)?;
-            refined_from(adapted, first)?
+            refined_from(adapted, first, &input)?
         }
         (None, None) => (
             fidelity_refine::Refined {

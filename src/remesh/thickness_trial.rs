@@ -13,10 +13,18 @@
 //! So where some wall is thinner than δ, the compound is meshed without the
 //! bound first, and the bound applies only if that mesh changes the genus,
 //! the components or the boundary loops, or misses the input by more than
-//! the Hausdorff target after its fidelity passes.
+//! the Hausdorff target.
+//!
+//! As first meshed, with no fidelity pass: where a mesh without the bound
+//! misses, it has bridged a thin wall, and the passes then follow the wall
+//! to a knife edge. The large intestine at δ = 1 %: unbounded, two passes
+//! reach the target (0.44 % of the diagonal) with a 15° wedge, κ min 0.668
+//! and tetrahedra down to γ 0.147 in its thin flap; bounded, three passes
+//! reach it (0.47 %) with κ min 0.700 and γ 0.327.
 //!
 //! Input: the input triangles, the first mesh without the bound, and how to
-//! refine it. Output: the refined mesh to keep, or why the bound is needed.
+//! measure it (`fidelity_refine::refine` with no pass). Output: the mesh to
+//! keep, or why the bound is needed.
 
 use super::fidelity_refine::Refined;
 use super::surface::Remeshed;
@@ -45,10 +53,10 @@ impl ThicknessCap {
 }
 
 /// Judge the mesh `first`, made from `input` without the thickness bound:
-/// if it keeps the input's topology, `refine` it (the fidelity passes, which
-/// return the mesh kept and the seconds they took) and judge again, with
-/// its distance to the input. Ok: the refined mesh, to keep; Err: what it
-/// got wrong, in words ("the mesh …").
+/// if it keeps the input's topology, `refine` it (measure it, or run
+/// fidelity passes on it, returning the mesh kept and the seconds taken)
+/// and judge again, with its distance to the input. Ok: the refined mesh,
+/// to keep; Err: what it got wrong, in words ("the mesh …").
 #[allow(clippy::type_complexity)]
 pub fn judge(
     input: &[[u32; 3]],
