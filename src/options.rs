@@ -189,7 +189,7 @@ const OPTIONS: &[OptionDef] = &[
         "Mesh.RemeshFidelityPasses",
         3.0,
         Used,
-        "at most this many remeshings of a compound with a smaller size (down to a quarter) where the input stands off the mesh by more than min(size/2, 0.5 % of the diagonal), but not below size/5; each pass costs about one remeshing; 0 disables (harmesh)",
+        "at most this many remeshings of a compound with a smaller size (down to an eighth) where the input stands off the mesh by more than min(size/2, 0.5 % of the diagonal), but not below size/5; each pass costs about one remeshing; 0 disables (harmesh)",
     ),
     num(
         "Mesh.RemeshFeatureAngle",

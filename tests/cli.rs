@@ -692,22 +692,22 @@ fn the_tooth_needs_no_thickness_bound_and_keeps_its_edges_at_delta() {
 /// `Mesh.RemeshFidelityPasses = 0`; the compound's figures agree with the
 /// mesh written. Its thin flap is missed by the mesh made without the
 /// thickness bound, so the bound applies, and the passes do not follow the
-/// flap to a knife edge: no two faces meet at less than 20° (without the
-/// bound, refined: 15.4°, and tetrahedra down to γ 0.147 there).
+/// flap to a knife edge: its tetrahedra keep γ ≥ 0.25 (0.33; without the
+/// bound, refined, a 15° wedge and γ 0.147 there).
 #[test]
 fn the_report_counts_fidelity_passes_and_agrees_with_the_mesh() {
     let dir = tempfile::tempdir().unwrap();
     let stl = common::shared_dir().join("data/large_intestine_gca.stl");
     let report = |extra: &str| {
         let geo = format!(
-            "{extra}Merge \"{}\";\nCompound Surface(100) = {{1}};\n",
+            "{extra}Merge \"{}\";\nCompound Surface(100) = {{1}};\nSurface Loop(1) = {{100}};\nVolume(1) = {{1}};\n",
             stl.display()
         );
         std::fs::write(dir.path().join("intestine.geo"), geo).unwrap();
         let o = run_cli(
             &[
                 "intestine.geo",
-                "-2",
+                "-3",
                 "-clscale",
                 "0.1",
                 "-o",
@@ -732,38 +732,20 @@ fn the_report_counts_fidelity_passes_and_agrees_with_the_mesh() {
         assert!(c["seconds_fidelity"].as_f64().unwrap() >= 0.0);
         assert!(c["optimiser"]["inserted"].is_u64());
         assert_eq!(c["thickness_cap"], "applied");
-        (
-            c["fidelity_passes"].as_u64().unwrap(),
-            sharpest_wedge_deg(&m),
-        )
+        let gamma_min = m
+            .tetrahedra
+            .iter()
+            .map(|t| {
+                let [a, b, c, d] = t.map(|v| m.nodes[v as usize]);
+                harmesh::mesh::quality::gamma(a, b, c, d)
+            })
+            .fold(1.0, f64::min);
+        (c["fidelity_passes"].as_u64().unwrap(), gamma_min)
     };
-    let (passes, wedge) = report("");
+    let (passes, gamma_min) = report("");
     assert!((1..=3).contains(&passes), "{passes}");
-    assert!(wedge >= 20.0, "{wedge} deg");
+    assert!(gamma_min >= 0.25, "{gamma_min}");
     assert_eq!(report("Mesh.RemeshFidelityPasses = 0;\n").0, 0);
-}
-
-/// The sharpest angle (degrees) between two triangles of m on an edge.
-fn sharpest_wedge_deg(m: &harmesh::io::msh_read::ReadMesh) -> f64 {
-    use harmesh::mesh::vec3::{cross, dot, norm, sub};
-    let normal = |t: [u32; 3]| {
-        let [a, b, c] = t.map(|v| m.nodes[v as usize]);
-        let n = cross(sub(b, a), sub(c, a));
-        n.map(|x| x / norm(n))
-    };
-    let mut faces: std::collections::HashMap<(u32, u32), Vec<[u32; 3]>> = Default::default();
-    for &t in &m.triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            faces.entry((a.min(b), a.max(b))).or_default().push(t);
-        }
-    }
-    let most_opposed = faces
-        .values()
-        .filter(|f| f.len() == 2)
-        .map(|f| dot(normal(f[0]), normal(f[1])))
-        .fold(1.0f64, f64::min);
-    180.0 - most_opposed.clamp(-1.0, 1.0).acos().to_degrees()
 }
 
 /// Surfaces remeshed apart meet node to node where they share a boundary

@@ -29,10 +29,14 @@ pub struct AdaptedSize<'a> {
     base: &'a dyn SizeField,
     nodes: &'a [Point],
     nbrs: Vec<Vec<u32>>,
-    /// Per input node: the size, and the least it may become (δ/4, not
-    /// below `Mesh.MeshSizeMin`).
+    /// Per input node: the size (the curvature and thickness bounds stop
+    /// at δ/4, not below `Mesh.MeshSizeMin`).
     h: Vec<f64>,
-    floor: Vec<f64>,
+    /// The least `shrink_at` may make it (δ/8, not below
+    /// `Mesh.MeshSizeMin`): a pit of the input one voxel wide and most of δ
+    /// deep (the liver at δ = 1 %: 0.26 δ wide, 0.87 δ deep) is followed
+    /// deep enough only by triangles smaller than δ/4.
+    refine_floor: Vec<f64>,
     /// Nodes whose size the thickness bound lowered (below
     /// `SHRINK_AT_LEAST` × the size without it).
     thickness_capped: usize,
@@ -77,10 +81,13 @@ impl<'a> AdaptedSize<'a> {
         let delta: Vec<f64> = nodes.iter().map(|&p| base.size(p)).collect();
         let delta_min = delta.iter().copied().fold(f64::INFINITY, f64::min);
         // every bound stops at δ/4, and never goes below Mesh.MeshSizeMin
-        let floor: Vec<f64> = delta
-            .iter()
-            .map(|&d| (d / 4.0).max(min_size.min(d)))
-            .collect();
+        let floor_at = |part: f64| -> Vec<f64> {
+            delta
+                .iter()
+                .map(|&d| (d * part).max(min_size.min(d)))
+                .collect()
+        };
+        let (floor, refine_floor) = (floor_at(0.25), floor_at(0.125));
         let mut h = if chordal > 0.0 {
             curvature_sizes(nodes, tris, &nbrs, &delta, &floor, mean_edge, chordal)
         } else {
@@ -108,7 +115,7 @@ impl<'a> AdaptedSize<'a> {
             nodes,
             nbrs,
             h,
-            floor,
+            refine_floor,
             thickness_capped,
             cell: (delta_min / 2.0).max(mean_edge),
             grid: FxHashMap::default(),
@@ -154,16 +161,16 @@ impl<'a> AdaptedSize<'a> {
 
     /// Whether some node's size can still go down.
     pub fn can_shrink(&self) -> bool {
-        self.h.iter().zip(&self.floor).any(|(h, f)| f < h)
+        self.h.iter().zip(&self.refine_floor).any(|(h, f)| f < h)
     }
 
-    /// Lower the size at input nodes to the wanted values (not below their
-    /// floor), then grade again. Returns how many nodes got smaller.
+    /// Lower the size at input nodes to the wanted values (not below
+    /// `refine_floor`), then grade again. Returns how many nodes got smaller.
     pub fn shrink_at(&mut self, wanted: &[(u32, f64)]) -> usize {
         let mut changed = 0;
         for &(v, w) in wanted {
             let v = v as usize;
-            let w = w.max(self.floor[v]);
+            let w = w.max(self.refine_floor[v]);
             if w < SHRINK_AT_LEAST * self.h[v] {
                 self.h[v] = w;
                 changed += 1;
@@ -291,7 +298,7 @@ mod tests {
     }
 
     #[test]
-    fn shrinking_at_a_node_grades_around_it_and_stops_at_a_quarter_of_delta() {
+    fn shrinking_at_a_node_grades_around_it_and_stops_at_an_eighth_of_delta() {
         let big = shapes::icosphere(100.0, 4);
         let base = Uniform(8.0);
         let mut f = AdaptedSize::new(&big.nodes, &big.triangles, &base, 0.0, 0.0, 0.0);
@@ -299,19 +306,23 @@ mod tests {
         let top = (0..big.nodes.len())
             .max_by(|&a, &b| big.nodes[a][2].total_cmp(&big.nodes[b][2]))
             .unwrap();
-        // 1 asked, 2 = δ/4 given; the far side keeps δ
-        assert_eq!(f.shrink_at(&[(top as u32, 1.0)]), 1);
-        assert_eq!(f.size(big.nodes[top]), 2.0);
+        // 0.5 asked, 1 = δ/8 given; the far side keeps δ
+        assert_eq!(f.shrink_at(&[(top as u32, 0.5)]), 1);
+        assert_eq!(f.size(big.nodes[top]), 1.0);
         assert_eq!(f.size([0.0, 0.0, -100.0]), 8.0);
-        // graded: 10 away (a few input edges) at most 2 + 0.3 × 10
+        // graded: 10 away (a few input edges) at most 1 + 0.3 × 10
         let near = (0..big.nodes.len())
             .filter(|&v| (dist(big.nodes[v], big.nodes[top]) - 10.0).abs() < 3.0)
             .map(|v| f.h[v])
             .fold(0.0, f64::max);
-        assert!(near > 2.0 && near <= 2.0 + 0.3 * 13.0, "{near}");
+        assert!(near > 1.0 && near <= 1.0 + 0.3 * 13.0, "{near}");
         // at its floor, or asked for a size no smaller, nothing changes
-        assert_eq!(f.shrink_at(&[(top as u32, 1.0)]), 0);
+        assert_eq!(f.shrink_at(&[(top as u32, 0.5)]), 0);
         assert_eq!(f.shrink_at(&[(0, 8.0)]), 0);
+        // Mesh.MeshSizeMin = 2 bounds it too
+        let mut f = AdaptedSize::new(&big.nodes, &big.triangles, &base, 0.0, 0.0, 2.0);
+        assert_eq!(f.shrink_at(&[(top as u32, 0.5)]), 1);
+        assert_eq!(f.size(big.nodes[top]), 2.0);
         // Mesh.MeshSizeMin = δ: nothing can shrink
         let f = AdaptedSize::new(&big.nodes, &big.triangles, &base, 0.0, 0.0, 8.0);
         assert!(!f.can_shrink());

@@ -15,7 +15,7 @@
 //! at distance d > t = `TOLERANCE` × the target asks for the size h·t/d at
 //! the nodes of its input element (linear, not the chordal √: a crevice
 //! closes only once the triangles are about as small as its width);
-//! `AdaptedSize::shrink_at` keeps it above δ/4 and grades around it.
+//! `AdaptedSize::shrink_at` keeps it above δ/8 and grades around it.
 //!
 //! One way only, input to mesh: at δ ≤ 1 % of the diagonal the other way
 //! (faces standing off the input) stays within the target on every shared
