@@ -732,14 +732,9 @@ fn the_report_counts_fidelity_passes_and_agrees_with_the_mesh() {
         assert!(c["seconds_fidelity"].as_f64().unwrap() >= 0.0);
         assert!(c["optimiser"]["inserted"].is_u64());
         assert_eq!(c["thickness_cap"], "applied");
-        let gamma_min = m
-            .tetrahedra
-            .iter()
-            .map(|t| {
-                let [a, b, c, d] = t.map(|v| m.nodes[v as usize]);
-                harmesh::mesh::quality::gamma(a, b, c, d)
-            })
-            .fold(1.0, f64::min);
+        let o = run_cli(&["stats", "out.msh", "--json"], dir.path());
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        let gamma_min = v["gamma"]["min"].as_f64().unwrap();
         (c["fidelity_passes"].as_u64().unwrap(), gamma_min)
     };
     let (passes, gamma_min) = report("");
