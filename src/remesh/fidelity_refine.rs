@@ -110,8 +110,8 @@ pub struct Refined {
 /// `KAPPA_FLOOR`) and no wedge sharper than min(the first's,
 /// `WEDGE_FLOOR_DEG`). One that is not kept does not stop the passes: it
 /// moved every node and missed elsewhere, and those misses lower the size
-/// there too (the large intestine at δ = 1 %: 1.14 × the target, then 1.59,
-/// then 0.85). `say` hears of each pass.
+/// there too (the large intestine at δ = 1 %: 1.14 × the target, then 1.68,
+/// not kept, then within `TOLERANCE` of it). `say` hears of each pass.
 pub fn refine(
     input: &Input,
     field: &mut AdaptedSize,

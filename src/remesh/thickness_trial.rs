@@ -19,8 +19,8 @@
 //! misses, it has bridged a thin wall, and the passes then follow the wall
 //! to a knife edge. The large intestine at δ = 1 %: unbounded, two passes
 //! reach the target (0.44 % of the diagonal) with a 15° wedge, κ min 0.668
-//! and tetrahedra down to γ 0.147 in its thin flap; bounded, three passes
-//! reach it (0.47 %) with κ min 0.700 and γ 0.327.
+//! and tetrahedra down to γ 0.147 in its thin flap; bounded, two passes
+//! reach it (0.46 %) with κ min 0.700 and γ 0.331.
 //!
 //! Input: the input triangles, the first mesh without the bound, and how to
 //! measure it (`fidelity_refine::refine` with no pass). Output: the mesh to
