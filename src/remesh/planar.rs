@@ -12,6 +12,7 @@ use spade::{ConstrainedDelaunayTriangulation, HasPosition, Point2, Triangulation
 use std::collections::VecDeque;
 
 use super::harmonic::uv_area;
+use crate::mesh::topology::{component_topology, EdgeTopology};
 
 /// The points of one chart, in its (u,v) plane.
 #[derive(Debug, Clone, Default)]
@@ -41,6 +42,15 @@ pub enum PlanarError {
     /// Line segments cross in (u,v): the chords of a model edge cut a corner
     /// of the mapped boundary. Discretising the lines more finely cures it.
     Crossing(usize),
+    /// The triangles do not have the chart's topology: the image of a small
+    /// hole lies outside the chords of the outer loop (an annulus a fraction
+    /// of δ round, whose loops got three points each), so the hole is filled
+    /// and the ring between the loops is lost. Finer lines cure it, as they
+    /// cure crossings: at every input node the polygon is the chart's own.
+    Topology {
+        expected: String,
+        got: String,
+    },
     Other(String),
 }
 
@@ -50,6 +60,10 @@ impl std::fmt::Display for PlanarError {
             PlanarError::Crossing(n) => write!(
                 f,
                 "{n} line segment(s) cross in (u,v): the chart's boundary is folded in the map"
+            ),
+            PlanarError::Topology { expected, got } => write!(
+                f,
+                "its (u,v) triangulation has {got}, the chart {expected}: a hole of the chart falls outside the chords of its outer loop"
             ),
             PlanarError::Other(s) => f.write_str(s),
         }
@@ -187,6 +201,35 @@ pub fn triangulate(
     Ok((tris, unused))
 }
 
+/// A chart's (u,v) triangles must make what the chart is: one piece, of
+/// its genus, with as many boundary loops (checked by the caller after
+/// `triangulate`). Where a hole's image falls
+/// outside the outer loop's chords, spade's triangulation is valid but fills
+/// the hole and drops the ring around it: a tunnel a few voxels wide (an
+/// eight-triangle annulus on the liver at δ = 1 %) was closed over, and the
+/// stitched mesh lost the input's genus.
+pub fn has_topology(tris: &[[u32; 3]], genus: f64, loops: usize) -> Result<(), PlanarError> {
+    let describe = |parts: &[(f64, usize)]| {
+        parts
+            .iter()
+            .map(|(g, b)| format!("genus {g} with {b} boundary loop(s)"))
+            .collect::<Vec<_>>()
+            .join(" and ")
+    };
+    let got: Vec<(f64, usize)> = component_topology(tris, &EdgeTopology::build(tris))
+        .iter()
+        .map(|c| (c.genus, c.boundary_loops))
+        .collect();
+    let expected = [(genus, loops)];
+    if got == expected {
+        return Ok(());
+    }
+    Err(PlanarError::Topology {
+        expected: describe(&expected),
+        got: describe(&got),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -272,5 +315,49 @@ mod tests {
             triangulate(&pts, 1.0),
             Err(PlanarError::Crossing(_))
         ));
+    }
+
+    /// An annulus whose loops got three points each: the outer loop's
+    /// points on the unit circle, the hole's image near the circle, below
+    /// the chord from 210° to 330° (y = −0.5). spade triangulates it without
+    /// complaint but fills the hole and drops the ring: two triangles, two
+    /// disks. With six outer points (the lowest chord at y = −0.87) the hole
+    /// is inside and the annulus is whole.
+    #[test]
+    fn a_hole_outside_the_outer_chords_is_a_topology_error() {
+        let annulus = |outer: usize| {
+            let mut uv: Vec<[f64; 2]> = (0..outer)
+                .map(|k| {
+                    let a = (90.0 + 360.0 * k as f64 / outer as f64).to_radians();
+                    [a.cos(), a.sin()]
+                })
+                .collect();
+            uv.extend([[-0.05, -0.75], [0.05, -0.75], [0.0, -0.7]]);
+            let mut segments: Vec<[usize; 2]> = (0..outer).map(|k| [k, (k + 1) % outer]).collect();
+            // the hole runs the other way round
+            segments.extend([
+                [outer, outer + 2],
+                [outer + 2, outer + 1],
+                [outer + 1, outer],
+            ]);
+            ChartPoints {
+                ids: (0..uv.len() as u32).collect(),
+                uv,
+                segments,
+            }
+        };
+        let (tris, _) = triangulate(&annulus(3), 1.0).unwrap();
+        assert_eq!(tris.len(), 2);
+        let e = has_topology(&tris, 0.0, 2).unwrap_err();
+        assert!(matches!(e, PlanarError::Topology { .. }), "{e}");
+        assert!(
+            e.to_string()
+                .contains("genus 0 with 1 boundary loop(s) and genus 0 with 1 boundary loop(s)"),
+            "{e}"
+        );
+        let (tris, _) = triangulate(&annulus(6), 1.0).unwrap();
+        has_topology(&tris, 0.0, 2).unwrap();
+        // a disk is not an annulus
+        assert!(has_topology(&tris, 0.0, 1).is_err());
     }
 }

@@ -18,7 +18,7 @@ use super::harmonic::uv_area;
 use super::lines::{
     discretise_at_least, discretise_exact, model_edges_ending_at, Discretisation, ModelEdge,
 };
-use super::planar::{triangulate, ChartPoints, PlanarError};
+use super::planar::{has_topology, triangulate, ChartPoints, PlanarError};
 use super::project::SurfaceProjector;
 use super::sampling::{poisson_disk, Sample};
 use super::shared_lines::BoundaryPoints;
@@ -334,12 +334,22 @@ pub fn initial_mesh(
         let results: Vec<Result<Vec<[u32; 3]>, PlanarError>> = per_chart
             .par_iter()
             .enumerate()
-            .map(|(c, cp)| triangulate(cp, signs[c]).map(|(t, _)| t))
+            .map(|(c, cp)| {
+                let (t, _) = triangulate(cp, signs[c])?;
+                let chart = &atlas.charts[c];
+                has_topology(&t, chart.genus, chart.boundary_loops)?;
+                Ok(t)
+            })
             .collect();
         let crossing: Vec<usize> = results
             .iter()
             .enumerate()
-            .filter(|(_, r)| matches!(r, Err(PlanarError::Crossing(_))))
+            .filter(|(_, r)| {
+                matches!(
+                    r,
+                    Err(PlanarError::Crossing(_) | PlanarError::Topology { .. })
+                )
+            })
             .map(|(c, _)| c)
             .collect();
         if !crossing.is_empty() && attempt < MAX_REFINEMENTS {

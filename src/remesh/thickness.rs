@@ -4,9 +4,10 @@
 //! Why: triangles of size δ over a wall thinner than δ cannot follow both of
 //! its faces. Across a one-voxel flap of a segmented liver they met at a
 //! knife edge (a 12° ridge at δ = 3 on a 1.33-thick flap), and no
-//! tetrahedron inside such a ridge can be good (γ 0.19); a tunnel a few
-//! voxels wide was closed over (genus 1 → 0). The size field
-//! (`adapted_size.rs`) caps the size by the thickness.
+//! tetrahedron inside such a ridge can be good (γ 0.19). The size field
+//! (`adapted_size.rs`) caps the size by the thickness. (The liver's tunnel
+//! a few voxels wide, once closed over without the cap, was lost by a
+//! chart's (u,v) triangulation, not by the size: `planar::has_topology`.)
 //!
 //! Only walls, not gaps between two parts of the surface (outward): capping
 //! by the gap as well refined the folds of the intestines and the heart to

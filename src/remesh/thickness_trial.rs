@@ -3,11 +3,10 @@
 //! made without it.
 //!
 //! Why a trial: the bound shrinks the triangles on every wall thinner than
-//! δ. The liver needs it: without it a tunnel a few voxels wide is closed
-//! over (genus 1 → 0 at δ = 1 % and 0.5 % of the diagonal). The tooth does
-//! not: bounded, only 81 % of its edges lie within [0.7 δ, 1.4 δ] (the
-//! issue asks for 90 %) and its tetrahedra get slivers under 5°; unbounded,
-//! 100 % do, with the same genus and within the Hausdorff target. Their
+//! δ. Some compounds need it: the large intestine's thin flap is bridged
+//! without it. The tooth does not: bounded, only 81 % of its edges lie
+//! within [0.7 δ, 1.4 δ] (the issue asks for 90 %) and its tetrahedra get
+//! slivers under 5°; unbounded, 100 % do, with the same genus and within the Hausdorff target. Their
 //! walls cannot be told apart by thickness (the liver's flaps 0.4–0.6 δ, the
 //! tooth's plates 0.5–1 δ), only by what the mesh without the bound does.
 //! So where some wall is thinner than δ, the compound is meshed without the
