@@ -40,6 +40,8 @@ pub struct AdaptedSize<'a> {
     /// Nodes whose size the thickness bound lowered (below
     /// `SHRINK_AT_LEAST` × the size without it).
     thickness_capped: usize,
+    /// Per node: whether it is one of those (on a wall thinner than δ).
+    thin: Vec<bool>,
     cell: f64,
     /// The smallest node size in each grid cell: one lookup per query, which
     /// matters since the optimiser asks for a size at every edge it visits.
@@ -93,7 +95,7 @@ impl<'a> AdaptedSize<'a> {
         } else {
             delta.clone()
         };
-        let mut thickness_capped = 0;
+        let mut thin = vec![false; n];
         if thickness > 0.0 {
             // where Mesh.MeshSizeMin ≥ δ the cap cannot bind: no ray there
             // (the benchmark's MeshSizeMin = MeshSizeMax = δ)
@@ -104,12 +106,11 @@ impl<'a> AdaptedSize<'a> {
             let t = local_thickness(nodes, tris, &range);
             for v in 0..n {
                 let cap = (thickness * t[v]).max(floor[v]);
-                if cap < SHRINK_AT_LEAST * h[v] {
-                    thickness_capped += 1;
-                }
+                thin[v] = cap < SHRINK_AT_LEAST * h[v];
                 h[v] = h[v].min(cap);
             }
         }
+        let thickness_capped = thin.iter().filter(|&&t| t).count();
         let mut field = AdaptedSize {
             base,
             nodes,
@@ -117,6 +118,7 @@ impl<'a> AdaptedSize<'a> {
             h,
             refine_floor,
             thickness_capped,
+            thin,
             cell: (delta_min / 2.0).max(mean_edge),
             grid: FxHashMap::default(),
         };
@@ -157,6 +159,56 @@ impl<'a> AdaptedSize<'a> {
     /// thinner than the size, or no thickness bound).
     pub fn thickness_capped(&self) -> usize {
         self.thickness_capped
+    }
+
+    /// This field's sizes on the thin walls that come within `reach` × δ of
+    /// one of `points`: every node the thickness bound lowered that is
+    /// connected, through such nodes, to one that near. For `shrink_at` of
+    /// the field without the bound, so that it bounds only the walls where
+    /// the mesh without it failed (`thickness_trial.rs`).
+    pub fn thin_walls_near(&self, points: &[Point], reach: f64) -> Vec<(u32, f64)> {
+        let mut bins: FxHashMap<[i32; 3], Vec<Point>> = FxHashMap::default();
+        let cell = reach * self.base.size(points.first().copied().unwrap_or([0.0; 3]));
+        if points.is_empty() || cell <= 0.0 {
+            return Vec::new();
+        }
+        for &p in points {
+            bins.entry(cell_key(p, cell)).or_default().push(p);
+        }
+        let near = |v: usize| {
+            let p = self.nodes[v];
+            let r = reach * self.base.size(p);
+            let k = cell_key(p, cell);
+            let span = (r / cell).ceil() as i32;
+            (-span..=span).any(|i| {
+                (-span..=span).any(|j| {
+                    (-span..=span).any(|l| {
+                        bins.get(&[k[0] + i, k[1] + j, k[2] + l])
+                            .is_some_and(|ps| ps.iter().any(|&q| dist(p, q) <= r))
+                    })
+                })
+            })
+        };
+        let mut seen = vec![false; self.nodes.len()];
+        let mut stack: Vec<usize> = (0..self.nodes.len())
+            .filter(|&v| self.thin[v] && near(v))
+            .collect();
+        for &v in &stack {
+            seen[v] = true;
+        }
+        let mut wall = Vec::new();
+        while let Some(v) = stack.pop() {
+            wall.push((v as u32, self.h[v]));
+            for &w in &self.nbrs[v] {
+                let w = w as usize;
+                if self.thin[w] && !seen[w] {
+                    seen[w] = true;
+                    stack.push(w);
+                }
+            }
+        }
+        wall.sort_unstable_by_key(|&(v, _)| v);
+        wall
     }
 
     /// Whether some node's size can still go down.
@@ -352,5 +404,35 @@ mod tests {
         let (s, _) = shapes::box_surface([0.0; 3], [10.0, 10.0, 0.2], 20);
         let f = AdaptedSize::new(&s.nodes, &s.triangles, &base, 0.0, 1.0, 0.0);
         assert_eq!(f.size([5.0, 5.0, 0.2]), 0.5);
+    }
+
+    #[test]
+    fn the_walls_near_a_point_are_the_thin_walls_it_touches_whole() {
+        // two 10 × 10 × 0.8 slabs 10 apart at δ = 2; a point on the first's
+        // top face reaches (within δ) both of its big faces, whose nodes are
+        // all thin and connected through thin nodes, but not the second slab
+        let (a, _) = shapes::box_surface([0.0; 3], [10.0, 10.0, 0.8], 20);
+        let (b, _) = shapes::box_surface([20.0, 0.0, 0.0], [30.0, 10.0, 0.8], 20);
+        let n = a.nodes.len() as u32;
+        let nodes: Vec<Point> = a.nodes.iter().chain(&b.nodes).copied().collect();
+        let mut tris = a.triangles.clone();
+        tris.extend(b.triangles.iter().map(|t| t.map(|v| v + n)));
+        let base = Uniform(2.0);
+        let f = AdaptedSize::new(&nodes, &tris, &base, 0.0, 1.0, 0.0);
+        let alone = AdaptedSize::new(&a.nodes, &a.triangles, &base, 0.0, 1.0, 0.0);
+        let wall = f.thin_walls_near(&[[5.0, 5.0, 0.8]], 1.0);
+        assert_eq!(wall.len(), alone.thickness_capped());
+        // the first slab's nodes, with this field's (capped) sizes
+        assert!(wall
+            .iter()
+            .all(|&(v, h)| v < n && h == f.h[v as usize] && h < 1.9));
+        // the field without the bound takes them: capped on the first slab only
+        let mut plain = AdaptedSize::new(&nodes, &tris, &base, 0.0, 0.0, 0.0);
+        assert_eq!(plain.shrink_at(&wall), wall.len());
+        assert!((plain.size([5.0, 5.0, 0.8]) - 0.8).abs() < 1e-9);
+        assert_eq!(plain.size([25.0, 5.0, 0.8]), 2.0);
+        // nowhere near a thin wall, or nowhere at all: nothing
+        assert!(f.thin_walls_near(&[[5.0, 5.0, 5.0]], 1.0).is_empty());
+        assert!(f.thin_walls_near(&[], 1.0).is_empty());
     }
 }

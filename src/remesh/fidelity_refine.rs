@@ -100,6 +100,8 @@ pub struct Refined {
     /// The kept mesh's largest miss over the Hausdorff target (≤ 1: none);
     /// not measured (None) where the size could not go down anyway.
     pub worst: Option<f64>,
+    /// The input nodes the kept mesh misses (where the size was to go down).
+    pub missed: Vec<u32>,
 }
 
 /// Starting from the mesh `first` made with `field`: while the best mesh so
@@ -136,6 +138,7 @@ pub fn refine(
             mesh: first,
             passes: 0,
             worst: None,
+            missed: Vec::new(),
         });
     }
     let far = measure(field, &first);
@@ -143,6 +146,7 @@ pub fn refine(
     let wedge_floor = sharpest_wedge_deg(&first).min(WEDGE_FLOOR_DEG);
     let crossings = first.report.crossing_faces;
     let mut best_worst = far.worst;
+    let mut missed: Vec<u32> = far.wanted.iter().map(|&(v, _)| v).collect();
     let mut kept = first;
     let mut latest = far;
     let mut passes = 0;
@@ -165,6 +169,7 @@ pub fn refine(
         ));
         if better {
             (kept, best_worst) = (again, far_again.worst);
+            missed = far_again.wanted.iter().map(|&(v, _)| v).collect();
         }
         latest = far_again;
     }
@@ -172,6 +177,7 @@ pub fn refine(
         mesh: kept,
         passes,
         worst: Some(best_worst),
+        missed,
     })
 }
 
@@ -427,11 +433,15 @@ mod tests {
             mesh: kept,
             passes,
             worst,
+            missed,
         } = refine(&input, &mut field, first, &remesh, &|_| {}).unwrap();
         assert!(passes >= 2, "{passes} pass(es), worst {worst:?}");
         // the passes after it land closer than the first mesh did
         let worst = worst.unwrap();
         assert!(worst < before, "{worst} x the target, first {before}");
+        // what it still misses is listed (the thickness trial bounds the
+        // walls there), and only then
+        assert_eq!(missed.is_empty(), worst <= 1.0, "{worst}: {missed:?}");
         // the kept mesh is a later remeshing, not the bulging one
         let r = kept
             .points

@@ -228,36 +228,21 @@ pub fn remesh_compound(
     let mut kept = None;
     if let Some(capped) = adapted.as_ref().filter(|a| a.thickness_capped() > 0) {
         // the cap is a repair: first the size without it, which the mesh
-        // then honours on thin walls too; the cap only if that mesh loses a
-        // tunnel or a loop, or misses the input as it is, before any
-        // fidelity pass (`thickness_trial.rs`)
-        let clock = std::time::Instant::now();
-        progress("the mesh size without the thickness bound");
+        // then honours on thin walls too; the cap, on the walls where that
+        // mesh fails or everywhere, only if it loses a tunnel or a loop,
+        // crosses itself, misses the input as it is (before any fidelity
+        // pass) or has poor triangles on a thin wall (`thickness_trial.rs`)
         let mut plain = adapted_with(0.0);
-        let first = remesh(&plain)?;
         let measured_only = fidelity_refine::Input { passes: 0, ..input };
-        let verdict = thickness_trial::judge(&local.tris, first, |first| {
-            refined_from(&mut plain, first, &measured_only)
-        })?;
-        log::info(&format!(
-            "Compound Surface {}: {} input node(s) lie on walls thinner than the size; {}",
-            compound.tag,
-            capped.thickness_capped(),
-            match &verdict {
-                Ok(_) => "the mesh without the thickness bound keeps the input's genus and boundary loops, and the input stays within the Hausdorff target of it: the bound is not needed".to_string(),
-                Err(why) => format!("without the thickness bound the mesh {why}: the size is bounded by the thickness"),
-            }
-        ));
-        thickness_cap = match verdict {
-            Ok(k) => {
-                kept = Some(k);
-                ThicknessCap::NotNeeded
-            }
-            Err(_) => {
-                seconds_thickness_trial = clock.elapsed().as_secs_f64();
-                ThicknessCap::Applied
-            }
+        let trial = |field: &mut adapted_size::AdaptedSize| {
+            let first = remesh(&*field)?;
+            thickness_trial::judge(&local.points, &local.tris, first, |first| {
+                refined_from(field, first, &measured_only)
+            })
         };
+        let say = |m: &str| log::info(&format!("Compound Surface {}: {m}", compound.tag));
+        let d = thickness_trial::decide(&mut plain, capped, trial, &say, &progress)?;
+        (kept, thickness_cap, seconds_thickness_trial) = (d.kept, d.cap, d.seconds_lost);
     }
     let (kept, seconds_fidelity) = match (kept, adapted.as_mut()) {
         (Some(k), _) => k,
@@ -270,6 +255,7 @@ pub fn remesh_compound(
                 mesh: remesh(size.as_ref())?,
                 passes: 0,
                 worst: None,
+                missed: Vec::new(),
             },
             0.0,
         ),
@@ -283,6 +269,16 @@ pub fn remesh_compound(
         )));
     }
     let r = &out.report;
+    if let Some(p) = r.crossing_at.first() {
+        log::warn(&format!(
+            "Compound Surface {}: the remeshed surface crosses itself at {} face(s), the first near ({:.6}, {:.6}, {:.6}): a part of the input thinner than the mesh size; a smaller size there (Mesh.MeshSizeMin / a size field) resolves it, and a volume mesh of it will fail",
+            compound.tag,
+            r.crossing_faces,
+            p[0],
+            p[1],
+            p[2]
+        ));
+    }
     if let Some(p) = r.unshared_corners.first() {
         log::warn(&format!(
             "Compound Surface {}: {} chart corner(s) on lines shared with surfaces remeshed apart found no point of those lines near them to take, the first at ({:.6}, {:.6}, {:.6}): the meshes are not conforming there (a smaller mesh size puts more points on the lines)",

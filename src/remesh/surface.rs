@@ -83,6 +83,9 @@ pub struct RemeshReport {
     /// Faces of the result that still cross another (0 unless the input is
     /// thinner than the mesh size somewhere and `untangle` could not help).
     pub crossing_faces: usize,
+    /// Their centroids: where a thin wall needs the thickness bound
+    /// (`thickness_trial.rs`).
+    pub crossing_at: Vec<Point>,
     /// Chart corners on a shared line with no point of it near them to take
     /// (`shared_corners`): there the two sides' meshes do not conform.
     pub unshared_corners: Vec<Point>,
@@ -179,16 +182,16 @@ pub fn remesh_surface(
                 super::fidelity_refine::hausdorff_target(requested.size(p), fidelity)
             });
         }
+        // the caller warns, for the mesh it keeps (a trial mesh may cross)
         let crossing = opt.untangle(UNTANGLE_ROUNDS);
-        if let Some(&f) = crossing.first() {
-            let [a, b, c] = opt.mesh.face_points(f);
-            let at = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
-            crate::log::warn(&format!(
-                "the remeshed surface crosses itself at {} face(s), the first near ({:.6}, {:.6}, {:.6}): a part of the input thinner than the mesh size; a smaller size there (Mesh.MeshSizeMin / a size field) resolves it, and a volume mesh of it will fail",
-                crossing.len(), at[0], at[1], at[2]
-            ));
-        }
         report.crossing_faces = crossing.len();
+        report.crossing_at = crossing
+            .iter()
+            .map(|&f| {
+                let [a, b, c] = opt.mesh.face_points(f);
+                [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0)
+            })
+            .collect();
     }
     let (points, tris_out, _) = opt.mesh.compact();
     report.optimiser = opt.stats.clone();
