@@ -53,7 +53,7 @@ const KAPPA_FLOOR: f64 = 0.65;
 /// intestine at δ = 1 %, remeshed twice: 2.8°), which TetGen can fill only
 /// with a sliver (γ 0.046). Not higher: following a groove of the input,
 /// narrower than δ, takes wedges near 20° (the tests' grooved sphere).
-const WEDGE_FLOOR_DEG: f64 = 10.0;
+pub(crate) const WEDGE_FLOOR_DEG: f64 = 10.0;
 
 /// At most this many lattice steps along an input triangle's edge (a huge
 /// triangle on a flat face need not be sampled finely).
@@ -184,18 +184,33 @@ pub fn refine(
 /// The sharpest wedge (degrees) between two faces of m that share an edge:
 /// 180 where they are coplanar, 0 where one folds back onto the other.
 fn sharpest_wedge_deg(m: &Remeshed) -> f64 {
+    wedges_deg(m).map(|(_, w)| w).fold(180.0, f64::min)
+}
+
+/// The midpoints of the edges of m whose faces meet at a wedge sharper than
+/// `WEDGE_FLOOR_DEG`, with its angle (degrees).
+pub(crate) fn sharp_wedges(m: &Remeshed) -> Vec<(Point, f64)> {
+    wedges_deg(m)
+        .filter(|&(_, w)| w < WEDGE_FLOOR_DEG)
+        .collect()
+}
+
+/// Every interior edge's midpoint and the wedge (degrees) its faces make.
+fn wedges_deg(m: &Remeshed) -> impl Iterator<Item = (Point, f64)> + '_ {
     let topo = crate::mesh::topology::EdgeTopology::build(&m.tris);
     let normal = |t: u32| {
         let [a, b, c] = m.tris[t as usize].map(|v| m.points[v as usize]);
         cross(sub(b, a), sub(c, a))
     };
-    let most_opposed = (0..topo.edges.len())
-        .filter_map(|e| match topo.tris_of(e) {
-            &[s, t] => Some(normal_cos(normal(s), normal(t))),
-            _ => None,
-        })
-        .fold(1.0f64, f64::min);
-    180.0 - most_opposed.clamp(-1.0, 1.0).acos().to_degrees()
+    (0..topo.edges.len()).filter_map(move |e| match topo.tris_of(e) {
+        &[s, t] => {
+            let cos = normal_cos(normal(s), normal(t)).clamp(-1.0, 1.0);
+            let [a, b] = topo.edges[e].map(|v| m.points[v as usize]);
+            let mid = [0, 1, 2].map(|k| 0.5 * (a[k] + b[k]));
+            Some((mid, 180.0 - cos.acos().to_degrees()))
+        }
+        _ => None,
+    })
 }
 
 fn kappa_min(m: &Remeshed) -> f64 {

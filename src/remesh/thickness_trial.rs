@@ -12,10 +12,13 @@
 //! mesh without the bound does. So where some wall is thinner than δ, the
 //! compound is meshed without the bound first, and the bound applies only
 //! if that mesh changes the genus, the components or the boundary loops,
-//! crosses itself, or misses the input by more than the Hausdorff target.
+//! crosses itself, misses the input by more than the Hausdorff target, or
+//! folds to a wedge sharper than `WEDGE_FLOOR_DEG` (the liver at δ = 1 %:
+//! 2.8° in a slot one voxel wide, and a tetrahedron of γ 0.037 there).
 //!
 //! Where the mesh says where it failed (the faces that cross, the input
-//! nodes it misses), the bound is tried first on the thin walls there only
+//! nodes it misses, the folded edges), the bound is tried first on the thin
+//! walls there only
 //! (`AdaptedSize::thin_walls_near`: the connected thin nodes within δ), and
 //! on every wall only if that mesh fails too. The liver at δ = 1 % with a
 //! chordal error of 0.25 δ crossed itself at 8 faces on one wall; bounded
@@ -34,7 +37,7 @@
 //! keep, or why the bound is needed.
 
 use super::adapted_size::AdaptedSize;
-use super::fidelity_refine::Refined;
+use super::fidelity_refine::{sharp_wedges, Refined, WEDGE_FLOOR_DEG};
 use super::surface::Remeshed;
 use crate::diag::Result;
 use crate::mesh::topology::{component_topology, EdgeTopology};
@@ -70,8 +73,8 @@ impl ThicknessCap {
 }
 
 /// Why the mesh without the bound was not kept, and where, when that can be
-/// told: the crossing faces or the input nodes it misses (nowhere when it
-/// changed the topology).
+/// told: the crossing faces, the input nodes it misses or its folded edges
+/// (nowhere when it changed the topology).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Failure {
     /// In words: "the mesh …".
@@ -83,7 +86,8 @@ pub struct Failure {
 /// the thickness bound: if it keeps the input's topology and does not cross
 /// itself, `refine` it (measure it, or run fidelity passes on it, returning
 /// the mesh kept and the seconds taken) and judge again, with its distance
-/// to the input. Ok: the refined mesh, to keep; Err: what it got wrong.
+/// to the input and its sharpest wedge. Ok: the refined mesh, to keep; Err:
+/// what it got wrong.
 pub fn judge(
     nodes: &[Point],
     input: &[[u32; 3]],
@@ -113,7 +117,19 @@ pub fn judge(
             "changes the input's genus, components or boundary loops once refined".into(),
             Vec::new(),
         ),
-        Some(w) if w <= 1.0 => Ok(Ok((refined, seconds))),
+        Some(w) if w <= 1.0 => {
+            let sharp = sharp_wedges(&refined.mesh);
+            match sharp.iter().map(|&(_, a)| a).reduce(f64::min) {
+                None => Ok(Ok((refined, seconds))),
+                Some(a) => fail(
+                    format!(
+                        "folds at {} edge(s) to a wedge sharper than {WEDGE_FLOOR_DEG} deg (the sharpest {a:.1} deg), which no tetrahedron can fill well",
+                        sharp.len()
+                    ),
+                    sharp.into_iter().map(|(p, _)| p).collect(),
+                ),
+            }
+        }
         Some(w) => fail(
             format!("misses the input by up to {w:.2} x the Hausdorff target"),
             missed,
@@ -286,6 +302,47 @@ mod tests {
         );
         // where: for the bound on that wall only
         assert_eq!(failure.at, vec![[1.0, 2.0, 3.0]; 8]);
+    }
+
+    /// The liver at δ = 1 %: without the bound its mesh folded to a 2.8°
+    /// wedge in a slot one voxel wide (a tetrahedron of γ 0.037 there);
+    /// within the Hausdorff target and of the right topology, it is still
+    /// not kept, and the failure is placed at the fold.
+    #[test]
+    fn a_mesh_folded_to_a_knife_edge_needs_the_bound_there() {
+        let a = 3f64.to_radians();
+        let razor = Remeshed {
+            points: vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.5, 1.0, 0.0],
+                [0.5, a.cos(), a.sin()],
+            ],
+            tris: vec![[0, 1, 2], [1, 0, 3]],
+            origin: vec![0, 0],
+            report: RemeshReport::default(),
+        };
+        let input = razor.tris.clone();
+        let nodes = razor.points.clone();
+        let verdict = judge(&nodes, &input, razor, |m| {
+            Ok((
+                Refined {
+                    mesh: m,
+                    passes: 0,
+                    worst: Some(0.5),
+                    missed: Vec::new(),
+                },
+                0.1,
+            ))
+        })
+        .unwrap();
+        let failure = verdict.err().expect("not kept");
+        assert!(
+            failure.why.contains("wedge sharper than 10 deg"),
+            "{}",
+            failure.why
+        );
+        assert_eq!(failure.at, vec![[0.5, 0.0, 0.0]]);
     }
 
     #[test]
