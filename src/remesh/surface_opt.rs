@@ -71,8 +71,12 @@ fn mid(a: Point, b: Point) -> Point {
 /// to gets a node nearer by: the face above it is split (the Hausdorff
 /// budget is δ/2)...
 const SPLIT_FOR_FAR_INPUT: f64 = 0.45;
-/// ... for at most this many such points per mesh face and round.
+/// ... for at most this many such points per mesh face and round ...
 const FAR_SPLITS_PER_FACE: f64 = 0.0005;
+/// ... when the split's new faces keep at least this κ: with no floor, one
+/// on the liver at δ = 1 % left a face of κ 0.07, which the moves after it
+/// mended only to 0.51.
+const FAR_SPLIT_MIN_KAPPA: f64 = 0.3;
 
 /// ... and so do faces whose centroid or edge midpoints stand this far
 /// (× the fidelity size, where δ exceeds it) off the input
@@ -820,7 +824,7 @@ impl<'a> Optimiser<'a> {
             if !snapped
                 && excess > SPLIT_FOR_FAR_INPUT
                 && far_splits < max_splits
-                && self.split_longest_interior_edge(corners, 0.0)
+                && self.split_longest_interior_edge(corners, FAR_SPLIT_MIN_KAPPA)
             {
                 self.stats.splits += 1;
                 far_splits += 1;
