@@ -304,7 +304,7 @@ fn report_json(
                 "initial_triangles": s.initial_triangles,
                 "triangles": s.triangles,
                 "nodes": s.nodes,
-                "crossing_faces": s.crossing_faces,
+                "crossing_faces": s.crossing_faces(),
                 "fidelity_passes": r.fidelity_passes,
                 "seconds_fidelity": r.seconds_fidelity,
                 "thickness_cap": r.thickness_cap.as_str(),

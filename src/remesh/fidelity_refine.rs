@@ -144,7 +144,7 @@ pub fn refine(
     let far = measure(field, &first);
     let kappa_floor = kappa_min(&first).min(KAPPA_FLOOR);
     let wedge_floor = sharpest_wedge_deg(&first).min(WEDGE_FLOOR_DEG);
-    let crossings = first.report.crossing_faces;
+    let crossings = first.report.crossing_faces();
     let mut best_worst = far.worst;
     let mut missed: Vec<u32> = far.wanted.iter().map(|&(v, _)| v).collect();
     let mut kept = first;
@@ -158,13 +158,13 @@ pub fn refine(
         let kappa = kappa_min(&again);
         let wedge = sharpest_wedge_deg(&again);
         let better = far_again.worst < best_worst
-            && again.report.crossing_faces <= crossings
+            && again.report.crossing_faces() <= crossings
             && kappa >= kappa_floor
             && wedge >= wedge_floor;
         crate::log::debug(&format!(
             "fidelity pass {passes}: worst {:.3} x the target (best so far {best_worst:.3}), {} crossing face(s), kappa min {kappa:.3}, sharpest wedge {wedge:.1} deg: {}",
             far_again.worst,
-            again.report.crossing_faces,
+            again.report.crossing_faces(),
             if better { "kept" } else { "not kept" }
         ));
         if better {

@@ -273,7 +273,7 @@ pub fn remesh_compound(
         log::warn(&format!(
             "Compound Surface {}: the remeshed surface crosses itself at {} face(s), the first near ({:.6}, {:.6}, {:.6}): a part of the input thinner than the mesh size; a smaller size there (Mesh.MeshSizeMin / a size field) resolves it, and a volume mesh of it will fail",
             compound.tag,
-            r.crossing_faces,
+            r.crossing_faces(),
             p[0],
             p[1],
             p[2]

@@ -80,11 +80,10 @@ pub struct RemeshReport {
     pub nodes: usize,
     /// Samples added where a (u,v) triangle came out reversed in 3-D.
     pub unfold_samples: usize,
-    /// Faces of the result that still cross another (0 unless the input is
-    /// thinner than the mesh size somewhere and `untangle` could not help).
-    pub crossing_faces: usize,
-    /// Their centroids: where a thin wall needs the thickness bound
-    /// (`thickness_trial.rs`).
+    /// Centroids of the faces of the result that still cross another (none
+    /// unless the input is thinner than the mesh size somewhere and
+    /// `untangle` could not help): where a thin wall needs the thickness
+    /// bound (`thickness_trial.rs`).
     pub crossing_at: Vec<Point>,
     /// Chart corners on a shared line with no point of it near them to take
     /// (`shared_corners`): there the two sides' meshes do not conform.
@@ -98,6 +97,13 @@ pub struct RemeshReport {
     pub seconds_planar: f64,
     pub seconds_optimise: f64,
     pub optimiser: OptStats,
+}
+
+impl RemeshReport {
+    /// Faces of the result that still cross another.
+    pub fn crossing_faces(&self) -> usize {
+        self.crossing_at.len()
+    }
 }
 
 pub struct Remeshed {
@@ -184,7 +190,6 @@ pub fn remesh_surface(
         }
         // the caller warns, for the mesh it keeps (a trial mesh may cross)
         let crossing = opt.untangle(UNTANGLE_ROUNDS);
-        report.crossing_faces = crossing.len();
         report.crossing_at = crossing
             .iter()
             .map(|&f| {

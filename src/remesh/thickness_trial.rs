@@ -103,10 +103,13 @@ pub fn judge(
             Vec::new(),
         );
     }
-    if first.report.crossing_faces > 0 {
+    if first.report.crossing_faces() > 0 {
         let at = first.report.crossing_at.clone();
         return fail(
-            format!("crosses itself at {} face(s)", first.report.crossing_faces),
+            format!(
+                "crosses itself at {} face(s)",
+                first.report.crossing_faces()
+            ),
             at,
         );
     }
@@ -288,7 +291,6 @@ mod tests {
     fn a_mesh_that_crosses_itself_needs_the_bound_and_is_not_refined() {
         let torus = shapes::torus(2.0, 0.5, 16, 8);
         let mut first = mesh_of(&torus);
-        first.report.crossing_faces = 8;
         first.report.crossing_at = vec![[1.0, 2.0, 3.0]; 8];
         let verdict = judge(&torus.nodes, &torus.triangles, first, |_| {
             panic!("a mesh that crosses itself is not refined")
