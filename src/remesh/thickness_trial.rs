@@ -18,12 +18,13 @@
 //!
 //! Where the mesh says where it failed (the faces that cross, the input
 //! nodes it misses, the folded edges), the bound is tried first on the thin
-//! walls there only
-//! (`AdaptedSize::thin_walls_near`: the connected thin nodes within δ), and
-//! on every wall only if that mesh fails too. The liver at δ = 1 % with a
-//! chordal error of 0.25 δ crossed itself at 8 faces on one wall; bounded
-//! on the 5 nodes there, it kept 97 % of its edges within [0.7 δ, 1.4 δ],
-//! where the bound everywhere (1,328 nodes) left 84 %.
+//! walls there only (`AdaptedSize::thin_walls_near`: the connected thin
+//! nodes within δ), and on every wall only if that mesh fails too. The
+//! liver at δ = 1 % folds in a slot one voxel wide and is bounded on the 5
+//! nodes there; with a chordal error of 0.25 δ (and the normals averaged as
+//! at 4ebc225) it crossed itself at 8 faces on one wall: bounded on the 5
+//! nodes there, it kept 97 % of its edges within [0.7 δ, 1.4 δ], where the
+//! bound everywhere (1,328 nodes) left 84 %.
 //!
 //! As first meshed, with no fidelity pass: where a mesh without the bound
 //! misses, it has bridged a thin wall, and the passes then follow the wall
@@ -284,9 +285,10 @@ mod tests {
         assert!(failure.at.is_empty());
     }
 
-    /// The liver at δ = 1 % with a chordal error of 0.25 δ: without the
-    /// bound its triangles cut through a thin wall at 8 faces, with the
-    /// topology kept and within the Hausdorff target.
+    /// The liver at δ = 1 % with a chordal error of 0.25 δ (normals averaged
+    /// as at 4ebc225): without the bound its triangles cut through a thin
+    /// wall at 8 faces, with the topology kept and within the Hausdorff
+    /// target.
     #[test]
     fn a_mesh_that_crosses_itself_needs_the_bound_and_is_not_refined() {
         let torus = shapes::torus(2.0, 0.5, 16, 8);
