@@ -353,8 +353,9 @@ mod tests {
         assert_eq!(averaging_passes(5.0, 0.1), 100);
         // coarser input than δ/2: one pass
         assert_eq!(averaging_passes(0.5, 2.0), 1);
-        // a random walk of p one-ring steps on a regular grid spreads as
-        // √p edges: 16 passes on a unit grid reach about 4 (edge 1, to 3 %)
+        // one-ring averaging spreads as √passes edges: the 16 passes for a
+        // reach of 4 on a row of unit edges spread a spike to an rms reach
+        // of 4.6 over both directions (4 passes, one per edge, gave 2.3)
         let n = 41;
         let mut w = vec![0.0f64; n];
         w[n / 2] = 1.0;

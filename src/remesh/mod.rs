@@ -231,7 +231,7 @@ pub fn remesh_compound(
         // then honours on thin walls too; the cap, on the walls where that
         // mesh fails or everywhere, only if it loses a tunnel or a loop,
         // crosses itself, misses the input as it is (before any fidelity
-        // pass) or has poor triangles on a thin wall (`thickness_trial.rs`)
+        // pass) or folds to a knife edge (`thickness_trial.rs`)
         let mut plain = adapted_with(0.0);
         let measured_only = fidelity_refine::Input { passes: 0, ..input };
         let trial = |field: &mut adapted_size::AdaptedSize| {

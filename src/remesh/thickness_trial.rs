@@ -115,7 +115,6 @@ pub fn judge(
         );
     }
     let (refined, seconds) = refine(first)?;
-    let missed = refined.missed.iter().map(|&v| nodes[v as usize]).collect();
     match refined.worst {
         _ if signature(&refined.mesh.tris) != wanted => fail(
             "changes the input's genus, components or boundary loops once refined".into(),
@@ -136,7 +135,7 @@ pub fn judge(
         }
         Some(w) => fail(
             format!("misses the input by up to {w:.2} x the Hausdorff target"),
-            missed,
+            refined.missed.iter().map(|&v| nodes[v as usize]).collect(),
         ),
         None => fail("could not be measured against the input".into(), Vec::new()),
     }
@@ -155,8 +154,8 @@ pub struct Decision {
 /// fails where it can say, again with the bound from `capped` on the thin
 /// walls there (`plain` then keeps it); the bound everywhere (`kept` None)
 /// if that fails too, or if the first failed nowhere in particular, on no
-/// thin wall, or on all of them. `trial` meshes with a field and judges the mesh (`judge`);
-/// `say` hears the verdicts in words, `progress` the stages.
+/// thin wall, or on all of them. `trial` meshes with a field and judges the
+/// mesh (`judge`); `say` hears the verdicts in words, `progress` the stages.
 pub fn decide(
     plain: &mut AdaptedSize,
     capped: &AdaptedSize,
