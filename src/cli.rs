@@ -292,6 +292,7 @@ fn report_json(
             let s = &r.stages;
             json!({
                 "tag": r.tag,
+                "part": r.part,
                 "size": r.size,
                 "input_triangles": r.input_triangles,
                 "patches": s.patches,

@@ -50,6 +50,27 @@ pub struct Compound {
     pub tag: Tag,
     pub members: Vec<Tag>,
     pub style: CompoundStyle,
+    /// Set on the parts a compound is remeshed as when its surfaces meet at
+    /// junctions (`remesh/junctions.rs`): the compound they belong to.
+    pub part_of: Option<Tag>,
+}
+
+impl Compound {
+    /// How messages name it: `Compound Surface 100`, or for a part,
+    /// `Compound Surface 100 (part {2})`.
+    pub fn name(&self) -> String {
+        match self.part_of {
+            None => format!("Compound Surface {}", self.tag),
+            Some(whole) => format!(
+                "Compound Surface {whole} (part {{{}}})",
+                self.members
+                    .iter()
+                    .map(Tag::to_string)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        }
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -75,7 +96,7 @@ pub enum FieldValue {
     Str(String),
 }
 
-#[derive(Debug, Default)]
+#[derive(Debug, Default, Clone)]
 pub struct Model {
     /// Node pool shared by all discrete surfaces and curves.
     pub nodes: Vec<Point>,

@@ -43,19 +43,50 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
                 push_surface(&mut fe, s.tag, &[s.tag], s.triangles.clone());
             }
         }
-        // lines where compounds meet each other or surfaces kept as they
-        // are: discretised once, so that the meshes meet node to node
+        // compounds whose surfaces meet at junctions (solids sharing a
+        // wall) are remeshed in manifold parts (`remesh/junctions.rs`)
+        let junctions = remesh::junctions::split(model);
+        let meshing = junctions.as_ref().map_or(model, |j| &j.model);
+        // lines where compounds (or parts) meet each other or surfaces kept
+        // as they are: discretised once, so that the meshes meet node to node
         let shared = if model.compounds.is_empty() {
             remesh::shared_lines::SharedLines::default()
         } else {
             let size = remesh::size::for_model(model)?;
-            remesh::shared_lines::SharedLines::build(model, size.as_ref(), &mut fe.nodes)
+            remesh::shared_lines::SharedLines::build(meshing, size.as_ref(), &mut fe.nodes)
         };
-        conformity::warn_unshared_boundaries(model, &shared);
+        conformity::warn_unshared_boundaries(meshing, &shared);
         conformity::warn_coincident_boundaries(model);
         for c in model.compounds.values() {
-            let (parts, report) = remesh::remesh_compound(model, c, &mut fe.nodes, &shared)?;
-            fe.remesh_reports.push(report);
+            let in_parts = junctions
+                .as_ref()
+                .and_then(|j| Some((j, j.parts.get(&c.tag)?)));
+            let parts = match in_parts {
+                None => {
+                    let (parts, report) = remesh::remesh_compound(
+                        meshing,
+                        &meshing.compounds[&c.tag],
+                        &mut fe.nodes,
+                        &shared,
+                    )?;
+                    fe.remesh_reports.push(report);
+                    parts
+                }
+                Some((j, part_tags)) => {
+                    let mut by_member = std::collections::HashMap::new();
+                    for p in part_tags {
+                        let (parts, report) = remesh::remesh_compound(
+                            meshing,
+                            &meshing.compounds[p],
+                            &mut fe.nodes,
+                            &shared,
+                        )?;
+                        fe.remesh_reports.push(report);
+                        by_member.extend(parts);
+                    }
+                    j.assemble(c, &by_member)
+                }
+            };
             if !model.curves.is_empty() {
                 let all: Vec<[u32; 3]> =
                     parts.iter().flat_map(|(_, t)| t.iter().copied()).collect();

@@ -552,8 +552,12 @@ fn stats_reports_area_boxes_and_sizes_against_a_target() {
     assert_eq!(o.status.code(), Some(1));
 }
 
+/// The same closed sphere given twice is meshed once, with a warning that
+/// names the pair; two closed boxes that overlap in a face cannot be
+/// remeshed in parts (each would be meshed across the face) and are refused
+/// with a hint.
 #[test]
-fn a_compound_over_solids_that_share_faces_is_refused_with_a_hint() {
+fn a_surface_given_twice_is_meshed_once_and_solids_overlapping_in_a_face_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let s = harmesh::mesh::shapes::icosphere(1.0, 2);
     let text = harmesh::mesh::shapes::to_multi_solid_ascii(
@@ -566,16 +570,19 @@ fn a_compound_over_solids_that_share_faces_is_refused_with_a_hint() {
         "Merge \"two.stl\";\nCompound Surface(10) = {1, 2};\n",
     )
     .unwrap();
-    let o = run_cli(&["two.geo", "-2", "-o", "two.msh"], dir.path());
-    assert_eq!(o.status.code(), Some(1));
+    let o = run_cli(&["two.geo", "-2", "-o", "two.stl.out.stl"], dir.path());
     let err = stderr(&o);
-    // the same sphere twice: said as such
+    assert!(o.status.success(), "{err}");
     assert!(
-        err.contains("surfaces 1 and 2 are the same 320 triangles"),
+        err.contains(
+            "Surface 2 is the same 320 triangles as Surface 1 (one wall given twice): meshed once"
+        ),
         "{err}"
     );
-    assert!(err.contains("leave one of them out"), "{err}");
-    assert!(!dir.path().join("two.msh").exists());
+    let o = run_cli(&["stats", "two.stl.out.stl", "--json"], dir.path());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["components"], 1, "{v}");
+    assert_eq!(v["non_manifold_edges"], 0, "{v}");
     // two unit boxes side by side, each closed: their common face is in both
     let (a, _) = harmesh::mesh::shapes::box_surface([0.0; 3], [1.0; 3], 2);
     let (b, _) = harmesh::mesh::shapes::box_surface([1.0, 0.0, 0.0], [2.0, 1.0, 1.0], 2);

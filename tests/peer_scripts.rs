@@ -284,6 +284,55 @@ fn compounds_remeshed_apart_share_lines_and_overlaps_are_named() {
     assert!(!err.contains("remeshed apart"), "{err}");
 }
 
+/// multi_solid.stl under one compound over all its surfaces: two solids and
+/// the wall between them (given twice, as surfaces 2 and 3) meet at the
+/// wall's rim, edges of three triangles. The compound is remeshed in three
+/// parts that meet node to node there, the repeated wall once, with a
+/// warning; in place (`Compound Surface{Surface{:}}`) both volumes of the
+/// script's loops fill, and as a 2.x compound the one output surface has
+/// no boundary, only the rim's edges of three triangles.
+#[test]
+fn one_compound_over_multi_solid_is_remeshed_in_parts_and_fills_both_volumes() {
+    let out = tempfile::tempdir().unwrap();
+    let ms = peer().join("2.16/stl/multi_solid.stl");
+    let run = |script: &str, dim: &str| {
+        let geo = out.path().join("m.geo");
+        std::fs::write(&geo, format!("Merge \"{}\";\n{script}", ms.display())).unwrap();
+        let o = harmesh()
+            .arg(&geo)
+            .args([dim, "-clscale", "0.2", "-o"])
+            .arg(out.path().join("m.msh"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+    let err = run(
+        "Compound Surface{Surface{:}};\nSurface Loop(1) = {1, 2};\nSurface Loop(2) = {-2, 4};\n\
+         Volume(1) = {1};\nVolume(2) = {2};\n",
+        "-3",
+    );
+    assert!(
+        err.contains(
+            "Surface 3 is the same 23 triangles as Surface 2 (one wall given twice): meshed once"
+        ),
+        "{err}"
+    );
+    assert!(err.contains("remeshed in 3 parts, {1}, {2}, {4}"), "{err}");
+    assert!(
+        err.contains("Volume 1:") && err.contains("Volume 2:"),
+        "{err}"
+    );
+    run("Compound Surface(100) = {Surface{:}};\n", "-2");
+    let v = stats_json(&out.path().join("m.msh"));
+    assert_eq!(
+        (&v["components"], &v["boundary_loops"]),
+        (&1.into(), &0.into()),
+        "{v}"
+    );
+    assert!(v["non_manifold_edges"].as_u64().unwrap() > 0, "{v}");
+}
+
 /// The 2.16 sp2tmp01 example (three STL surfaces, two volumes sharing the
 /// middle one) remeshed surface by surface, by one compound per surface or
 /// by Gmsh 4's `ClassifySurfaces; CreateGeometry;`: the three meet node to

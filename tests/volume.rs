@@ -180,9 +180,9 @@ fn shell_with_a_cavity_leaves_the_cavity_empty() {
     assert_eq!(boundary_faces(&tets), sorted_tris(&m, &[1, 2]));
 }
 
-#[test]
-fn two_volumes_sharing_a_face_are_conforming() {
-    let dir = tempfile::tempdir().unwrap();
+/// `two.stl` in `dir`: two unit boxes stacked in z as three solids: the lower
+/// box without its top, the shared face z = 1, the upper box without its bottom.
+fn write_two_boxes(dir: &Path) {
     let (lower, f1) = shapes::box_surface([0.0; 3], [1.0, 1.0, 1.0], 3);
     let (upper, f2) = shapes::box_surface([0.0, 0.0, 1.0], [1.0, 1.0, 2.0], 3);
     // solid 1: lower box without its top; 2: the shared face z = 1; 3: upper box without its bottom
@@ -202,10 +202,16 @@ fn two_volumes_sharing_a_face_are_conforming() {
         .flat_map(|k| pick(&upper, &f2[k], off))
         .collect();
     std::fs::write(
-        dir.path().join("two.stl"),
+        dir.join("two.stl"),
         shapes::to_multi_solid_ascii(&nodes, &[s1, s2, s3]),
     )
     .unwrap();
+}
+
+#[test]
+fn two_volumes_sharing_a_face_are_conforming() {
+    let dir = tempfile::tempdir().unwrap();
+    write_two_boxes(dir.path());
     let m = mesh3(
         dir.path(),
         "Merge \"two.stl\"; Surface Loop(1) = {1, 2}; Surface Loop(2) = {-2, 3}; Volume(1) = {1}; Volume(2) = {2};\
@@ -224,6 +230,42 @@ fn two_volumes_sharing_a_face_are_conforming() {
         assert!(b1.binary_search(f).is_ok() && b2.binary_search(f).is_ok());
     }
     // no hanging nodes: every node of the union's boundary is on the outer surface
+    let mut all = t1.clone();
+    all.extend_from_slice(&t2);
+    assert_eq!(boundary_faces(&all), sorted_tris(&m, &[1, 3]));
+}
+
+/// The same two boxes under one compound over all three surfaces
+/// (`Compound Surface{Surface{:}}`): they meet at the shared face's rim,
+/// edges of three triangles, so the compound is remeshed in parts that meet
+/// node to node there (`remesh/junctions.rs`); both loops close, the new
+/// shared face bounds both volumes, and they still fill one unit each.
+#[test]
+fn one_compound_over_solids_sharing_a_face_is_remeshed_in_parts_that_fill_both_volumes() {
+    let dir = tempfile::tempdir().unwrap();
+    write_two_boxes(dir.path());
+    let m = mesh3(
+        dir.path(),
+        "Mesh.MeshSizeFactor = 0.5; Merge \"two.stl\"; Compound Surface{Surface{:}};\
+         Surface Loop(1) = {1, 2}; Surface Loop(2) = {-2, 3}; Volume(1) = {1}; Volume(2) = {2};",
+    );
+    let (t1, t2) = (tets_of(&m, 1), tets_of(&m, 2));
+    assert_positive(&m, &t1);
+    assert_positive(&m, &t2);
+    for t in [&t1, &t2] {
+        assert!(
+            (volume_of(&m, t) - 1.0).abs() < 1e-3,
+            "{}",
+            volume_of(&m, t)
+        );
+    }
+    let shared = sorted_tris(&m, &[2]);
+    // remeshed: not the input's 18 triangles of the shared face
+    assert!(shared.len() > 50, "{}", shared.len());
+    let (b1, b2) = (boundary_faces(&t1), boundary_faces(&t2));
+    for f in &shared {
+        assert!(b1.binary_search(f).is_ok() && b2.binary_search(f).is_ok());
+    }
     let mut all = t1.clone();
     all.extend_from_slice(&t2);
     assert_eq!(boundary_faces(&all), sorted_tris(&m, &[1, 3]));

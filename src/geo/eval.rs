@@ -252,6 +252,7 @@ impl Evaluator {
                             tag: t,
                             members: vec![t],
                             style: CompoundStyle::InPlace,
+                            part_of: None,
                         },
                     );
                 }
@@ -493,6 +494,7 @@ impl Evaluator {
                         tag: t,
                         members: list,
                         style,
+                        part_of: None,
                     },
                 );
             }

@@ -14,6 +14,7 @@ pub mod edit_mesh;
 pub mod features;
 pub mod fidelity_refine;
 pub mod harmonic;
+pub mod junctions;
 pub mod lines;
 pub mod linsolve;
 pub mod partition;
@@ -50,6 +51,9 @@ fn feature_angle(model: &Model) -> Option<f64> {
 #[derive(Debug, Clone)]
 pub struct CompoundReport {
     pub tag: Tag,
+    /// The surfaces of the part this report is for, when the compound was
+    /// remeshed in parts (`junctions.rs`).
+    pub part: Option<Vec<Tag>>,
     pub input_triangles: usize,
     /// The uniform mesh size, if the size field is uniform.
     pub size: Option<f64>,
@@ -82,12 +86,13 @@ pub fn remesh_compound(
     nodes: &mut Vec<Point>,
     shared: &shared_lines::SharedLines,
 ) -> Result<CompoundMesh> {
+    let name = compound.name();
     for m in &compound.members {
         let nm = &model.surfaces[m].clean_report.non_manifold_edges;
         if let Some(p) = nm.first() {
             return Err(Error::other(format!(
-                "Compound Surface {}: Surface {m} has {} non-manifold edge(s) (shared by more than two triangles), the first at ({:.6}, {:.6}, {:.6}); a compound surface must be a manifold",
-                compound.tag,
+                "{}: Surface {m} has {} non-manifold edge(s) (shared by more than two triangles), the first at ({:.6}, {:.6}, {:.6}); a compound surface must be a manifold",
+                name,
                 nm.len(),
                 p[0],
                 p[1],
@@ -114,15 +119,15 @@ pub fn remesh_compound(
     if let Some(e) = topo.non_manifold_edges().next() {
         if let Some((a, b, n)) = same_triangles(model, &compound.members) {
             return Err(Error::other(format!(
-                "Compound Surface {}: surfaces {a} and {b} are the same {n} triangles (one wall given twice)",
-                compound.tag
+                "{}: surfaces {a} and {b} are the same {n} triangles (one wall given twice)",
+                name
             ))
             .with_hint(format!("leave one of them out (e.g. Surface {b}): the volumes on both sides can share the other, as Surface Loop(1) = {{..., {a}}}; Surface Loop(2) = {{-{a}, ...}};")));
         }
         let [p, q] = topo.edges[e].map(|v| nodes[v as usize]);
         return Err(Error::other(format!(
-            "Compound Surface {}: its surfaces {:?} meet at {} edge(s) shared by more than two triangles (the first from ({:.6}, {:.6}, {:.6}) to ({:.6}, {:.6}, {:.6})): together they are not a manifold",
-            compound.tag,
+            "{}: its surfaces {:?} meet at {} edge(s) shared by more than two triangles (the first from ({:.6}, {:.6}, {:.6}) to ({:.6}, {:.6}, {:.6})): together they are not a manifold",
+            name,
             compound.members,
             topo.non_manifold_edges().count(),
             p[0],
@@ -141,15 +146,15 @@ pub fn remesh_compound(
     let boundary = shared.for_local(&local.nodes, nodes, &local.tris);
     if let Some(b) = &boundary {
         log::info(&format!(
-            "Compound Surface {}: {} boundary edge(s) take the points of lines shared with surfaces remeshed apart",
-            compound.tag,
+            "{}: {} boundary edge(s) take the points of lines shared with surfaces remeshed apart",
+            name,
             b.on_edge.len()
         ));
     }
     let size = size::for_model(model)?;
     log::info(&format!(
-        "Compound Surface {}: mesh size {}",
-        compound.tag,
+        "{}: mesh size {}",
+        name,
         size.uniform()
             .map(|d| format!("{d:.6}"))
             .unwrap_or_else(|| "from the background field".into())
@@ -182,8 +187,8 @@ pub fn remesh_compound(
     let mut adapted = (chordal > 0.0 || thickness > 0.0).then(|| {
         let adapted = adapted_with(thickness);
         log::info(&format!(
-            "Compound Surface {}: curvature and thickness refine the size down to {:.6} (chordal error {chordal} x size, thickness factor {thickness})",
-            compound.tag,
+            "{}: curvature and thickness refine the size down to {:.6} (chordal error {chordal} x size, thickness factor {thickness})",
+            name,
             adapted.min()
         ));
         adapted
@@ -193,11 +198,11 @@ pub fn remesh_compound(
     // a spinner on stderr, drawn only when stderr is a terminal
     let bar = indicatif::ProgressBar::new_spinner();
     bar.enable_steady_tick(std::time::Duration::from_millis(120));
-    let tag = compound.tag;
-    let progress = |stage: &str| bar.set_message(format!("Compound Surface {tag}: {stage}"));
+    let tag = name.clone();
+    let progress = |stage: &str| bar.set_message(format!("{tag}: {stage}"));
     let remesh = |field: &dyn size::SizeField| {
         surface::remesh_surface(&local.points, &local.tris, field, &opts, &progress)
-            .map_err(|e| Error::other(format!("Compound Surface {}: {e}", compound.tag)))
+            .map_err(|e| Error::other(format!("{}: {e}", name)))
     };
     let input = fidelity_refine::Input {
         nodes: &local.points,
@@ -209,8 +214,8 @@ pub fn remesh_compound(
     let say = |far: &fidelity_refine::FarInput| {
         progress("a smaller size where the mesh misses the input");
         log::info(&format!(
-            "Compound Surface {}: the input stands off the remeshed surface by up to {:.2} x the Hausdorff target: remeshing with a smaller size at {} point(s)",
-            compound.tag,
+            "{}: the input stands off the remeshed surface by up to {:.2} x the Hausdorff target: remeshing with a smaller size at {} point(s)",
+            name,
             far.worst,
             far.wanted.len(),
         ));
@@ -240,7 +245,7 @@ pub fn remesh_compound(
                 refined_from(field, first, &measured_only)
             })
         };
-        let say = |m: &str| log::info(&format!("Compound Surface {}: {m}", compound.tag));
+        let say = |m: &str| log::info(&format!("{}: {m}", name));
         let d = thickness_trial::decide(&mut plain, capped, trial, &say, &progress)?;
         (kept, thickness_cap, seconds_thickness_trial) = (d.kept, d.cap, d.seconds_lost);
     }
@@ -264,15 +269,15 @@ pub fn remesh_compound(
     bar.finish_and_clear();
     if out.tris.is_empty() && !all.is_empty() {
         return Err(Error::other(format!(
-            "Compound Surface {}: remeshing produced no triangles",
-            compound.tag
+            "{}: remeshing produced no triangles",
+            name
         )));
     }
     let r = &out.report;
     if let Some(p) = r.crossing_at.first() {
         log::warn(&format!(
-            "Compound Surface {}: the remeshed surface crosses itself at {} face(s), the first near ({:.6}, {:.6}, {:.6}): a part of the input thinner than the mesh size; a smaller size there (Mesh.MeshSizeMin / a size field) resolves it, and a volume mesh of it will fail",
-            compound.tag,
+            "{}: the remeshed surface crosses itself at {} face(s), the first near ({:.6}, {:.6}, {:.6}): a part of the input thinner than the mesh size; a smaller size there (Mesh.MeshSizeMin / a size field) resolves it, and a volume mesh of it will fail",
+            name,
             r.crossing_faces(),
             p[0],
             p[1],
@@ -281,8 +286,8 @@ pub fn remesh_compound(
     }
     if let Some(p) = r.unshared_corners.first() {
         log::warn(&format!(
-            "Compound Surface {}: {} chart corner(s) on lines shared with surfaces remeshed apart found no point of those lines near them to take, the first at ({:.6}, {:.6}, {:.6}): the meshes are not conforming there (a smaller mesh size puts more points on the lines)",
-            compound.tag,
+            "{}: {} chart corner(s) on lines shared with surfaces remeshed apart found no point of those lines near them to take, the first at ({:.6}, {:.6}, {:.6}): the meshes are not conforming there (a smaller mesh size puts more points on the lines)",
+            name,
             r.unshared_corners.len(),
             p[0],
             p[1],
@@ -291,13 +296,13 @@ pub fn remesh_compound(
     }
     if r.features_ignored {
         log::info(&format!(
-            "Compound Surface {}: sharp edges are everywhere at this size (a staircase, not creases): no feature lines kept",
-            compound.tag
+            "{}: sharp edges are everywhere at this size (a staircase, not creases): no feature lines kept",
+            name
         ));
     }
     log::info(&format!(
-        "Compound Surface {}: {} charts, {} triangles -> {} triangles ({} nodes); atlas {:.2} s, lines {:.2} s, points {:.2} s, planar {:.2} s, optimisation {:.2} s; {} input point(s) inserted; fidelity passes {} ({:.2} s)",
-        compound.tag,
+        "{}: {} charts, {} triangles -> {} triangles ({} nodes); atlas {:.2} s, lines {:.2} s, points {:.2} s, planar {:.2} s, optimisation {:.2} s; {} input point(s) inserted; fidelity passes {} ({:.2} s)",
+        name,
         r.charts,
         all.len(),
         r.triangles,
@@ -313,7 +318,8 @@ pub fn remesh_compound(
     ));
     let kappas = crate::mesh::quality::triangle_kappas(&out.points, &out.tris);
     let report = CompoundReport {
-        tag: compound.tag,
+        tag: compound.part_of.unwrap_or(compound.tag),
+        part: compound.part_of.map(|_| compound.members.clone()),
         input_triangles: all.len(),
         size: size.uniform(),
         kappa_min: kappas.iter().copied().fold(1.0, f64::min),
