@@ -202,7 +202,14 @@ pub fn remesh_compound(
     let progress = |stage: &str| bar.set_message(format!("{tag}: {stage}"));
     let remesh = |field: &dyn size::SizeField| {
         surface::remesh_surface(&local.points, &local.tris, field, &opts, &progress)
-            .map_err(|e| Error::other(format!("{}: {e}", name)))
+            .map_err(|e| {
+                let err = Error::other(format!("{}: {e}", name));
+                if e.starts_with("chart ") {
+                    err.with_hint("a chart's map to the disk failed there: where the input folds over or crosses itself (a scan's thin part whose sides cross) no chart can be mapped; look at it with `harmesh view`, and mend the input there or mesh at another size (-clscale)")
+                } else {
+                    err
+                }
+            })
     };
     let input = fidelity_refine::Input {
         nodes: &local.points,

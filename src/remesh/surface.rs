@@ -381,7 +381,16 @@ pub fn initial_mesh(
                 } else {
                     ""
                 };
-                format!("chart {c}: {e}{shared}")
+                // where it is: the middle of its input nodes
+                let pts = &atlas.charts[c].local.points;
+                let mid = pts.iter().fold([0.0; 3], |m, p| [m[0] + p[0], m[1] + p[1], m[2] + p[2]]);
+                let n = pts.len().max(1) as f64;
+                format!(
+                    "chart {c} (around ({:.6}, {:.6}, {:.6})): {e}{shared}",
+                    mid[0] / n,
+                    mid[1] / n,
+                    mid[2] / n
+                )
             })?;
             tri_chart.extend(std::iter::repeat_n(c, t.len()));
             out_tris.extend(t);
