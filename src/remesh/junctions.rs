@@ -410,18 +410,23 @@ mod tests {
         assert!(split(&model).is_none());
     }
 
-    #[test]
-    fn an_open_box_on_a_closed_cube_is_left_whole() {
-        // the wall joins the right cube's faces: a closed cube, and the
-        // left box (open at x = 1) meets it along the wall's rim, which is
-        // no boundary of the cube: the cube would be meshed across it
-        let mut model = two_cubes(false);
+    /// Move the wall's triangles into surface 3; the compound over
+    /// surfaces 1 and 3 meets at the wall's rim and cannot be split.
+    fn wall_joins_the_right_surface_and_is_left_whole(mut model: Model) {
         let wall = model.surfaces[&2].triangles.clone();
         model.surfaces[&3].triangles.extend(wall);
         model.surfaces.shift_remove(&2);
         compound_of_all(&mut model, CompoundStyle::NewEntity);
         assert_eq!(junction_edges(&model, &[1, 3]).len(), 4);
         assert!(split(&model).is_none());
+    }
+
+    #[test]
+    fn an_open_box_on_a_closed_cube_is_left_whole() {
+        // the wall joins the right cube's faces: a closed cube, and the
+        // left box (open at x = 1) meets it along the wall's rim, which is
+        // no boundary of the cube: the cube would be meshed across it
+        wall_joins_the_right_surface_and_is_left_whole(two_cubes(false));
     }
 
     #[test]
@@ -440,11 +445,6 @@ mod tests {
         assert_eq!(far.len(), 2);
         model.surfaces[&3].triangles.retain(|t| !far.contains(t));
         model.surfaces[&1].triangles.extend(far);
-        let wall = model.surfaces[&2].triangles.clone();
-        model.surfaces[&3].triangles.extend(wall);
-        model.surfaces.shift_remove(&2);
-        compound_of_all(&mut model, CompoundStyle::NewEntity);
-        assert_eq!(junction_edges(&model, &[1, 3]).len(), 4);
-        assert!(split(&model).is_none());
+        wall_joins_the_right_surface_and_is_left_whole(model);
     }
 }
