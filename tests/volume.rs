@@ -302,6 +302,29 @@ fn seed_script_with_3_writes_a_valid_tet_mesh() {
     }
 }
 
+/// One loop over solids that share a face is not the boundary of one
+/// solid: refused with the place and the hint to give each solid its loop.
+#[test]
+fn one_loop_over_two_solids_sharing_a_face_is_refused_with_a_hint() {
+    let dir = tempfile::tempdir().unwrap();
+    write_two_boxes(dir.path());
+    std::fs::write(
+        dir.path().join("v.geo"),
+        "Merge \"two.stl\"; Surface Loop(1) = {1, 2, 3}; Volume(1) = {1};",
+    )
+    .unwrap();
+    let o = run_cli(&["v.geo", "-3", "-o", "out.msh"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    // the shared face's rim: 4 sides of 3 segments
+    assert!(
+        err.contains("Surface Loop 1 has 12 edge(s) shared by more than two triangles"),
+        "{err}"
+    );
+    assert!(err.contains("give each its own loop"), "{err}");
+    assert!(!dir.path().join("out.msh").exists());
+}
+
 #[test]
 fn open_surface_is_named_with_its_boundary_loops() {
     let dir = fixture_dir();

@@ -221,7 +221,8 @@ fn check_closed(vtag: Tag, ltag: Tag, tris: &[[u32; 3]], nodes: &[Point]) -> Res
         return Err(Error::other(format!(
             "Volume {vtag}: Surface Loop {ltag} has {non_manifold} edge(s) shared by more than two triangles, e.g. at ({:.6}, {:.6}, {:.6})",
             p[0], p[1], p[2]
-        )));
+        ))
+        .with_hint("a loop must bound one solid; where solids share a wall, give each its own loop of the surfaces around it (e.g. Compound Surface{Surface{:}}; Surface Loop(1) = {1, 2}; Surface Loop(2) = {-2, 3};), not one surface over all of them"));
     }
     let loops = boundary_loops(tris, &topo);
     let described: Vec<String> = loops
