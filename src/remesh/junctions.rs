@@ -128,10 +128,12 @@ type Parts = (Vec<Vec<Tag>>, Vec<(Tag, (Tag, bool))>);
 
 fn parts_of(model: &Model, c: &Compound) -> Option<Parts> {
     let surface = |m: &Tag| &model.surfaces[m];
-    // a member that is not a manifold by itself: refused as it is
-    if c.members
-        .iter()
-        .any(|m| !surface(m).clean_report.non_manifold_edges.is_empty())
+    // one surface meets nothing else; a member that is not a manifold by
+    // itself is refused as it is
+    if c.members.len() < 2
+        || c.members
+            .iter()
+            .any(|m| !surface(m).clean_report.non_manifold_edges.is_empty())
     {
         return None;
     }
