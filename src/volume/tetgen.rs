@@ -212,7 +212,7 @@ fn explain_failure(
             first_error_line(log),
             log_path.display()
         ))
-        .with_hint("a surface remeshed here was warned about above if it crosses itself, with the place: a part of the input finer than the mesh size (a tunnel or wall under a voxel wide), which a smaller size there (a lower Mesh.MeshSizeMin) lets it follow; a surface taken as it is: remesh it (Compound Surface) or repair the STL; `harmesh stats` reports the input's defects");
+        .with_hint("a surface remeshed here was warned about above if it crosses itself, with the place: a part of the input narrower than the mesh size (a thin wall or a small tunnel), which a smaller size there (a lower Mesh.MeshSizeMin) lets it follow; a surface taken as it is: remesh it (Compound Surface) or repair the STL; `harmesh stats` reports the input's defects");
     }
     let code = match status.code() {
         Some(c) => format!("exit code {c}"),
