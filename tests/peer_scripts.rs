@@ -390,3 +390,47 @@ fn a_two_region_model_remeshed_surface_by_surface_fills_both_volumes() {
         assert!(v["gamma"]["min"].as_f64().unwrap() > 0.25, "{remesh}{v}");
     }
 }
+
+/// squirrel.stl (a scan, closed, genus 2.5 as counted with its one edge of
+/// four triangles): `Mesh.RepairNonManifold = 1` drops the flap folded
+/// into the surface there and closes the hole it leaves, so the surface
+/// stays closed and is one manifold of genus 2 (it had a boundary loop,
+/// and genus 3, when the hole was left open).
+#[test]
+fn squirrel_repaired_at_its_non_manifold_edge_stays_closed_with_genus_2() {
+    let out = tempfile::tempdir().unwrap();
+    let geo = out.path().join("s.geo");
+    std::fs::write(
+        &geo,
+        format!(
+            "Mesh.RepairNonManifold = 1;\nMerge \"{}\";\n",
+            peer().join("2.16/stl/squirrel.stl").display()
+        ),
+    )
+    .unwrap();
+    let msh = out.path().join("s.msh");
+    let o = harmesh()
+        .arg(&geo)
+        .args(["-2", "-o"])
+        .arg(&msh)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o)
+            .contains("2 triangles dropped at non-manifold edges, 1 holes left by them filled"),
+        "{}",
+        stderr(&o)
+    );
+    let v = stats_json(&msh);
+    assert_eq!(
+        (
+            &v["triangles"],
+            &v["boundary_loops"],
+            &v["non_manifold_edges"],
+            &v["genus"]
+        ),
+        (&20000.into(), &0.into(), &0.into(), &2.0.into()),
+        "{v}"
+    );
+}

@@ -40,6 +40,8 @@ pub struct CleanReport {
     pub non_manifold_edges_split: usize,
     /// Triangles dropped to repair non-manifold edges (`Mesh.RepairNonManifold`).
     pub non_manifold_triangles_dropped: usize,
+    /// Holes that dropping them opened (where they had kept neighbours), closed again.
+    pub non_manifold_holes_filled: usize,
     /// Components removed for having fewer triangles than `min_component_triangles`.
     pub small_components_dropped: usize,
 }
@@ -70,6 +72,7 @@ impl CleanReport {
             self.non_manifold_triangles_dropped,
             "triangles dropped at non-manifold edges",
         );
+        add(self.non_manifold_holes_filled, "holes left by them filled");
         add(
             self.non_manifold_edges_split,
             "non-manifold edges where two surfaces touched split",
@@ -322,12 +325,106 @@ fn handle_non_manifold_edges(
     report.non_manifold_edges_repaired = report.non_manifold_edges.len();
     report.non_manifold_edges_split = split;
     report.non_manifold_edges.clear();
+    let fill = fill_holes_left_by(nodes, tris, &topo, &is_bad, &drop);
+    report.non_manifold_holes_filled = fill.1;
     let mut i = 0;
     tris.retain(|_| {
         let keep = !drop[i];
         i += 1;
         keep
     });
+    tris.extend(fill.0);
+}
+
+/// Triangles that close the holes left where dropped triangles had kept
+/// neighbours (a flap folded back into the surface, as on a scanned
+/// squirrel, is a sheet, not a loose fin: dropping its triangles at the
+/// non-manifold edge opens the surface). A hole is bounded by the dropped
+/// triangles' edges that a kept triangle still has, away from the
+/// non-manifold edges; it is closed by ear clipping, sharpest corner first,
+/// never with an edge the mesh already has. Returns the new triangles and
+/// the number of holes closed; a hole whose boundary is not one simple
+/// cycle is left open.
+fn fill_holes_left_by(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    topo: &EdgeTopology,
+    is_bad: &[bool],
+    drop: &[bool],
+) -> (Vec<[u32; 3]>, usize) {
+    let mut next: HashMap<u32, u32> = HashMap::new();
+    let mut simple = true;
+    for (t, tri) in tris.iter().enumerate().filter(|&(t, _)| drop[t]) {
+        for k in 0..3 {
+            let e = topo.tri_edges[t][k] as usize;
+            let kept = topo.tris_of(e).iter().any(|&o| !drop[o as usize]);
+            if is_bad[e] || !kept {
+                continue;
+            }
+            simple &= next.insert(tri[k], tri[(k + 1) % 3]).is_none();
+        }
+    }
+    if !simple {
+        return (Vec::new(), 0);
+    }
+    let mut existing: rustc_hash::FxHashSet<[u32; 2]> = topo
+        .edges
+        .iter()
+        .enumerate()
+        .filter(|&(e, _)| topo.tris_of(e).iter().any(|&o| !drop[o as usize]))
+        .map(|(_, &edge)| edge)
+        .collect();
+    let key = |a: u32, b: u32| [a.min(b), a.max(b)];
+    let mut out = Vec::new();
+    let mut holes = 0;
+    let mut starts: Vec<u32> = next.keys().copied().collect();
+    starts.sort_unstable();
+    for start in starts {
+        if !next.contains_key(&start) {
+            continue; // walked already, as part of another cycle
+        }
+        let mut cycle = vec![start];
+        let mut at = start;
+        let closed = loop {
+            match next.remove(&at) {
+                Some(n) if n == start => break true,
+                Some(n) => {
+                    cycle.push(n);
+                    at = n;
+                }
+                None => break false,
+            }
+        };
+        if !closed || cycle.len() < 3 {
+            continue;
+        }
+        let mut made = Vec::new();
+        while cycle.len() > 3 {
+            let n = cycle.len();
+            let ear = (0..n)
+                .filter(|&i| !existing.contains(&key(cycle[(i + n - 1) % n], cycle[(i + 1) % n])))
+                .min_by(|&i, &j| {
+                    let angle = |i: usize| {
+                        let [p, c, q] = [cycle[(i + n - 1) % n], cycle[i], cycle[(i + 1) % n]]
+                            .map(|v| nodes[v as usize]);
+                        let (u, w) = (sub(p, c), sub(q, c));
+                        norm(cross(u, w)).atan2(dot(u, w))
+                    };
+                    angle(i).total_cmp(&angle(j))
+                });
+            let Some(i) = ear else { break };
+            let (p, q) = (cycle[(i + n - 1) % n], cycle[(i + 1) % n]);
+            made.push([p, cycle[i], q]);
+            existing.insert(key(p, q));
+            cycle.remove(i);
+        }
+        if cycle.len() == 3 {
+            made.push([cycle[0], cycle[1], cycle[2]]);
+            out.extend(made);
+            holes += 1;
+        }
+    }
+    (out, holes)
 }
 
 /// Where triangle `tri` (on edge a–b) leaves the edge: the offset of its
@@ -777,6 +874,76 @@ mod tests {
             !out.iter().any(|t| t.contains(&4)),
             "the flat sheet is kept"
         );
+    }
+
+    /// A flap folded back into the surface (squirrel.stl): its two
+    /// triangles on the non-manifold edge a–b are dropped, and their other
+    /// edges are shared with kept triangles. The hole they leave is closed
+    /// with two triangles, oriented as the rest, and without the edge a–b,
+    /// which the two kept triangles still have.
+    #[test]
+    fn the_hole_a_dropped_flap_leaves_is_closed_without_its_edge() {
+        let nodes: Vec<Point> = vec![
+            [0.0, 0.0, 0.0],  // a
+            [1.0, 0.0, 0.0],  // b
+            [0.3, 0.5, 0.1],  // p, the flap's
+            [0.7, 0.5, -0.1], // q, the flap's
+            [-0.3, 0.8, 0.0], // beyond p–a
+            [1.0, 1.0, 0.2],  // beyond b–p
+            [0.2, 1.2, -0.2], // beyond a–q
+            [1.3, 0.6, -0.1], // beyond q–b
+            [0.5, -1.0, 0.0], // the surface through a–b
+            [0.5, -0.8, 0.6],
+        ];
+        let tris: Vec<[u32; 3]> = vec![
+            [2, 0, 1], // the flap, dropped
+            [0, 3, 1], // the flap, dropped
+            [0, 1, 8],
+            [1, 0, 9],
+            [0, 2, 4],
+            [2, 1, 5],
+            [3, 0, 6],
+            [1, 3, 7],
+        ];
+        let topo = EdgeTopology::build(&tris);
+        let mut is_bad = vec![false; topo.edges.len()];
+        for e in topo.non_manifold_edges() {
+            is_bad[e] = true;
+        }
+        assert_eq!(is_bad.iter().filter(|&&b| b).count(), 1);
+        let mut drop = vec![false; tris.len()];
+        drop[0] = true;
+        drop[1] = true;
+        let (fill, holes) = fill_holes_left_by(&nodes, &tris, &topo, &is_bad, &drop);
+        assert_eq!((fill.len(), holes), (2, 1), "{fill:?}");
+        assert!(
+            !fill.iter().any(|t| t.contains(&0) && t.contains(&1)),
+            "the edge a–b is not made again: {fill:?}"
+        );
+        // every edge around the hole now has two triangles, one each way
+        let mut out: Vec<[u32; 3]> = tris[2..].to_vec();
+        out.extend(&fill);
+        let mut directed: HashMap<(u32, u32), usize> = HashMap::new();
+        for t in &out {
+            for k in 0..3 {
+                *directed.entry((t[k], t[(k + 1) % 3])).or_default() += 1;
+            }
+        }
+        for (x, y) in [(0, 2), (1, 2), (0, 3), (1, 3), (0, 1)] {
+            assert_eq!(
+                (directed.get(&(x, y)), directed.get(&(y, x))),
+                (Some(&1), Some(&1)),
+                "edge {x}-{y}: {out:?}"
+            );
+        }
+        // where the dropped triangles had no kept neighbours (a loose fin),
+        // there is no hole to close
+        let loose = vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]];
+        let topo = EdgeTopology::build(&loose);
+        let is_bad: Vec<bool> = (0..topo.edges.len()).map(|e| topo.valence(e) > 2).collect();
+        let (fill, holes) =
+            fill_holes_left_by(&nodes, &loose, &topo, &is_bad, &[false, false, true]);
+        assert_eq!((fill.len(), holes), (0, 0));
     }
 
     #[test]
