@@ -1019,6 +1019,9 @@ impl<'a> Optimiser<'a> {
             crossing = self.crossing_faces();
         }
         if !crossing.is_empty() {
+            crossing = self.remove_pocket_tips(crossing);
+        }
+        if !crossing.is_empty() {
             let before = self.stats.collapses;
             crossing = self.dissolve_crossings(crossing);
             if self.stats.collapses > before {
@@ -1027,6 +1030,63 @@ impl<'a> Optimiser<'a> {
                 crossing = self.crossing_faces();
             }
         }
+        crossing
+    }
+
+    /// After the rounds of `untangle`: remove the nodes of valence 3 at and
+    /// next to the crossing faces, again as long as their removal leaves
+    /// new ones (each node's three faces give way to its ring's one). A
+    /// thin plate of the input bridged by the mesh (a scanned squirrel's
+    /// claw) leaves a pocket of two such nodes, one behind the other, and
+    /// only the one behind is on a crossing face. Kept only when the
+    /// surface then crosses at fewer faces.
+    fn remove_pocket_tips(&mut self, crossing: Vec<u32>) -> Vec<u32> {
+        let saved = (
+            self.mesh.clone(),
+            self.anchors.clone(),
+            self.input_normals.clone(),
+        );
+        let mut removed = 0;
+        for _ in 0..4 {
+            let mut near: Vec<u32> = self
+                .crossing_faces()
+                .iter()
+                .flat_map(|&f| self.mesh.tris[f as usize])
+                .flat_map(|v| std::iter::once(v).chain(self.mesh.neighbours(v)))
+                .collect();
+            near.sort_unstable();
+            near.dedup();
+            let mut now = 0;
+            for v in near {
+                if self.mesh.vfaces[v as usize].len() != 3 || self.mesh.is_boundary_vertex(v) {
+                    continue;
+                }
+                let ring = self.mesh.neighbours(v);
+                if let Some(&w) = ring.iter().find(|&&w| self.mesh.link_condition(v, w)) {
+                    // a feature line through v runs on along the ring's face
+                    let fixed: Vec<u32> = ring
+                        .iter()
+                        .copied()
+                        .filter(|&u| self.mesh.is_fixed(v, u))
+                        .collect();
+                    if let [a, b] = fixed[..] {
+                        self.mesh.fixed_edges.insert([a.min(b), a.max(b)]);
+                    }
+                    self.mesh.collapse(v, w, self.mesh.pos(w));
+                    now += 1;
+                }
+            }
+            removed += now;
+            if now == 0 {
+                break;
+            }
+        }
+        let after = self.crossing_faces();
+        if removed > 0 && after.len() < crossing.len() {
+            self.stats.collapses += removed;
+            return after;
+        }
+        (self.mesh, self.anchors, self.input_normals) = saved;
         crossing
     }
 
@@ -1404,6 +1464,32 @@ mod tests {
         );
         assert!(opt.untangle(4).is_empty());
         assert!(opt.crossing_faces().is_empty());
+    }
+
+    /// The same pocket with its tip on a feature line (locked: the rounds
+    /// and the last resort leave it where it is, a scanned squirrel's claw
+    /// had two such): the pocket tips' removal still takes it away, and the
+    /// feature line runs on along the ring's face.
+    #[test]
+    fn a_locked_pocket_tip_is_removed_and_its_feature_line_kept() {
+        let (points, cone, mut mesh) = cone_with_pocket();
+        mesh.locked[7] = true;
+        mesh.fixed_edges = [[0, 7], [1, 7]].into_iter().collect();
+        let projector = SurfaceProjector::new(&points, &cone, 1.0);
+        let size = Uniform(1.0);
+        let mut opt = Optimiser::new(mesh, &projector, &size);
+        let crossing = opt.crossing_faces();
+        assert!(!crossing.is_empty());
+        assert_eq!(
+            opt.dissolve_crossings(crossing.clone()).len(),
+            crossing.len(),
+            "the last resort does not move a locked tip"
+        );
+        assert!(opt.remove_pocket_tips(crossing).is_empty());
+        assert!(opt.crossing_faces().is_empty());
+        assert!(opt.mesh.vfaces[7].is_empty(), "the tip is gone");
+        assert!(opt.mesh.is_fixed(0, 1), "the feature line runs 0-1 now");
+        assert!(opt.untangle(4).is_empty());
     }
 
     /// The same pocket given straight to the last resort: the forced
