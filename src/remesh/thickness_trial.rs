@@ -56,6 +56,9 @@ pub enum ThicknessCap {
     OnWalls(usize),
     /// The mesh was made with it.
     Applied,
+    /// Made with it everywhere, the mesh crossed itself where the mesh
+    /// without it (then refined) did not, or at fewer faces: that one was kept.
+    Withdrawn,
 }
 
 /// The walls bounded after a failure are those that come within this × δ
@@ -69,6 +72,7 @@ impl ThicknessCap {
             ThicknessCap::NotNeeded => "not needed",
             ThicknessCap::OnWalls(_) => "applied on some walls",
             ThicknessCap::Applied => "applied",
+            ThicknessCap::Withdrawn => "withdrawn: the bounded mesh crossed itself",
         }
     }
 }
@@ -81,6 +85,10 @@ pub struct Failure {
     /// In words: "the mesh …".
     pub why: String,
     pub at: Vec<Point>,
+    /// The mesh kept the input's topology and crossed itself nowhere (it
+    /// missed the input or folded to a knife edge): fidelity passes may
+    /// still make a usable mesh of it, as a mesh that crosses is not.
+    pub sound: bool,
 }
 
 /// Judge the mesh `first`, made from the input (`nodes`, `input`) without
@@ -95,13 +103,14 @@ pub fn judge(
     first: Remeshed,
     refine: impl FnOnce(Remeshed) -> Result<(Refined, f64)>,
 ) -> Result<std::result::Result<(Refined, f64), Failure>> {
-    let fail = |why: String, at: Vec<Point>| Ok(Err(Failure { why, at }));
+    let fail = |why: String, at: Vec<Point>, sound: bool| Ok(Err(Failure { why, at, sound }));
     // the input's, once (the liver: 442,718 triangles)
     let wanted = signature(input);
     if signature(&first.tris) != wanted {
         return fail(
             "changes the input's genus, components or boundary loops".into(),
             Vec::new(),
+            false,
         );
     }
     if first.report.crossing_faces() > 0 {
@@ -112,6 +121,7 @@ pub fn judge(
                 first.report.crossing_faces()
             ),
             at,
+            false,
         );
     }
     let (refined, seconds) = refine(first)?;
@@ -119,6 +129,7 @@ pub fn judge(
         _ if signature(&refined.mesh.tris) != wanted => fail(
             "changes the input's genus, components or boundary loops once refined".into(),
             Vec::new(),
+            false,
         ),
         Some(w) if w <= 1.0 => {
             let sharp = sharp_wedges(&refined.mesh);
@@ -130,14 +141,20 @@ pub fn judge(
                         sharp.len()
                     ),
                     sharp.into_iter().map(|(p, _)| p).collect(),
+                    true,
                 ),
             }
         }
         Some(w) => fail(
             format!("misses the input by up to {w:.2} x the Hausdorff target"),
             refined.missed.iter().map(|&v| nodes[v as usize]).collect(),
+            true,
         ),
-        None => fail("could not be measured against the input".into(), Vec::new()),
+        None => fail(
+            "could not be measured against the input".into(),
+            Vec::new(),
+            false,
+        ),
     }
 }
 
@@ -148,6 +165,9 @@ pub struct Decision {
     pub cap: ThicknessCap,
     /// Wall time of the meshes made and not kept.
     pub seconds_lost: f64,
+    /// The mesh without the bound was not kept but was sound
+    /// (`Failure::sound`): the fallback if the bounded mesh crosses itself.
+    pub plain_sound: bool,
 }
 
 /// The whole trial: a mesh with `plain` (the size without the bound); if it
@@ -173,6 +193,7 @@ pub fn decide(
                 kept: Some(k),
                 cap: ThicknessCap::NotNeeded,
                 seconds_lost: 0.0,
+                plain_sound: false,
             });
         }
         Err(f) => f,
@@ -183,6 +204,7 @@ pub fn decide(
             kept: None,
             cap: ThicknessCap::Applied,
             seconds_lost: clock.elapsed().as_secs_f64(),
+            plain_sound: first.sound,
         }
     };
     let walls = capped.thin_walls_near(&first.at, WALL_REACH);
@@ -206,6 +228,7 @@ pub fn decide(
             kept: Some(k),
             cap: ThicknessCap::OnWalls(walls.len()),
             seconds_lost: seconds_first,
+            plain_sound: first.sound,
         },
         Err(second) => everywhere(&format!(
             "with the thickness bound on those walls only the mesh {}: the size is bounded by the thickness everywhere",
@@ -280,6 +303,7 @@ mod tests {
         .unwrap();
         let failure = verdict.err().expect("not kept");
         assert!(failure.why.contains("genus"), "{}", failure.why);
+        assert!(!failure.sound, "a mesh that lost a tunnel is no fallback");
         // a tunnel lost is nowhere in particular
         assert!(failure.at.is_empty());
     }
@@ -305,6 +329,7 @@ mod tests {
         );
         // where: for the bound on that wall only
         assert_eq!(failure.at, vec![[1.0, 2.0, 3.0]; 8]);
+        assert!(!failure.sound, "a mesh that crosses itself is no fallback");
     }
 
     /// The liver at δ = 1 %: without the bound its mesh folded to a 2.8°
@@ -346,6 +371,7 @@ mod tests {
             failure.why
         );
         assert_eq!(failure.at, vec![[0.5, 0.0, 0.0]]);
+        assert!(failure.sound, "a knife edge is a fallback");
     }
 
     #[test]
@@ -372,6 +398,9 @@ mod tests {
             "{}",
             failure.why
         );
+        // a miss the fidelity passes may still mend: the fallback when the
+        // bounded mesh crosses itself
+        assert!(failure.sound);
         // where: the input nodes missed
         assert_eq!(failure.at, vec![torus.nodes[3], torus.nodes[5]]);
         assert!(
@@ -429,6 +458,7 @@ mod tests {
                         Some(at) => Err(Failure {
                             why: "fails".into(),
                             at,
+                            sound: true,
                         }),
                     })
                 },
@@ -436,6 +466,8 @@ mod tests {
                 &|_| {},
             )
             .unwrap();
+            // (a trial that failed here always failed soundly)
+            assert_eq!(d.plain_sound, d.kept.is_none() || calls.get() > 1);
             (d.kept.is_some(), d.cap, calls.get(), sizes.into_inner())
         };
         // kept as it is: no bound
