@@ -1037,8 +1037,9 @@ impl<'a> Optimiser<'a> {
     /// next to the crossing faces, again as long as their removal leaves
     /// new ones (each node's three faces give way to its ring's one). A
     /// thin plate of the input bridged by the mesh (a scanned squirrel's
-    /// claw) leaves a pocket of two such nodes, one behind the other, and
-    /// only the one behind is on a crossing face. Kept only when the
+    /// claw) left a pocket of two nodes: one of valence 3 on a feature line,
+    /// next to the crossing faces but on none of them, and one of valence 4
+    /// on them, of valence 3 once the first is gone. Kept only when the
     /// surface then crosses at fewer faces.
     fn remove_pocket_tips(&mut self, crossing: Vec<u32>) -> Vec<u32> {
         let saved = (
