@@ -238,7 +238,7 @@ pub fn remesh_compound(
     let mut seconds_thickness_trial = 0.0;
     let mut thickness_cap = ThicknessCap::NoThinWall;
     let mut kept = None;
-    let mut plain_sound = false;
+    let mut plain_first = None;
     if let Some(capped) = adapted.as_ref().filter(|a| a.thickness_capped() > 0) {
         // the cap is a repair: first the size without it, which the mesh
         // then honours on thin walls too; the cap, on the walls where that
@@ -256,7 +256,7 @@ pub fn remesh_compound(
         let say = |m: &str| log::info(&format!("{}: {m}", name));
         let d = thickness_trial::decide(&mut plain, capped, trial, &say, &progress)?;
         (kept, thickness_cap, seconds_thickness_trial) = (d.kept, d.cap, d.seconds_lost);
-        plain_sound = d.plain_sound;
+        plain_first = d.plain;
     }
     let (kept, seconds_fidelity) = match (kept, adapted.as_mut()) {
         (Some(k), _) => k,
@@ -264,27 +264,27 @@ pub fn remesh_compound(
             let first = remesh(adapted)?;
             let bounded = refined_from(adapted, first, &input)?;
             let crossing = bounded.0.mesh.report.crossing_faces();
-            if crossing > 0 && plain_sound {
-                // the bound made a mesh that crosses itself where the mesh
-                // without it did not: that one, refined, is the better
-                // (a scanned squirrel's claw, bounded to slivers 0.001
-                // long); kept if it crosses at fewer faces
-                let mut plain = adapted_with(0.0);
-                let first = remesh(&plain)?;
-                let unbounded = refined_from(&mut plain, first, &input)?;
-                let now = unbounded.0.mesh.report.crossing_faces();
-                log::info(&format!(
+            match plain_first {
+                Some(first) if crossing > 0 => {
+                    // the bound made a mesh that crosses itself where the mesh
+                    // without it did not: that one (the trial's), refined, is
+                    // the better (a scanned squirrel's claw, bounded to slivers
+                    // 0.001 long); kept if it crosses at fewer faces
+                    let mut plain = adapted_with(0.0);
+                    let unbounded = refined_from(&mut plain, *first, &input)?;
+                    let now = unbounded.0.mesh.report.crossing_faces();
+                    log::info(&format!(
                     "{name}: with the thickness bound the mesh crosses itself at {crossing} face(s), without it (refined) at {now}: {}",
                     if now < crossing { "the bound is not applied" } else { "the bound is applied" }
                 ));
-                if now < crossing {
-                    thickness_cap = ThicknessCap::Withdrawn;
-                    (unbounded.0, bounded.1 + unbounded.1)
-                } else {
-                    (bounded.0, bounded.1 + unbounded.1)
+                    if now < crossing {
+                        thickness_cap = ThicknessCap::Withdrawn;
+                        (unbounded.0, bounded.1 + unbounded.1)
+                    } else {
+                        (bounded.0, bounded.1 + unbounded.1)
+                    }
                 }
-            } else {
-                bounded
+                _ => bounded,
             }
         }
         (None, None) => (

@@ -80,15 +80,25 @@ impl ThicknessCap {
 /// Why the mesh without the bound was not kept, and where, when that can be
 /// told: the crossing faces, the input nodes it misses or its folded edges
 /// (nowhere when it changed the topology).
-#[derive(Debug, Clone, PartialEq)]
 pub struct Failure {
     /// In words: "the mesh …".
     pub why: String,
     pub at: Vec<Point>,
-    /// The mesh kept the input's topology and crossed itself nowhere (it
-    /// missed the input or folded to a knife edge): fidelity passes may
-    /// still make a usable mesh of it, as a mesh that crosses is not.
-    pub sound: bool,
+    /// The mesh, when it kept the input's topology and crossed itself
+    /// nowhere (it missed the input or folded to a knife edge): fidelity
+    /// passes may still make a usable mesh of it, as of one that crosses
+    /// they cannot. None for the others.
+    pub sound: Option<Box<Remeshed>>,
+}
+
+impl std::fmt::Debug for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Failure")
+            .field("why", &self.why)
+            .field("at", &self.at)
+            .field("sound", &self.sound.is_some())
+            .finish()
+    }
 }
 
 /// Judge the mesh `first`, made from the input (`nodes`, `input`) without
@@ -103,14 +113,16 @@ pub fn judge(
     first: Remeshed,
     refine: impl FnOnce(Remeshed) -> Result<(Refined, f64)>,
 ) -> Result<std::result::Result<(Refined, f64), Failure>> {
-    let fail = |why: String, at: Vec<Point>, sound: bool| Ok(Err(Failure { why, at, sound }));
+    let fail = |why: String, at: Vec<Point>, sound: Option<Box<Remeshed>>| {
+        Ok(Err(Failure { why, at, sound }))
+    };
     // the input's, once (the liver: 442,718 triangles)
     let wanted = signature(input);
     if signature(&first.tris) != wanted {
         return fail(
             "changes the input's genus, components or boundary loops".into(),
             Vec::new(),
-            false,
+            None,
         );
     }
     if first.report.crossing_faces() > 0 {
@@ -121,7 +133,7 @@ pub fn judge(
                 first.report.crossing_faces()
             ),
             at,
-            false,
+            None,
         );
     }
     let (refined, seconds) = refine(first)?;
@@ -129,7 +141,7 @@ pub fn judge(
         _ if signature(&refined.mesh.tris) != wanted => fail(
             "changes the input's genus, components or boundary loops once refined".into(),
             Vec::new(),
-            false,
+            None,
         ),
         Some(w) if w <= 1.0 => {
             let sharp = sharp_wedges(&refined.mesh);
@@ -141,19 +153,19 @@ pub fn judge(
                         sharp.len()
                     ),
                     sharp.into_iter().map(|(p, _)| p).collect(),
-                    true,
+                    Some(Box::new(refined.mesh)),
                 ),
             }
         }
         Some(w) => fail(
             format!("misses the input by up to {w:.2} x the Hausdorff target"),
             refined.missed.iter().map(|&v| nodes[v as usize]).collect(),
-            true,
+            Some(Box::new(refined.mesh)),
         ),
         None => fail(
             "could not be measured against the input".into(),
             Vec::new(),
-            false,
+            None,
         ),
     }
 }
@@ -165,9 +177,10 @@ pub struct Decision {
     pub cap: ThicknessCap,
     /// Wall time of the meshes made and not kept.
     pub seconds_lost: f64,
-    /// The mesh without the bound was not kept but was sound
-    /// (`Failure::sound`): the fallback if the bounded mesh crosses itself.
-    pub plain_sound: bool,
+    /// With `kept` None: the mesh without the bound, as first meshed, when
+    /// it failed soundly (`Failure::sound`): the fallback if the mesh with
+    /// the bound everywhere crosses itself.
+    pub plain: Option<Box<Remeshed>>,
 }
 
 /// The whole trial: a mesh with `plain` (the size without the bound); if it
@@ -193,27 +206,31 @@ pub fn decide(
                 kept: Some(k),
                 cap: ThicknessCap::NotNeeded,
                 seconds_lost: 0.0,
-                plain_sound: false,
+                plain: None,
             });
         }
         Err(f) => f,
     };
-    let everywhere = |why: &str| {
+    let plain_mesh = first.sound;
+    let everywhere = |why: &str, plain: Option<Box<Remeshed>>| {
         say(why);
         Decision {
             kept: None,
             cap: ThicknessCap::Applied,
             seconds_lost: clock.elapsed().as_secs_f64(),
-            plain_sound: first.sound,
+            plain,
         }
     };
     let walls = capped.thin_walls_near(&first.at, WALL_REACH);
     // on no thin wall, or on all of them (the slab's rims: both its faces)
     if walls.is_empty() || walls.len() == thin {
-        return Ok(everywhere(&format!(
-            "{thin} input node(s) lie on walls thinner than the size; without the thickness bound the mesh {}: the size is bounded by the thickness",
-            first.why
-        )));
+        return Ok(everywhere(
+            &format!(
+                "{thin} input node(s) lie on walls thinner than the size; without the thickness bound the mesh {}: the size is bounded by the thickness",
+                first.why
+            ),
+            plain_mesh,
+        ));
     }
     say(&format!(
         "{thin} input node(s) lie on walls thinner than the size; without the thickness bound the mesh {}: the size is bounded by the thickness on the walls there first ({} node(s))",
@@ -228,12 +245,15 @@ pub fn decide(
             kept: Some(k),
             cap: ThicknessCap::OnWalls(walls.len()),
             seconds_lost: seconds_first,
-            plain_sound: first.sound,
+            plain: None,
         },
-        Err(second) => everywhere(&format!(
-            "with the thickness bound on those walls only the mesh {}: the size is bounded by the thickness everywhere",
-            second.why
-        )),
+        Err(second) => everywhere(
+            &format!(
+                "with the thickness bound on those walls only the mesh {}: the size is bounded by the thickness everywhere",
+                second.why
+            ),
+            plain_mesh,
+        ),
     })
 }
 
@@ -303,7 +323,10 @@ mod tests {
         .unwrap();
         let failure = verdict.err().expect("not kept");
         assert!(failure.why.contains("genus"), "{}", failure.why);
-        assert!(!failure.sound, "a mesh that lost a tunnel is no fallback");
+        assert!(
+            failure.sound.is_none(),
+            "a mesh that lost a tunnel is no fallback"
+        );
         // a tunnel lost is nowhere in particular
         assert!(failure.at.is_empty());
     }
@@ -329,7 +352,10 @@ mod tests {
         );
         // where: for the bound on that wall only
         assert_eq!(failure.at, vec![[1.0, 2.0, 3.0]; 8]);
-        assert!(!failure.sound, "a mesh that crosses itself is no fallback");
+        assert!(
+            failure.sound.is_none(),
+            "a mesh that crosses itself is no fallback"
+        );
     }
 
     /// The liver at δ = 1 %: without the bound its mesh folded to a 2.8°
@@ -371,7 +397,7 @@ mod tests {
             failure.why
         );
         assert_eq!(failure.at, vec![[0.5, 0.0, 0.0]]);
-        assert!(failure.sound, "a knife edge is a fallback");
+        assert!(failure.sound.is_some(), "a knife edge is a fallback");
     }
 
     #[test]
@@ -400,7 +426,7 @@ mod tests {
         );
         // a miss the fidelity passes may still mend: the fallback when the
         // bounded mesh crosses itself
-        assert!(failure.sound);
+        assert!(failure.sound.is_some());
         // where: the input nodes missed
         assert_eq!(failure.at, vec![torus.nodes[3], torus.nodes[5]]);
         assert!(
@@ -458,7 +484,7 @@ mod tests {
                         Some(at) => Err(Failure {
                             why: "fails".into(),
                             at,
-                            sound: true,
+                            sound: Some(Box::new(mesh_of(&torus))),
                         }),
                     })
                 },
@@ -466,8 +492,9 @@ mod tests {
                 &|_| {},
             )
             .unwrap();
-            // (a trial that failed here always failed soundly)
-            assert_eq!(d.plain_sound, d.kept.is_none() || calls.get() > 1);
+            // (a trial that failed here always failed soundly): the mesh
+            // without the bound comes back whenever the bound goes everywhere
+            assert_eq!(d.plain.is_some(), d.kept.is_none());
             (d.kept.is_some(), d.cap, calls.get(), sizes.into_inner())
         };
         // kept as it is: no bound
