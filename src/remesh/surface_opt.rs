@@ -1048,9 +1048,9 @@ impl<'a> Optimiser<'a> {
             self.input_normals.clone(),
         );
         let mut removed = 0;
+        let mut now_crossing = crossing.clone();
         for _ in 0..4 {
-            let mut near: Vec<u32> = self
-                .crossing_faces()
+            let mut near: Vec<u32> = now_crossing
                 .iter()
                 .flat_map(|&f| self.mesh.tris[f as usize])
                 .flat_map(|v| std::iter::once(v).chain(self.mesh.neighbours(v)))
@@ -1081,11 +1081,11 @@ impl<'a> Optimiser<'a> {
             if now == 0 {
                 break;
             }
+            now_crossing = self.crossing_faces();
         }
-        let after = self.crossing_faces();
-        if removed > 0 && after.len() < crossing.len() {
+        if removed > 0 && now_crossing.len() < crossing.len() {
             self.stats.collapses += removed;
-            return after;
+            return now_crossing;
         }
         (self.mesh, self.anchors, self.input_normals) = saved;
         crossing
