@@ -318,6 +318,7 @@ fn report_json(
                     "moves": s.optimiser.moves,
                     "inserted": s.optimiser.inserted,
                     "inserted_repaired": s.optimiser.inserted_repaired,
+                    "worst_repaired": s.optimiser.worst_repaired,
                 },
                 "seconds": {
                     "features": s.seconds_features,

@@ -474,6 +474,8 @@ mod tests {
             tris: vec![[0, 1, 2], [1, 0, 3]],
             origin: vec![0, 0],
             report: Default::default(),
+            locked: Vec::new(),
+            fixed_edges: Vec::new(),
         }
     }
 

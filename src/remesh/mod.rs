@@ -4,7 +4,8 @@
 //! compound of the model: it checks that its surfaces make a manifold, sets
 //! the size field (δ, refined by curvature and, where needed, wall
 //! thickness: `thickness_trial.rs`), remeshes, refines where the mesh misses
-//! the input (`fidelity_refine.rs`), and hands the triangles back per output
+//! the input (`fidelity_refine.rs`), repairs the worst faces of the mesh it
+//! keeps (`surface::repair_worst`), and hands the triangles back per output
 //! entity with a report.
 
 pub mod adapted_size;
@@ -297,7 +298,17 @@ pub fn remesh_compound(
             0.0,
         ),
     };
-    let (out, fidelity_passes) = (kept.mesh, kept.passes);
+    let (mut out, fidelity_passes) = (kept.mesh, kept.passes);
+    if opts.optimise {
+        progress("a last repair of the worst faces");
+        let repaired = surface::repair_worst(&local.points, &local.tris, size.as_ref(), &mut out);
+        if repaired > 0 {
+            log::info(&format!(
+                "{name}: {repaired} local repair(s) of the faces under kappa {}",
+                surface_opt::REPAIR_BELOW
+            ));
+        }
+    }
     bar.finish_and_clear();
     if out.tris.is_empty() && !all.is_empty() {
         return Err(Error::other(format!(

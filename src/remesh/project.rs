@@ -61,6 +61,40 @@ impl<'a> SurfaceProjector<'a> {
         }
     }
 
+    /// The corners of input triangle `t`.
+    pub fn triangle_points(&self, t: u32) -> [Point; 3] {
+        self.tris[t as usize].map(|v| self.nodes[v as usize])
+    }
+
+    /// The input triangles listed in the grid cells that the box [lo, hi]
+    /// overlaps (every triangle that reaches into the box among them), each
+    /// once.
+    pub fn triangles_in_box(&self, lo: Point, hi: Point) -> Vec<u32> {
+        let (lo, hi) = (cell_key(lo, self.cell), cell_key(hi, self.cell));
+        let cells = (0..3)
+            .map(|k| (hi[k] - lo[k] + 1).max(0) as usize)
+            .product::<usize>();
+        let mut found: Vec<u32> = if cells > self.tris.len() {
+            // a box of more cells than triangles: every triangle is cheaper
+            (0..self.tris.len() as u32).collect()
+        } else {
+            let mut found = Vec::new();
+            for i in lo[0]..=hi[0] {
+                for j in lo[1]..=hi[1] {
+                    for k in lo[2]..=hi[2] {
+                        if let Some(list) = self.grid.get(&[i, j, k]) {
+                            found.extend_from_slice(list);
+                        }
+                    }
+                }
+            }
+            found
+        };
+        found.sort_unstable();
+        found.dedup();
+        found
+    }
+
     /// Unit normal of input triangle `t`.
     pub fn normal(&self, t: u32) -> Point {
         self.normals[t as usize]

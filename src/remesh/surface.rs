@@ -23,7 +23,7 @@ use super::project::SurfaceProjector;
 use super::sampling::{poisson_disk, Sample};
 use super::shared_lines::BoundaryPoints;
 use super::size::SizeField;
-use super::surface_opt::{OptStats, Optimiser};
+use super::surface_opt::{OptStats, Optimiser, REPAIR_BELOW};
 use crate::mesh::grid::cell_size;
 use crate::mesh::vec3::{cross, dist, dot, sub};
 use crate::model::Point;
@@ -112,6 +112,11 @@ pub struct Remeshed {
     /// For each output triangle, an input triangle under its centroid.
     pub origin: Vec<u32>,
     pub report: RemeshReport,
+    /// The nodes the optimiser's moves keep (the input's boundary and
+    /// feature lines) and the feature segments, as the optimiser left
+    /// them: what [`repair_worst`] takes the mesh up again with.
+    pub locked: Vec<bool>,
+    pub fixed_edges: Vec<[u32; 2]>,
 }
 
 /// Input nodes farther than this × δ from the optimised mesh are snapped to.
@@ -198,17 +203,11 @@ pub fn remesh_surface(
             })
             .collect();
     }
-    let (points, tris_out, _) = opt.mesh.compact();
+    let (points, tris_out, old) = opt.mesh.compact();
+    let (locked, fixed_edges) = constraints_after_compact(&opt.mesh, &old);
     report.optimiser = opt.stats.clone();
     report.seconds_optimise = clock.elapsed().as_secs_f64();
-    let origin = tris_out
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|v| points[v as usize]);
-            let g = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
-            projector.project(g, None).triangle
-        })
-        .collect();
+    let origin = origins(&projector, &points, &tris_out);
     report.triangles = tris_out.len();
     report.nodes = points.len();
     record_stage_times(&report);
@@ -217,7 +216,82 @@ pub fn remesh_surface(
         tris: tris_out,
         origin,
         report,
+        locked,
+        fixed_edges,
     })
+}
+
+/// For each triangle, the input triangle under its centroid.
+fn origins(projector: &SurfaceProjector, points: &[Point], tris: &[[u32; 3]]) -> Vec<u32> {
+    tris.iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| points[v as usize]);
+            let g = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
+            projector.project(g, None).triangle
+        })
+        .collect()
+}
+
+/// The locked flags and feature segments of `mesh`, renumbered as
+/// `compact` renumbered its nodes (`old`: the old index of each kept one).
+fn constraints_after_compact(mesh: &EditMesh, old: &[u32]) -> (Vec<bool>, Vec<[u32; 2]>) {
+    let mut new_id = vec![u32::MAX; mesh.points.len()];
+    for (i, &v) in old.iter().enumerate() {
+        new_id[v as usize] = i as u32;
+    }
+    let locked = old.iter().map(|&v| mesh.locked[v as usize]).collect();
+    let mut fixed: Vec<[u32; 2]> = mesh
+        .fixed_edges
+        .iter()
+        .map(|e| e.map(|v| new_id[v as usize]))
+        .filter(|e| !e.contains(&u32::MAX))
+        .map(|[a, b]| [a.min(b), a.max(b)])
+        .collect();
+    fixed.sort_unstable();
+    (locked, fixed)
+}
+
+/// The last step, on the mesh that is kept (after the thickness trial and
+/// the fidelity passes, whose choices it must not change): the faces under
+/// κ 0.7 get the guarded repair of `surface_opt/worst_repair.rs`; not on a
+/// mesh that crosses itself (it fails the volume anyway). `nodes`/`tris`:
+/// the input; `requested`: δ as asked. Returns how many faces were repaired.
+pub fn repair_worst(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    requested: &dyn SizeField,
+    m: &mut Remeshed,
+) -> usize {
+    let bad = crate::mesh::quality::triangle_kappas(&m.points, &m.tris)
+        .into_iter()
+        .any(|k| k < REPAIR_BELOW);
+    if !bad || !m.report.crossing_at.is_empty() || tris.is_empty() {
+        return 0;
+    }
+    let clock = Instant::now();
+    let delta0 = requested.size(nodes[0]);
+    let projector = SurfaceProjector::new(nodes, tris, cell_size(nodes, tris, delta0 / 8.0));
+    let mut locked = m.locked.clone();
+    locked.resize(m.points.len(), false);
+    let mut mesh = EditMesh::new(m.points.clone(), m.tris.clone(), locked);
+    mesh.fixed_edges = m.fixed_edges.iter().copied().collect();
+    let mut opt = Optimiser::new(mesh, &projector, requested);
+    let fidelity = fidelity_size(nodes);
+    opt.fidelity_size = fidelity;
+    opt.requested = Some(requested);
+    let target = |p| super::fidelity_refine::hausdorff_target(requested.size(p), fidelity);
+    let repaired = opt.repair_worst_faces(&target);
+    if repaired > 0 {
+        let (points, tris_out, old) = opt.mesh.compact();
+        (m.locked, m.fixed_edges) = constraints_after_compact(&opt.mesh, &old);
+        m.origin = origins(&projector, &points, &tris_out);
+        m.report.triangles = tris_out.len();
+        m.report.nodes = points.len();
+        (m.points, m.tris) = (points, tris_out);
+        m.report.optimiser.worst_repaired += repaired;
+    }
+    crate::timing::record("remesh: worst-face repair", clock.elapsed().as_secs_f64());
+    repaired
 }
 
 /// Add this surface's stage times to the process-wide list ([`crate::timing`]).
@@ -990,6 +1064,34 @@ mod tests {
             let side = t.map(|v| r.points[v as usize][0] > 0.51);
             side[0] == side[1] && side[1] == side[2]
         }));
+    }
+
+    /// Node 0's only face is gone: the kept nodes are renumbered, and their
+    /// locked flags and feature segments go with them (the one through the
+    /// dropped node goes).
+    #[test]
+    fn locks_and_feature_segments_follow_the_compacted_nodes() {
+        let points = vec![
+            [0.0; 3],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [2.0, 0.0, 0.0],
+        ];
+        let mut mesh = EditMesh::new(
+            points,
+            vec![[0, 1, 2], [1, 3, 2], [1, 4, 3]],
+            vec![true, false, true, false, true],
+        );
+        mesh.fixed_edges = [[0, 1], [3, 4], [2, 3]].into_iter().collect();
+        mesh.alive[0] = false;
+        let (points, tris, old) = mesh.compact();
+        assert_eq!(old, vec![1, 3, 2, 4]);
+        assert_eq!(tris, vec![[0, 1, 2], [0, 3, 1]]);
+        let (locked, fixed) = constraints_after_compact(&mesh, &old);
+        assert_eq!(locked, vec![false, false, true, true]);
+        assert_eq!(fixed, vec![[1, 2], [1, 3]]);
+        assert_eq!(points[3], [2.0, 0.0, 0.0]);
     }
 
     #[test]

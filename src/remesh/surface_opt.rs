@@ -19,6 +19,9 @@ use crate::model::Point;
 use rayon::prelude::*;
 
 mod far_insert;
+mod worst_repair;
+
+pub use worst_repair::REPAIR_BELOW;
 
 /// What the optimiser did, for the report.
 #[derive(Debug, Clone, Default)]
@@ -32,6 +35,8 @@ pub struct OptStats {
     /// Of those, the ones whose faces reached κ ≥ 0.7 only after their
     /// ring was relaxed and flipped.
     pub inserted_repaired: usize,
+    /// Faces below κ 0.7 mended by `repair_worst_faces` at the end.
+    pub worst_repaired: usize,
 }
 
 pub struct Optimiser<'a> {

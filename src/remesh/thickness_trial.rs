@@ -278,6 +278,8 @@ mod tests {
             tris: s.triangles.clone(),
             origin: vec![0; s.triangles.len()],
             report: RemeshReport::default(),
+            locked: Vec::new(),
+            fixed_edges: Vec::new(),
         }
     }
 
@@ -375,6 +377,8 @@ mod tests {
             tris: vec![[0, 1, 2], [1, 0, 3]],
             origin: vec![0, 0],
             report: RemeshReport::default(),
+            locked: Vec::new(),
+            fixed_edges: Vec::new(),
         };
         let input = razor.tris.clone();
         let nodes = razor.points.clone();

@@ -442,7 +442,7 @@ impl Optimiser<'_> {
     }
 
     /// The live faces around any of `nodes`, sorted, each once.
-    fn faces_at(&self, nodes: impl IntoIterator<Item = u32>) -> Vec<u32> {
+    pub(super) fn faces_at(&self, nodes: impl IntoIterator<Item = u32>) -> Vec<u32> {
         let mut faces: Vec<u32> = nodes
             .into_iter()
             .flat_map(|w| self.mesh.vfaces[w as usize].iter().copied())

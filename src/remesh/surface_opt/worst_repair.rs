@@ -1,0 +1,688 @@
+//! The last quality step: a guarded repair of the faces that are still
+//! below `REPAIR_BELOW` in the mesh a compound keeps (after the thickness
+//! trial and the fidelity passes: `surface::repair_worst`).
+//!
+//! Why: the moves before this one never touch feature-line nodes, and keep
+//! tethered nodes (`snap_to_far_input`, `insert_far_input`) near their
+//! input points, because that is how they keep the mesh on the input's
+//! creases and within the Hausdorff target. Where a scan is crumpled
+//! (squirrel.stl: input edges folding by 126–171°, walls 0.01–0.03 thick
+//! at δ = 0.15), feature lines and tethers crowd together, and faces of
+//! κ 0.3–0.6 are left between nodes that no move may touch. Here those
+//! rules give way to what they stand for, measured on the spot.
+//!
+//! For each bad face, worst first, the candidates are: a flip of each of
+//! its edges (not a feature segment); a collapse of each edge, either end
+//! into the other or both onto the input under the midpoint; a move of
+//! each corner, pinned ones included, towards its ring's centroid, the
+//! mean apex that makes its faces equilateral, or the apex that makes the
+//! bad face equilateral (the full step, half or a quarter, projected onto
+//! the input). After each, the nodes around are relaxed and flipped by the
+//! optimiser's own rules. The best candidate, by how far the faces around
+//! the bad one fall short of `REPAIR_BELOW` ([`Measure::deficit`]), is kept
+//! when, over those faces:
+//! - that shortfall falls, and their worst κ does not;
+//! - no face crosses another at more pairs than before;
+//! - no two faces meet at a wedge sharper than before, or than 60°;
+//! - no more faces than before lack input facing their way within the
+//!   target of their centroid (none is turned over);
+//! - sample points of the faces stay within `MARGIN` × the Hausdorff
+//!   target of the input, or no farther than before;
+//! - the input's own points around stay within `MARGIN` × the target of
+//!   them, or no farther than before.
+//!
+//! The input's boundary nodes never move; collapses keep the link
+//! condition, so the topology stays; a feature line through a collapsed
+//! node runs on through the node it merged into.
+//!
+//! Input: the Hausdorff target at a point. Output: the mesh with the
+//! repairs; how many were made.
+//!
+//! Measured (`scripts/check-remesh`): squirrel.stl's κ min 0.293 → 0.696,
+//! the liver's 0.686 → 0.701, sp2tmp01_3's 0.688 → 0.755, the left
+//! atrium's 0.689 → 0.693, every other
+//! figure of every input as it was.
+
+use super::{Optimiser, SHARP_WEDGE_COS};
+
+use crate::mesh::intersect::faces_cross;
+use crate::mesh::vec3::{cross, dist, dot, sub};
+use crate::model::Point;
+use crate::remesh::edit_mesh::{min_kappa, normal_cos};
+use crate::remesh::fidelity_refine::lattice;
+use crate::remesh::project::{closest_on_triangle, SurfaceProjector};
+
+/// Faces below this κ get the repair: the κ min target is 0.65,
+/// and a face just above it (the liver's 0.666 at its voxel tunnel) is
+/// worth mending too.
+pub const REPAIR_BELOW: f64 = 0.7;
+
+/// Sweeps over the bad faces (each repairs what it can, worst first).
+const ROUNDS: usize = 3;
+
+/// The distances a repair may reach, as a fraction of the Hausdorff
+/// target: room for the samples the judge takes and this step does not
+/// (those here are a quarter of the target apart).
+const MARGIN: f64 = 0.9;
+
+/// Input points are measured against the rest of the mesh up to this ×
+/// the target (where two walls of a thin part are closer than the target,
+/// the faces that keep a point close may be on the other wall).
+const FAR: f64 = 2.0;
+
+/// A repair must lower the shortfall of the faces around the bad one
+/// ([`Measure::deficit`]) by this much.
+const GAIN: f64 = 1e-4;
+
+/// The optimiser's state at the nodes an edit may touch, to try a
+/// candidate and go back: an edit changes only those nodes, the faces
+/// around them, and faces it appends.
+struct Snapshot {
+    nodes: Vec<u32>,
+    points: Vec<Point>,
+    vfaces: Vec<Vec<u32>>,
+    locked: Vec<bool>,
+    input_normals: Vec<Point>,
+    anchors: Vec<Option<(Point, f64)>>,
+    /// The faces around the nodes (all alive).
+    faces: Vec<u32>,
+    /// How many faces the mesh had: the edit's new ones come after.
+    face_count: usize,
+    /// The feature segments at the nodes.
+    fixed: Vec<[u32; 2]>,
+}
+
+/// A point of the input near a bad face, and its distances to the mesh.
+struct Sample {
+    point: Point,
+    /// The Hausdorff target there.
+    target: f64,
+    /// To the faces away from the bad one (those no edit changes).
+    outside: f64,
+    /// To the whole mesh, before an edit: after one, the point must stay
+    /// within `MARGIN` × the target of the mesh, or no farther than this.
+    before: f64,
+}
+
+/// One candidate edit around a bad face.
+#[derive(Clone, Copy, Debug)]
+enum Edit {
+    Flip(u32, u32),
+    /// Merge the first node into the second, which goes to the point.
+    Collapse(u32, u32, Point),
+    Move(u32, Point),
+}
+
+/// What the guards measure on the faces around a bad face.
+#[derive(Debug, Clone, Copy)]
+struct Measure {
+    kappa: f64,
+    /// How far the faces fall short of `REPAIR_BELOW`: the sum of the
+    /// squared shortfalls (a cluster of bad faces improves one at a time,
+    /// while its worst may stay where it is).
+    deficit: f64,
+    /// The smallest cosine between the normals of two faces across an edge.
+    sharpest: f64,
+    /// Pairs of crossing faces, one of them around the bad face.
+    crossings: usize,
+    /// Faces with no input facing their way within the target.
+    turned: usize,
+    /// The largest distance to the input over the target, of the sample
+    /// points beyond `MARGIN` (0 when none is).
+    off_input: f64,
+}
+
+impl Measure {
+    /// Whether `self` (after a candidate) passes the guards against `before`.
+    fn keeps(&self, before: &Measure) -> bool {
+        self.kappa >= before.kappa
+            && self.deficit < before.deficit - GAIN
+            && self.crossings <= before.crossings
+            && self.sharpest >= before.sharpest.min(SHARP_WEDGE_COS)
+            && self.turned <= before.turned
+            && (self.off_input == 0.0 || self.off_input <= before.off_input)
+    }
+}
+
+impl Optimiser<'_> {
+    /// Repair the faces below `REPAIR_BELOW` (see the module's doc);
+    /// `target` is the Hausdorff target at a point. Returns the repairs made.
+    pub fn repair_worst_faces(&mut self, target: &dyn Fn(Point) -> f64) -> usize {
+        let mut repaired = 0;
+        for _ in 0..ROUNDS {
+            let mut bad: Vec<(f64, u32)> = (0..self.mesh.tris.len() as u32)
+                .filter(|&f| self.mesh.alive[f as usize])
+                .map(|f| (self.mesh.face_kappa(f), f))
+                .filter(|&(k, _)| k < REPAIR_BELOW)
+                .collect();
+            if bad.is_empty() {
+                break;
+            }
+            bad.sort_by(|x, y| x.0.total_cmp(&y.0));
+            let mut any = false;
+            for (_, f) in bad {
+                if self.mesh.alive[f as usize]
+                    && self.mesh.face_kappa(f) < REPAIR_BELOW
+                    && self.repair_face(f, target)
+                {
+                    repaired += 1;
+                    any = true;
+                }
+            }
+            if !any {
+                break;
+            }
+        }
+        self.stats.worst_repaired += repaired;
+        repaired
+    }
+
+    /// The state at `nodes` (which must hold every node an edit changes
+    /// and the corners of every face it kills or makes).
+    fn snapshot(&self, nodes: &[u32]) -> Snapshot {
+        let at = |v: &u32| *v as usize;
+        Snapshot {
+            nodes: nodes.to_vec(),
+            points: nodes.iter().map(|v| self.mesh.points[at(v)]).collect(),
+            vfaces: nodes
+                .iter()
+                .map(|v| self.mesh.vfaces[at(v)].clone())
+                .collect(),
+            locked: nodes.iter().map(|v| self.mesh.locked[at(v)]).collect(),
+            input_normals: nodes.iter().map(|v| self.input_normals[at(v)]).collect(),
+            anchors: nodes.iter().map(|v| self.anchors[at(v)]).collect(),
+            faces: self.faces_at(nodes.iter().copied()),
+            face_count: self.mesh.tris.len(),
+            fixed: self
+                .mesh
+                .fixed_edges
+                .iter()
+                .filter(|e| {
+                    nodes.binary_search(&e[0]).is_ok() || nodes.binary_search(&e[1]).is_ok()
+                })
+                .copied()
+                .collect(),
+        }
+    }
+
+    fn restore(&mut self, s: &Snapshot) {
+        self.mesh.tris.truncate(s.face_count);
+        self.mesh.alive.truncate(s.face_count);
+        for &f in &s.faces {
+            self.mesh.alive[f as usize] = true;
+        }
+        for (i, &v) in s.nodes.iter().enumerate() {
+            let v = v as usize;
+            self.mesh.points[v] = s.points[i];
+            self.mesh.vfaces[v].clone_from(&s.vfaces[i]);
+            self.mesh.locked[v] = s.locked[i];
+            self.input_normals[v] = s.input_normals[i];
+            self.anchors[v] = s.anchors[i];
+        }
+        let nodes = &s.nodes;
+        self.mesh
+            .fixed_edges
+            .retain(|e| nodes.binary_search(&e[0]).is_err() && nodes.binary_search(&e[1]).is_err());
+        self.mesh.fixed_edges.extend(s.fixed.iter().copied());
+    }
+
+    /// Try every candidate around bad face f; keep the best that passes the
+    /// guards. Whether one did.
+    fn repair_face(&mut self, f: u32, target: &dyn Fn(Point) -> f64) -> bool {
+        let corners = self.mesh.tris[f as usize];
+        // the nodes an edit may change (`inner`), and those whose faces
+        // it may change (`nodes`): every other face stays as it is
+        let inner = self.ring_of(corners);
+        let nodes = self.ring_of(inner.iter().copied());
+        let old_faces = self.faces_at(nodes.iter().copied());
+        let before = self.measure(&old_faces, target);
+        let old_tris: Vec<[Point; 3]> = old_faces
+            .iter()
+            .map(|&g| self.mesh.face_points(g))
+            .collect();
+        // each input sample's distance to the rest of the mesh, which no
+        // edit here changes (up to FAR × the target: beyond, it is a miss
+        // whatever the faces here do), and to the whole mesh; a sample the
+        // rest keeps close stays close
+        let reach = target(old_tris[0][0]);
+        let (rest_points, rest_tris) = self.faces_near(&old_tris, &old_faces, FAR * reach);
+        let rest = SurfaceProjector::new(&rest_points, &rest_tris, reach);
+        let samples: Vec<Sample> = self
+            .input_samples_near(&old_tris, target)
+            .into_iter()
+            .filter(|&(point, target)| !rest.within(point, MARGIN * target))
+            .map(|(point, target)| {
+                let outside = if rest_tris.is_empty() || !rest.within(point, FAR * target) {
+                    FAR * target
+                } else {
+                    rest.project(point, None).distance
+                };
+                let before = nearest(point, &old_tris).min(outside);
+                Sample {
+                    point,
+                    target,
+                    outside,
+                    before,
+                }
+            })
+            .collect();
+        let candidates = self.candidates(f);
+        let saved = self.snapshot(&nodes);
+        let mut best: Option<(f64, Edit)> = None;
+        for &edit in &candidates {
+            if !self.apply(edit) {
+                self.restore(&saved);
+                continue;
+            }
+            self.polish(&inner);
+            let faces = self.faces_at(nodes.iter().copied());
+            let after = self.measure(&faces, target);
+            let better = best.is_none_or(|(d, _)| after.deficit < d);
+            if better && after.keeps(&before) {
+                let tris: Vec<[Point; 3]> =
+                    faces.iter().map(|&g| self.mesh.face_points(g)).collect();
+                let close = samples.iter().all(|s| {
+                    let now = nearest(s.point, &tris).min(s.outside);
+                    now <= MARGIN * s.target || now <= s.before
+                });
+                if close {
+                    best = Some((after.deficit, edit));
+                }
+            }
+            self.restore(&saved);
+        }
+        // the edit and its polish again (the same steps from the same state)
+        let Some((_, edit)) = best else {
+            return false;
+        };
+        let made = self.apply(edit);
+        debug_assert!(made);
+        self.polish(&inner);
+        true
+    }
+
+    /// `nodes` and their neighbours, sorted, each once.
+    fn ring_of(&self, nodes: impl IntoIterator<Item = u32>) -> Vec<u32> {
+        let mut ring: Vec<u32> = nodes
+            .into_iter()
+            .flat_map(|v| std::iter::once(v).chain(self.mesh.neighbours(v)))
+            .collect();
+        ring.sort_unstable();
+        ring.dedup();
+        ring
+    }
+
+    /// The edits to try around bad face f.
+    fn candidates(&self, f: u32) -> Vec<Edit> {
+        let t = self.mesh.tris[f as usize];
+        let mut edits = Vec::new();
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            edits.push(Edit::Flip(a, b));
+            for (from, to) in [(a, b), (b, a)] {
+                if !self.mesh.is_boundary_vertex(from) {
+                    edits.push(Edit::Collapse(from, to, self.mesh.pos(to)));
+                }
+            }
+            if !self.mesh.is_boundary_vertex(a) && !self.mesh.is_boundary_vertex(b) {
+                let m = super::mid(self.mesh.pos(a), self.mesh.pos(b));
+                let foot = self.project(m, self.mesh.vertex_normal(a));
+                edits.push(Edit::Collapse(a, b, foot.point));
+            }
+        }
+        for v in t {
+            if self.mesh.is_boundary_vertex(v) {
+                continue;
+            }
+            let p = self.mesh.pos(v);
+            let normal = self.mesh.vertex_normal(v);
+            let aims = [
+                Some(self.centroid(v)),
+                Some(self.ideal_position(v)),
+                self.equilateral_apex(f, v),
+            ];
+            for aim in aims.into_iter().flatten() {
+                let step = sub(aim, p);
+                let s = dot(step, normal);
+                let tangential = [0, 1, 2].map(|k| step[k] - s * normal[k]);
+                for lambda in [1.0, 0.5, 0.25] {
+                    let q = [0, 1, 2].map(|k| p[k] + lambda * tangential[k]);
+                    edits.push(Edit::Move(v, self.project(q, normal).point));
+                }
+            }
+        }
+        edits
+    }
+
+    /// Make the edit; false when the mesh refuses it.
+    fn apply(&mut self, edit: Edit) -> bool {
+        match edit {
+            Edit::Flip(a, b) => self.mesh.flip(a, b),
+            Edit::Collapse(from, to, p) => {
+                if !self.mesh.link_condition(from, to) {
+                    return false;
+                }
+                self.mesh.collapse(from, to, p);
+                let foot = self.project(p, self.mesh.vertex_normal(to));
+                self.input_normals[to as usize] = self.projector.normal(foot.triangle);
+                // a feature line through `from` runs on through `to`
+                if self.mesh.locked[from as usize] {
+                    self.mesh.locked[to as usize] = true;
+                }
+                let carried: Vec<[u32; 2]> = self
+                    .mesh
+                    .fixed_edges
+                    .iter()
+                    .filter(|e| e.contains(&from))
+                    .copied()
+                    .collect();
+                for e in carried {
+                    self.mesh.fixed_edges.remove(&e);
+                    let other = if e[0] == from { e[1] } else { e[0] };
+                    if other != to {
+                        self.mesh.fixed_edges.insert([other.min(to), other.max(to)]);
+                    }
+                }
+                if let Some((_, reach)) = self.anchors[to as usize] {
+                    self.anchors[to as usize] = Some((p, reach));
+                }
+                true
+            }
+            Edit::Move(v, p) => {
+                let foot = self.project(p, self.mesh.vertex_normal(v));
+                self.place(v, foot.point, foot.triangle);
+                // a tethered node stays tethered, where it is now
+                if let Some((_, reach)) = self.anchors[v as usize] {
+                    self.anchors[v as usize] = Some((foot.point, reach));
+                }
+                true
+            }
+        }
+    }
+
+    /// The optimiser's own relaxation and flips, around the edited nodes.
+    fn polish(&mut self, inner: &[u32]) {
+        for _ in 0..2 {
+            for &v in inner {
+                self.relax(v, true);
+            }
+            // (edges at an inner node: their flips make faces on `nodes`)
+            let mut edges: Vec<[u32; 2]> = self
+                .faces_at(inner.iter().copied())
+                .into_iter()
+                .flat_map(|g| {
+                    let t = self.mesh.tris[g as usize];
+                    (0..3).map(move |k| [t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3])])
+                })
+                .filter(|e| {
+                    inner.binary_search(&e[0]).is_ok() || inner.binary_search(&e[1]).is_ok()
+                })
+                .collect();
+            edges.sort_unstable();
+            edges.dedup();
+            for [a, b] in edges {
+                self.try_flip_quality(a, b);
+            }
+        }
+    }
+
+    /// The guards' figures over `faces` (live faces, as the mesh is now).
+    fn measure(&self, faces: &[u32], target: &dyn Fn(Point) -> f64) -> Measure {
+        let tris: Vec<[u32; 3]> = faces.iter().map(|&g| self.mesh.tris[g as usize]).collect();
+        let kappa = min_kappa(&tris, |v| self.mesh.pos(v));
+        let deficit = faces
+            .iter()
+            .map(|&g| (REPAIR_BELOW - self.mesh.face_kappa(g)).max(0.0).powi(2))
+            .sum();
+        let mut sharpest = 1.0f64;
+        for &g in faces {
+            let t = self.mesh.tris[g as usize];
+            for k in 0..3 {
+                for h in self.mesh.edge_faces(t[k], t[(k + 1) % 3]) {
+                    if h != g {
+                        let c = normal_cos(self.mesh.face_normal(g), self.mesh.face_normal(h));
+                        sharpest = sharpest.min(c);
+                    }
+                }
+            }
+        }
+        // crossings with any face that reaches into the faces' box
+        let (lo, hi) = bounds(tris.iter().flatten().map(|&v| self.mesh.pos(v)));
+        let others: Vec<u32> = (0..self.mesh.tris.len() as u32)
+            .filter(|&h| self.mesh.alive[h as usize])
+            .filter(|&h| {
+                let (a, b) = bounds(self.mesh.face_points(h));
+                (0..3).all(|k| a[k] <= hi[k] && b[k] >= lo[k])
+            })
+            .collect();
+        let boxes: Vec<(Point, Point)> = others
+            .iter()
+            .map(|&h| bounds(self.mesh.face_points(h)))
+            .collect();
+        let mut crossings = 0;
+        for &g in faces {
+            let (lo, hi) = bounds(self.mesh.face_points(g));
+            for (&h, (a, b)) in others.iter().zip(&boxes) {
+                // each pair once: the faces around count with a smaller one
+                if h == g || (faces.binary_search(&h).is_ok() && h < g) {
+                    continue;
+                }
+                if (0..3).any(|k| a[k] > hi[k] || b[k] < lo[k]) {
+                    continue;
+                }
+                if faces_cross(
+                    &self.mesh.points,
+                    self.mesh.tris[g as usize],
+                    self.mesh.tris[h as usize],
+                ) {
+                    crossings += 1;
+                }
+            }
+        }
+        let mut turned = 0;
+        let mut off_input = 0.0f64;
+        for &g in faces {
+            let [a, b, c] = self.mesh.face_points(g);
+            let centroid = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
+            let normal = cross(sub(b, a), sub(c, a));
+            if self.projector.project(centroid, Some(normal)).distance > target(centroid) {
+                turned += 1;
+            }
+            let mut check = |q: Point| {
+                let t = target(q);
+                if !self.projector.within(q, MARGIN * t) {
+                    off_input = off_input.max(self.projector.project(q, None).distance / t);
+                }
+            };
+            check(centroid);
+            lattice(a, b, c, 0.25 * target(centroid), &mut check);
+        }
+        Measure {
+            kappa,
+            deficit,
+            sharpest,
+            crossings,
+            turned,
+            off_input,
+        }
+    }
+
+    /// The live faces, other than `region`, that reach within `reach` of
+    /// the box around `tris`: their corners, three per face, and the faces.
+    fn faces_near(
+        &self,
+        tris: &[[Point; 3]],
+        region: &[u32],
+        reach: f64,
+    ) -> (Vec<Point>, Vec<[u32; 3]>) {
+        let (lo, hi) = bounds(tris.iter().flatten().copied());
+        let (lo, hi) = (lo.map(|x| x - reach), hi.map(|x| x + reach));
+        let points: Vec<Point> = (0..self.mesh.tris.len() as u32)
+            .filter(|&h| self.mesh.alive[h as usize] && region.binary_search(&h).is_err())
+            .map(|h| self.mesh.face_points(h))
+            .filter(|&t| {
+                let (a, b) = bounds(t);
+                (0..3).all(|k| a[k] <= hi[k] && b[k] >= lo[k])
+            })
+            .flatten()
+            .collect();
+        let faces = (0..points.len() as u32 / 3)
+            .map(|f| [3 * f, 3 * f + 1, 3 * f + 2])
+            .collect();
+        (points, faces)
+    }
+
+    /// Points of the input near triangles `tris` (its nodes, and a lattice
+    /// a quarter of the target apart on its triangles larger than that),
+    /// each with the target there.
+    fn input_samples_near(
+        &self,
+        tris: &[[Point; 3]],
+        target: &dyn Fn(Point) -> f64,
+    ) -> Vec<(Point, f64)> {
+        let (lo, hi) = bounds(tris.iter().flatten().copied());
+        let reach = target(mid_of(lo, hi));
+        // (a point the faces miss by up to FAR × the target lies this near)
+        let (lo, hi) = (lo.map(|x| x - FAR * reach), hi.map(|x| x + FAR * reach));
+        let inside = |p: Point| (0..3).all(|k| p[k] >= lo[k] && p[k] <= hi[k]);
+        let mut samples = Vec::new();
+        for t in self.projector.triangles_in_box(lo, hi) {
+            let [a, b, c] = self.projector.triangle_points(t);
+            let mut add = |p: Point| {
+                if inside(p) {
+                    samples.push((p, target(p)));
+                }
+            };
+            add(a);
+            add(b);
+            add(c);
+            // (a small triangle's corners are samples enough)
+            let spacing = 0.25 * reach;
+            if dist(a, b).max(dist(b, c)).max(dist(c, a)) > spacing {
+                lattice(a, b, c, spacing, add);
+            }
+        }
+        samples
+    }
+}
+
+/// The distance from p to the nearest of `tris` (infinite when none).
+fn nearest(p: Point, tris: &[[Point; 3]]) -> f64 {
+    tris.iter()
+        .map(|&[a, b, c]| dist(p, closest_on_triangle(p, a, b, c)))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The bounding box of some points.
+fn bounds(points: impl IntoIterator<Item = Point>) -> (Point, Point) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
+}
+
+fn mid_of(a: Point, b: Point) -> Point {
+    super::mid(a, b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes::square_grid;
+    use crate::remesh::edit_mesh::EditMesh;
+    use crate::remesh::size::Uniform;
+
+    /// The worst κ of the live faces.
+    fn kappa_min(mesh: &EditMesh) -> f64 {
+        (0..mesh.tris.len() as u32)
+            .filter(|&f| mesh.alive[f as usize])
+            .map(|f| mesh.face_kappa(f))
+            .fold(1.0, f64::min)
+    }
+
+    /// The input: the 4 × 4 square in z = 0, in steps of 0.05, with its
+    /// node at (2.8, 2.15) raised to `spike` (a spike 0.05 wide). The mesh:
+    /// the unit grid (δ = 1) with its node (2, 2) pulled onto the spike's
+    /// top and locked (a feature node; the rim is the boundary). Returns the
+    /// repair's count, the worst κ before and after, the worst distance
+    /// from the input's nodes to the mesh after, and whether every face
+    /// still faces up.
+    fn repair_at_spike(spike: f64, target: f64) -> (usize, f64, f64, f64, bool) {
+        let mut input = square_grid(4.0, 80);
+        let top = [2.8, 2.15, spike];
+        let at = input
+            .nodes
+            .iter()
+            .position(|p| dist(*p, [top[0], top[1], 0.0]) < 1e-9)
+            .expect("a node under the spike");
+        input.nodes[at] = top;
+        let projector = SurfaceProjector::new(&input.nodes, &input.triangles, 0.25);
+        let size = Uniform(1.0);
+        let grid = square_grid(4.0, 4);
+        let mut nodes = grid.nodes.clone();
+        nodes[12] = top;
+        let locked = nodes
+            .iter()
+            .enumerate()
+            .map(|(v, p)| v == 12 || p[0] == 0.0 || p[1] == 0.0 || p[0] == 4.0 || p[1] == 4.0)
+            .collect();
+        let mesh = EditMesh::new(nodes, grid.triangles, locked);
+        let mut opt = Optimiser::new(mesh, &projector, &size);
+        let before = kappa_min(&opt.mesh);
+        let n = opt.repair_worst_faces(&|_| target);
+        let after = kappa_min(&opt.mesh);
+        let (points, tris, _) = opt.mesh.compact();
+        let up = tris.iter().all(|t| {
+            let [a, b, c] = t.map(|v| points[v as usize]);
+            cross(sub(b, a), sub(c, a))[2] > 0.0
+        });
+        let proj = SurfaceProjector::new(&points, &tris, 1.0);
+        let worst = input
+            .nodes
+            .iter()
+            .map(|&p| proj.project(p, None).distance)
+            .fold(0.0, f64::max);
+        // every node on the input (moves and collapses are projected)
+        for p in &points {
+            assert!(projector.project(*p, None).distance < 1e-9, "{p:?}");
+        }
+        (n, before, after, worst, up)
+    }
+
+    /// A locked node pulled 0.8 δ sideways leaves slivers (κ 0.32) that no
+    /// other move may mend; here it gives way, and the faces reach 0.7.
+    /// On a flat input (a spike of 0) nothing stands off.
+    #[test]
+    fn a_sliver_at_a_locked_node_is_repaired_on_the_input() {
+        let (n, before, after, worst, up) = repair_at_spike(0.0, 0.5);
+        assert!(before < 0.33, "{before}");
+        assert!(
+            n > 0 && after >= REPAIR_BELOW,
+            "{n} repairs: {before} -> {after}"
+        );
+        assert!(worst < 1e-9 && up, "{worst} {up}");
+    }
+
+    /// The same node on top of a spike 0.3 high: with the target 0.5 it may
+    /// leave it (the spike then stands 0.3 off, within 0.9 × the target);
+    /// with the target 0.25 the spike must stay within 0.9 × 0.25 of the
+    /// mesh, whatever the repair does.
+    #[test]
+    fn a_repair_keeps_the_input_within_the_target() {
+        let (n, before, after, worst, up) = repair_at_spike(0.3, 0.5);
+        assert!(before < REPAIR_BELOW, "{before}");
+        assert!(
+            n > 0 && after >= REPAIR_BELOW && up,
+            "{n}: {before} -> {after}"
+        );
+        assert!(worst <= MARGIN * 0.5, "{worst}");
+        let (_, before, after, worst, up) = repair_at_spike(0.3, 0.25);
+        assert!(worst <= MARGIN * 0.25 && up, "{worst}");
+        assert!(after >= before, "{before} -> {after}");
+    }
+}
