@@ -61,6 +61,11 @@ impl<'a> SurfaceProjector<'a> {
         }
     }
 
+    /// The node indices of input triangle `t`.
+    pub fn triangle_nodes(&self, t: u32) -> [u32; 3] {
+        self.tris[t as usize]
+    }
+
     /// The corners of input triangle `t`.
     pub fn triangle_points(&self, t: u32) -> [Point; 3] {
         self.tris[t as usize].map(|v| self.nodes[v as usize])

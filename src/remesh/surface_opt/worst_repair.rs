@@ -541,11 +541,12 @@ impl Optimiser<'_> {
         target: &dyn Fn(Point) -> f64,
     ) -> Vec<(Point, f64)> {
         let (lo, hi) = bounds(tris.iter().flatten().copied());
-        let reach = target(mid_of(lo, hi));
+        let reach = target(super::mid(lo, hi));
         // (a point the faces miss by up to FAR × the target lies this near)
         let (lo, hi) = (lo.map(|x| x - FAR * reach), hi.map(|x| x + FAR * reach));
         let inside = |p: Point| (0..3).all(|k| p[k] >= lo[k] && p[k] <= hi[k]);
         let mut samples = Vec::new();
+        let mut corners = rustc_hash::FxHashSet::default();
         for t in self.projector.triangles_in_box(lo, hi) {
             let [a, b, c] = self.projector.triangle_points(t);
             let mut add = |p: Point| {
@@ -553,9 +554,12 @@ impl Optimiser<'_> {
                     samples.push((p, target(p)));
                 }
             };
-            add(a);
-            add(b);
-            add(c);
+            // (each node once, not once per triangle around it)
+            for (v, p) in self.projector.triangle_nodes(t).into_iter().zip([a, b, c]) {
+                if corners.insert(v) {
+                    add(p);
+                }
+            }
             // (a small triangle's corners are samples enough)
             let spacing = 0.25 * reach;
             if dist(a, b).max(dist(b, c)).max(dist(c, a)) > spacing {
@@ -584,10 +588,6 @@ fn bounds(points: impl IntoIterator<Item = Point>) -> (Point, Point) {
         }
     }
     (lo, hi)
-}
-
-fn mid_of(a: Point, b: Point) -> Point {
-    super::mid(a, b)
 }
 
 #[cfg(test)]
