@@ -36,25 +36,41 @@ fn geo_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// Expected outcome of `harmesh SCRIPT -2`: (relative path, triangles written).
-/// `REMESHED`: a Compound Surface script, whose output is checked for quality
-/// (κ mean ≥ 0.9; the targets are measured by scripts/check-remesh) instead of a count.
-const REMESHED: Option<usize> = Some(usize::MAX);
-const EXPECTED: &[(&str, Option<usize>)] = &[
-    ("2.16/stl/skull.geo", REMESHED),
-    ("2.16/stl/pelvis.geo", REMESHED),
-    ("2.16/stl/artery.geo", REMESHED),
-    ("2.16/stl/implant.geo", REMESHED),
-    ("2.16/stl/BifurcationRemeshCurvature.geo", REMESHED),
-    ("2.16/stl/multi_solid.geo", Some(376)),
-    ("2.16/stl/sp2tmp01.geo", Some(353)),
-    ("2.5/stl/skull.geo", REMESHED),
-    ("2.5/stl/pelvis.geo", REMESHED),
-    ("2.5/stl/artery.geo", REMESHED),
-    ("4.15/tutorials/t13.geo", None),
-    ("4.15/extrude/aorta.geo", REMESHED),
+/// Expected outcome of `harmesh SCRIPT -2`.
+#[derive(Clone, Copy)]
+enum Expect {
+    /// A Compound Surface script, whose output is checked for quality (κ mean
+    /// ≥ 0.9; the targets are measured by scripts/check-remesh) instead of a count.
+    Remeshed,
+    /// This many triangles written.
+    Triangles(usize),
+    /// Meshed, no count checked.
+    Meshed,
+    /// Refused with a message containing this text (what harmesh does not do yet).
+    Refused(&'static str),
+}
+use Expect::*;
+
+const EXPECTED: &[(&str, Expect)] = &[
+    ("2.16/stl/skull.geo", Remeshed),
+    ("2.16/stl/pelvis.geo", Remeshed),
+    ("2.16/stl/artery.geo", Remeshed),
+    ("2.16/stl/implant.geo", Remeshed),
+    ("2.16/stl/BifurcationRemeshCurvature.geo", Remeshed),
+    ("2.16/stl/multi_solid.geo", Triangles(376)),
+    ("2.16/stl/sp2tmp01.geo", Triangles(353)),
+    ("2.5/stl/skull.geo", Remeshed),
+    ("2.5/stl/pelvis.geo", Remeshed),
+    ("2.5/stl/artery.geo", Remeshed),
+    ("4.15/tutorials/t13.geo", Meshed),
+    ("4.15/extrude/aorta.geo", Remeshed),
     // everything is commented out: nothing to mesh, nothing written
-    ("4.15/extrude/sphere_discrete.geo", Some(0)),
+    ("4.15/extrude/sphere_discrete.geo", Triangles(0)),
+    ("2.16/centerlines/aorta_centerlines.geo", Refused(".run")),
+    ("2.16/centerlines/bypass_centerlines.geo", Refused(".run")),
+    ("2.16/centerlines/carotid_centerlines.geo", Refused(".run")),
+    ("2.16/centerlines/cerebral_centerlines.geo", Refused(".run")),
+    ("2.16/centerlines/patient_centerlines.geo", Refused(".run")),
 ];
 
 #[test]
@@ -68,8 +84,9 @@ fn every_peer_script_runs_with_2() {
     for f in &files {
         let rel = f.strip_prefix(&root).unwrap().to_string_lossy().to_string();
         let expected = EXPECTED.iter().find(|(p, _)| *p == rel);
-        let expected =
-            expected.unwrap_or_else(|| panic!("new peer script {rel}: add it to EXPECTED"));
+        let expected = expected
+            .unwrap_or_else(|| panic!("new peer script {rel}: add it to EXPECTED"))
+            .1;
         let target = out.path().join("out.msh");
         let _ = std::fs::remove_file(&target);
         let o = harmesh()
@@ -81,16 +98,24 @@ fn every_peer_script_runs_with_2() {
             .arg("2")
             .output()
             .unwrap();
+        assert!(!stderr(&o).contains("panicked"), "{rel}: {}", stderr(&o));
+        if let Refused(why) = expected {
+            assert_eq!(o.status.code(), Some(1), "{rel}: {}", stderr(&o));
+            assert!(stderr(&o).contains(why), "{rel}: {}", stderr(&o));
+            assert!(!target.exists(), "{rel}");
+            continue;
+        }
         assert!(o.status.success(), "{rel}: {}", stderr(&o));
         let m = parse_msh(&std::fs::read_to_string(&target).unwrap()).unwrap();
-        if expected.1 == REMESHED {
-            let ks = harmesh::mesh::quality::triangle_kappas(&m.nodes, &m.triangles);
-            let mean = ks.iter().sum::<f64>() / ks.len().max(1) as f64;
-            assert!(mean >= 0.9, "{rel}: kappa mean {mean}");
-        } else if let Some(n) = expected.1 {
-            assert_eq!(m.triangles.len(), n, "{rel}");
+        match expected {
+            Remeshed => {
+                let ks = harmesh::mesh::quality::triangle_kappas(&m.nodes, &m.triangles);
+                let mean = ks.iter().sum::<f64>() / ks.len().max(1) as f64;
+                assert!(mean >= 0.9, "{rel}: kappa mean {mean}");
+            }
+            Triangles(n) => assert_eq!(m.triangles.len(), n, "{rel}"),
+            Meshed | Refused(_) => {}
         }
-        assert!(!stderr(&o).contains("panicked"));
     }
 }
 
