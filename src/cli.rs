@@ -1,6 +1,7 @@
 //! The command line: Gmsh-compatible flags (`-2`, `-o`, `-setnumber`, `-clmax`, ...)
 //! for running scripts, plus subcommands for what Gmsh lacks.
 
+use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand};
@@ -27,7 +28,7 @@ so are the double-dash forms. Command-line sizes (-clmax, -clmin, -clscale)
 override the script's Mesh.MeshSize* options.";
 
 #[derive(Parser, Debug)]
-#[command(name = "harmesh", version, about = "Quality meshes from medical-image STL triangulations, driven by Gmsh-style .geo scripts", after_help = AFTER_HELP, args_conflicts_with_subcommands = true)]
+#[command(name = "harmesh", version, about = "Quality meshes from medical-image STL triangulations, driven by Gmsh-style .geo scripts", after_help = AFTER_HELP, args_conflicts_with_subcommands = true, args_override_self = true)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -87,8 +88,9 @@ pub enum Command {
     Atlas(crate::cli_atlas::AtlasArgs),
 }
 
-/// Rewrite Gmsh's single-dash flags into the forms clap parses.
-fn normalise_args(args: Vec<String>) -> Vec<String> {
+/// Rewrite Gmsh's single-dash flags into the forms clap parses (arguments
+/// that are not UTF-8, file names, pass through untouched).
+fn normalise_args(args: Vec<OsString>) -> Vec<OsString> {
     // flag name -> how many values follow it (those are never rewritten)
     const LONG: &[(&str, usize)] = &[
         ("setnumber", 2),
@@ -103,39 +105,41 @@ fn normalise_args(args: Vec<String>) -> Vec<String> {
     // subcommands take ordinary flags only
     if args
         .get(1)
-        .is_some_and(|a| matches!(a.as_str(), "stats" | "view" | "atlas" | "help"))
+        .and_then(|a| a.to_str())
+        .is_some_and(|a| matches!(a, "stats" | "view" | "atlas" | "help"))
     {
         return args;
     }
     let mut out = Vec::with_capacity(args.len());
     let mut skip = 0usize;
-    for (i, a) in args.into_iter().enumerate() {
+    for (i, arg) in args.into_iter().enumerate() {
+        let text = arg.to_str().unwrap_or("");
         if i == 0 || skip > 0 {
             skip = skip.saturating_sub(1);
-            out.push(a);
+            out.push(arg);
             continue;
         }
-        let name = a
+        let name = text
             .strip_prefix("--")
-            .or_else(|| a.strip_prefix('-'))
+            .or_else(|| text.strip_prefix('-'))
             .unwrap_or("");
         if let Some((_, n)) = LONG.iter().find(|(f, _)| *f == name) {
             skip = *n;
-            out.push(format!("--{name}"));
-        } else if matches!(a.as_str(), "-0" | "-1" | "-2" | "-3") {
-            out.push(format!("--dim={}", &a[1..]));
+            out.push(format!("--{name}").into());
+        } else if matches!(text, "-0" | "-1" | "-2" | "-3") {
+            out.push(format!("--dim={}", &text[1..]).into());
         } else {
-            if matches!(a.as_str(), "-o" | "-v") {
+            if matches!(text, "-o" | "-v") {
                 skip = 1;
             }
-            out.push(a);
+            out.push(arg);
         }
     }
     out
 }
 
 /// Run the command line; returns the process exit code.
-pub fn run(args: Vec<String>) -> i32 {
+pub fn run(args: Vec<OsString>) -> i32 {
     let cli = match Cli::try_parse_from(normalise_args(args)) {
         Ok(c) => c,
         Err(e) => {
@@ -204,6 +208,7 @@ fn run_script(a: &RunArgs) -> Result<()> {
             .option_overrides
             .push(("General.NumThreads".into(), n as f64));
     }
+    check_sizes(a.clmin, a.clmax)?;
     let format = match &a.format {
         Some(f) => Some(Format::from_name(f).ok_or_else(|| {
             Error::other(format!("unknown format '{f}'"))
@@ -219,16 +224,22 @@ fn run_script(a: &RunArgs) -> Result<()> {
         .extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("stl") || e.eq_ignore_ascii_case("msh"));
-    if is_mesh {
-        ev.merge_file(file)?;
-        if a.dim == Some(3) {
-            // a bare mesh file with -3: fill each merged surface as its own volume
-            ev.add_volume_per_surface();
+    // outputs named on the command line are checked before any work
+    let out = a.output.clone().unwrap_or_else(|| default_output(file));
+    let mut inputs = vec![file.clone()];
+    check_run_outputs(a, &out, &inputs)?;
+    with_threads(a.threads, || {
+        if is_mesh {
+            ev.merge_file(file)?;
+            if a.dim == Some(3) {
+                // a bare mesh file with -3: fill each merged surface as its own volume
+                ev.add_volume_per_surface();
+            }
+        } else {
+            ev.run_file(file)?;
         }
-    } else {
-        ev.run_file(file)?;
-    }
-
+        Ok(())
+    })?;
     let dim = match a.dim {
         Some(0) | None => {
             if ev.saved.is_empty() && a.dim.is_none() {
@@ -238,29 +249,33 @@ fn run_script(a: &RunArgs) -> Result<()> {
         }
         Some(d) => d,
     };
-    let mesh = pipeline::mesh_model(&ev.model, dim)?;
-    let out = a.output.clone().unwrap_or_else(|| default_output(file));
-    let format = match format {
-        Some(f) => f,
-        None => Format::from_path(&out, ev.model.options.num("Mesh.MshFileVersion"))
-            .unwrap_or(Format::Msh41),
-    };
-    if io::same_file(&out, file)
-        || ev
-            .model
-            .surfaces
-            .values()
-            .any(|s| io::same_file(&out, &s.source))
-    {
+    // the script may have read more files (Include, Merge) and saved some
+    inputs.extend(ev.read_files.iter().cloned());
+    check_run_outputs(a, &out, &inputs)?;
+    if let Some(saved) = ev.saved.iter().find(|s| io::same_file(&out, s)) {
         return Err(Error::other(format!(
-            "the output {} would overwrite the input",
-            out.display()
+            "the output {} is a file the script saves too ({})",
+            out.display(),
+            saved.display()
         ))
         .with_hint("choose another name with -o"));
     }
+    let format = match format {
+        Some(f) => f,
+        None => output_format(&out, ev.model.options.num("Mesh.MshFileVersion"))?,
+    };
+    let threads = thread_count(a.threads, ev.model.options.num("General.NumThreads"));
+    let (mesh, threads) = with_threads(Some(threads), || {
+        Ok((
+            pipeline::mesh_model(&ev.model, dim)?,
+            rayon::current_num_threads(),
+        ))
+    })?;
+    log::debug(&format!("meshed with {threads} thread(s)"));
     crate::timing::time("write", || io::write_mesh(&mesh, &out, format))?;
     if let Some(path) = &a.report {
-        let json = report_json(file, &out, &mesh, started.elapsed().as_secs_f64());
+        let mut json = report_json(file, &out, &mesh, started.elapsed().as_secs_f64());
+        json["threads"] = threads.into();
         io::write_atomic(path, |w| {
             serde_json::to_writer_pretty(&mut *w, &json)?;
             writeln!(w)
@@ -275,6 +290,68 @@ fn run_script(a: &RunArgs) -> Result<()> {
         started.elapsed().as_secs_f64()
     ));
     Ok(())
+}
+
+/// `-o` and `--report`: each a writable new name, neither an input, not the same file.
+fn check_run_outputs(a: &RunArgs, out: &Path, inputs: &[PathBuf]) -> Result<()> {
+    let mut outputs: Vec<(&Path, &str)> = vec![(out, "the output")];
+    if let Some(r) = &a.report {
+        outputs.push((r, "the --report file"));
+    }
+    io::check_outputs(&outputs, inputs)?;
+    if a.format.is_none() {
+        output_format(out, 4.1)?;
+    }
+    Ok(())
+}
+
+/// The format an output name implies: MSH without an extension (Gmsh's
+/// default), else its extension, which must be one harmesh writes.
+fn output_format(out: &Path, msh_version: f64) -> Result<Format> {
+    if out.extension().is_none() {
+        return Ok(Format::from_path(Path::new("x.msh"), msh_version).unwrap_or(Format::Msh41));
+    }
+    Format::from_path(out, msh_version).ok_or_else(|| {
+        Error::other(format!(
+            "cannot tell the output format of {} from its extension",
+            out.display()
+        ))
+        .with_hint("name it .msh, .stl or .vtk, or give -format msh41|msh22|stl|vtk")
+    })
+}
+
+/// Threads to use: `-nt` over `General.NumThreads`; 0 means all cores; never
+/// more than the machine has.
+pub(crate) fn thread_count(flag: Option<usize>, option: f64) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let asked = flag.unwrap_or(if option.is_finite() && option >= 1.0 {
+        option as usize
+    } else {
+        0
+    });
+    if asked == 0 {
+        cores
+    } else {
+        asked.min(cores)
+    }
+}
+
+/// Run `f` on a thread pool of `threads` (capped at the machine's cores), or
+/// on the default pool when `threads` is `None`.
+pub(crate) fn with_threads<T: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> Result<T> + Send,
+) -> Result<T> {
+    let Some(n) = threads else { return f() };
+    let n = thread_count(Some(n), 0.0);
+    if n == rayon::current_num_threads() {
+        return f();
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build()
+        .map_err(|e| Error::other(format!("cannot start {n} threads: {e}")))?;
+    pool.install(f)
 }
 
 /// The `--report` document.
@@ -346,6 +423,18 @@ fn report_json(
     })
 }
 
+/// `-clmin` above `-clmax` leaves no size between them.
+fn check_sizes(min: Option<f64>, max: Option<f64>) -> Result<()> {
+    if let (Some(lo), Some(hi)) = (min, max) {
+        if lo > hi {
+            return Err(Error::other(format!(
+                "-clmin {lo} is larger than -clmax {hi}: no mesh size is between them"
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Gmsh's default output name: the input with the extension `.msh`, in the same directory.
 fn default_output(input: &Path) -> PathBuf {
     input.with_extension("msh")
@@ -371,7 +460,7 @@ mod tests {
                 "x.msh",
             ]
             .iter()
-            .map(|s| s.to_string())
+            .map(OsString::from)
             .collect(),
         );
         assert_eq!(v[2], "--dim=2");

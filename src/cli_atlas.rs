@@ -39,12 +39,18 @@ pub struct AtlasArgs {
 }
 
 pub fn run(a: &AtlasArgs) -> Result<()> {
-    if a.threads > 0 {
-        // the global pool can only be configured once per process; later calls keep the first
-        let _ = rayon::ThreadPoolBuilder::new()
-            .num_threads(a.threads)
-            .build_global();
+    let mut outputs: Vec<(&std::path::Path, &str)> = Vec::new();
+    if let Some(o) = &a.output {
+        outputs.push((o, "-o"));
     }
+    if let Some(p) = &a.png {
+        outputs.push((p, "--png"));
+    }
+    io::check_outputs(&outputs, std::slice::from_ref(&a.file))?;
+    crate::cli::with_threads(Some(a.threads), || atlas(a))
+}
+
+fn atlas(a: &AtlasArgs) -> Result<()> {
     let t0 = std::time::Instant::now();
     let mut ev = Evaluator::new(&EvalSettings::default());
     ev.merge_file(&a.file)?;

@@ -63,6 +63,9 @@ pub fn run(a: &StatsArgs) -> Result<()> {
     }
     let mut files = vec![a.file.clone()];
     files.extend(a.compare.clone());
+    if let Some(png) = &a.png {
+        io::check_output(png, &files, "--png")?;
+    }
     let mut all = Vec::new();
     for f in &files {
         let m = io::read_mesh(f)?;
@@ -191,6 +194,7 @@ fn side_by_side(items: &[(String, &MeshStats)]) -> String {
 }
 
 pub fn run_view(a: &ViewArgs) -> Result<()> {
+    io::check_output(&a.output, std::slice::from_ref(&a.file), "-o")?;
     let m = io::read_mesh(&a.file)?;
     if m.triangles.is_empty() {
         return Err(Error::input(&a.file, None, "no triangles to draw"));

@@ -127,6 +127,20 @@ impl Error {
     }
 }
 
+/// A message of at most `MAX_MESSAGE` characters: a longer one (a megabyte
+/// name quoted in it, say) keeps its start and end around "...".
+const MAX_MESSAGE: usize = 600;
+
+fn cut_message(m: &str) -> std::borrow::Cow<'_, str> {
+    let n = m.chars().count();
+    if n <= MAX_MESSAGE {
+        return m.into();
+    }
+    let head: String = m.chars().take(MAX_MESSAGE / 2).collect();
+    let tail: String = m.chars().skip(n - MAX_MESSAGE / 4).collect();
+    format!("{head}...{tail}").into()
+}
+
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -135,6 +149,7 @@ impl fmt::Display for Error {
                 message,
                 hint,
             } => {
+                let message = cut_message(message);
                 let (line, col) = span.line_col();
                 writeln!(
                     f,
@@ -145,22 +160,23 @@ impl fmt::Display for Error {
                     message
                 )?;
                 let src_line = span.file.text.lines().nth(line - 1).unwrap_or("");
+                let (shown, caret_col) = line_window(src_line, col);
                 let gutter = format!("{line}");
                 writeln!(f, "{} |", " ".repeat(gutter.len()))?;
-                writeln!(f, "{gutter} | {src_line}")?;
-                let width = span
-                    .end
-                    .saturating_sub(span.start)
-                    .clamp(1, src_line.chars().count().saturating_sub(col - 1).max(1));
+                writeln!(f, "{gutter} | {shown}")?;
+                let width = span.end.saturating_sub(span.start).clamp(
+                    1,
+                    shown.chars().count().saturating_sub(caret_col - 1).max(1),
+                );
                 write!(
                     f,
                     "{} | {}{}",
                     " ".repeat(gutter.len()),
-                    " ".repeat(col - 1),
+                    " ".repeat(caret_col - 1),
                     "^".repeat(width)
                 )?;
                 if let Some(h) = hint {
-                    write!(f, "\n  = help: {h}")?;
+                    write!(f, "\n  = help: {}", cut_message(h))?;
                 }
                 Ok(())
             }
@@ -168,17 +184,17 @@ impl fmt::Display for Error {
                 path,
                 location,
                 message,
-            } => match location {
-                Some(loc) => write!(f, "{}: {}: {}", path.display(), loc, message),
-                None => write!(f, "{}: {}", path.display(), message),
+            } => match (location, cut_message(message)) {
+                (Some(loc), message) => write!(f, "{}: {}: {}", path.display(), loc, message),
+                (None, message) => write!(f, "{}: {}", path.display(), message),
             },
             Error::Output { path, message } => {
                 write!(f, "cannot write {}: {}", path.display(), message)
             }
             Error::Other { message, hint } => {
-                write!(f, "{message}")?;
+                write!(f, "{}", cut_message(message))?;
                 if let Some(h) = hint {
-                    write!(f, "\n  = help: {h}")?;
+                    write!(f, "\n  = help: {}", cut_message(h))?;
                 }
                 Ok(())
             }
@@ -187,3 +203,43 @@ impl fmt::Display for Error {
 }
 
 impl std::error::Error for Error {}
+
+/// Characters of a quoted source line: a long line is cut to a window around
+/// column `col` (marked with "..."), so that an error never prints a whole
+/// megabyte line. Returns the text and the caret's column in it.
+fn line_window(line: &str, col: usize) -> (String, usize) {
+    const BEFORE: usize = 40;
+    const WIDTH: usize = 100;
+    let n = line.chars().count();
+    if n <= WIDTH {
+        return (line.to_string(), col);
+    }
+    let start = col
+        .saturating_sub(1)
+        .saturating_sub(BEFORE)
+        .min(n.saturating_sub(WIDTH));
+    let body: String = line.chars().skip(start).take(WIDTH).collect();
+    let (lead, caret) = if start > 0 {
+        ("...", col - start + 3)
+    } else {
+        ("", col)
+    };
+    let tail = if start + WIDTH < n { "..." } else { "" };
+    (format!("{lead}{body}{tail}"), caret)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_long_line_is_quoted_as_a_window_with_the_caret_in_place() {
+        let line = format!("{}X{}", "a".repeat(5000), "b".repeat(5000));
+        let (shown, caret) = line_window(&line, 5001);
+        assert!(shown.len() < 120, "{}", shown.len());
+        assert_eq!(shown.chars().nth(caret - 1), Some('X'));
+        assert!(shown.starts_with("...") && shown.ends_with("..."));
+        let (short, c) = line_window("x = 1;", 3);
+        assert_eq!((short.as_str(), c), ("x = 1;", 3));
+    }
+}

@@ -5,6 +5,7 @@
 //! → [`pipeline`] / [`remesh`] (surface remeshing) → [`volume`] (TetGen) →
 //! [`io`] (MSH, VTK, STL). See ARCHITECTURE.md.
 
+pub mod cleanup;
 pub mod cli;
 pub mod cli_atlas;
 pub mod cli_stats;
@@ -18,6 +19,7 @@ pub mod mesh;
 pub mod model;
 pub mod options;
 pub mod pipeline;
+pub mod preflight;
 pub mod remesh;
 pub mod render;
 pub mod timing;

@@ -204,6 +204,18 @@ const OPTIONS: &[OptionDef] = &[
         "largest chart aspect ratio H/D before it is split (harmesh)",
     ),
     num(
+        "Mesh.RemeshMaxTriangles",
+        5e6,
+        Used,
+        "refuse a surface remesh estimated above this many triangles (area over the local size squared) before meshing (harmesh)",
+    ),
+    num(
+        "Mesh.MaxTetrahedra",
+        5e7,
+        Used,
+        "refuse a volume mesh estimated above this many tetrahedra before meshing (harmesh)",
+    ),
+    num(
         "Mesh.RepairNonManifold",
         0.0,
         Used,
@@ -341,7 +353,28 @@ fn edit_distance(a: &str, b: &str) -> usize {
 #[derive(Debug)]
 pub enum OptionError {
     Unknown,
-    WrongType { expected: &'static str },
+    WrongType {
+        expected: &'static str,
+    },
+    /// A value of the right type that the option cannot take (the reason).
+    BadValue(String),
+}
+
+/// The values a numeric option can take, where it has a constraint.
+fn check_value(name: &str, x: f64) -> Result<(), String> {
+    if !x.is_finite() && name != "Mesh.MeshSizeMax" {
+        return Err(format!("{name} must be a finite number, not {x}"));
+    }
+    match name {
+        "Mesh.MshFileVersion" if ![2.0, 2.2, 4.0, 4.1].contains(&x) => Err(format!(
+            "Mesh.MshFileVersion {x}: harmesh writes MSH 2.2 and 4.1 (2, 2.2, 4 or 4.1)"
+        )),
+        "Mesh.MeshSizeFactor" | "Mesh.MeshSizeMax" if x.is_nan() || x <= 0.0 => {
+            Err(format!("{name} must be positive, not {x}"))
+        }
+        "Mesh.MeshSizeMin" if x < 0.0 => Err(format!("{name} must be 0 or more, not {x}")),
+        _ => Ok(()),
+    }
 }
 
 impl Options {
@@ -354,7 +387,10 @@ impl Options {
             .get_mut(def.name)
             .expect("every definition has a value");
         match (&*slot, &value) {
-            (OptValue::Num(_), OptValue::Num(_)) | (OptValue::Str(_), OptValue::Str(_)) => {}
+            (OptValue::Num(_), OptValue::Num(x)) => {
+                check_value(def.name, *x).map_err(OptionError::BadValue)?
+            }
+            (OptValue::Str(_), OptValue::Str(_)) => {}
             (OptValue::Num(_), _) => {
                 return Err(OptionError::WrongType {
                     expected: "a number",

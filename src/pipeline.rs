@@ -8,6 +8,7 @@ use crate::{conformity, remesh, volume};
 
 /// Mesh the model up to dimension `dim` (1, 2 or 3).
 pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
+    crate::preflight::check(model, dim)?;
     let mut fe = FeMesh {
         nodes: model.nodes.clone(),
         physicals: model.physicals.clone(),

@@ -106,7 +106,7 @@ fn output_never_overwrites_the_input() {
     let before = std::fs::read(dir.path().join("torus.stl")).unwrap();
     let o = run_cli(&["torus.stl", "-2", "-o", "torus.stl"], dir.path());
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("would overwrite the input"));
+    assert!(stderr(&o).contains("which this run reads"));
     assert_eq!(std::fs::read(dir.path().join("torus.stl")).unwrap(), before);
 }
 
@@ -1093,7 +1093,7 @@ fn msh_files_merge_as_surfaces_and_are_never_overwritten() {
     let o = run_cli(&["again.geo", "-2", "-o", "two.msh"], dir.path());
     assert_eq!(o.status.code(), Some(1));
     assert!(
-        stderr(&o).contains("would overwrite the input"),
+        stderr(&o).contains("which this run reads"),
         "{}",
         stderr(&o)
     );
@@ -1105,7 +1105,7 @@ fn msh_files_merge_as_surfaces_and_are_never_overwritten() {
     let o = run_cli(&["save.geo", "-2", "-o", "other.msh"], dir.path());
     assert_eq!(o.status.code(), Some(1));
     assert!(
-        stderr(&o).contains("would overwrite a merged input"),
+        stderr(&o).contains("which this run reads"),
         "{}",
         stderr(&o)
     );

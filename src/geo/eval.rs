@@ -2,11 +2,12 @@
 //! graph, and runs `Mesh N;` / `Save` through the pipeline.
 
 use std::collections::{HashMap, HashSet};
-use std::io::Write;
+
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use super::ast::*;
+use super::limits;
 use super::parser;
 use super::printf;
 use crate::diag::{Error, Result, SourceFile, Span};
@@ -64,6 +65,11 @@ pub struct Evaluator {
     exited: bool,
     /// Gmsh options set by the script that harmesh accepts but ignores (reported once).
     ignored_options: Vec<String>,
+    /// Every file the run has read (scripts, includes, merged meshes): no
+    /// output may replace one of them.
+    pub read_files: Vec<PathBuf>,
+    /// Statements and loop iterations run so far (bounded, `limits`).
+    steps: limits::Steps,
 }
 
 const MAX_LOOP_ITERATIONS: usize = 10_000_000;
@@ -89,6 +95,8 @@ impl Evaluator {
             include_depth: 0,
             exited: false,
             ignored_options: Vec::new(),
+            read_files: Vec::new(),
+            steps: limits::Steps::default(),
         };
         ev.apply_overrides();
         ev
@@ -105,8 +113,10 @@ impl Evaluator {
 
     /// Run a script file.
     pub fn run_file(&mut self, path: &Path) -> Result<()> {
-        let text = std::fs::read_to_string(path)
+        let bytes = std::fs::read(path)
             .map_err(|e| Error::input(path, None, format!("cannot read the script: {e}")))?;
+        self.read_files.push(path.to_path_buf());
+        let text = decode_script(path, bytes);
         self.run_source(path, text)
     }
 
@@ -180,6 +190,7 @@ impl Evaluator {
 
     fn stmt(&mut self, s: &Stmt) -> Result<()> {
         let sp = &s.span;
+        self.steps.take(sp)?;
         match &s.kind {
             StmtKind::Merge(e) => {
                 let name = self.string(e)?;
@@ -323,10 +334,14 @@ impl Evaluator {
                     Error::script(&e.span, format!("cannot tell the format of '{name}'"))
                         .with_hint("use a .msh, .stl or .vtk file name")
                 })?;
-                if self.model.surfaces.values().any(|s| io::same_file(&path, &s.source)) {
-                    return Err(Error::script(&e.span, format!("Save '{name}' would overwrite a merged input"))
-                        .with_hint("save under another name"));
+                if let Some(input) = self.read_files.iter().find(|f| io::same_file(&path, f)) {
+                    return Err(Error::script(
+                        &e.span,
+                        format!("Save '{name}' would overwrite {}, which this run reads", input.display()),
+                    )
+                    .with_hint("save under another name"));
                 }
+                io::check_output(&path, &[], "Save").map_err(|err| err.within_statement(sp))?;
                 if self.mesh.is_none() {
                     log::info("Save without a mesh: meshing in 2-D first");
                     let mesh = pipeline::mesh_model(&self.model, 2).map_err(|err| err.within_statement(sp))?;
@@ -344,15 +359,29 @@ impl Evaluator {
                     Some((append, target)) => {
                         let name = self.string(target)?;
                         let path = self.resolve(&name);
-                        let mut f = std::fs::OpenOptions::new()
-                            .create(true)
-                            .write(true)
-                            .append(*append)
-                            .truncate(!*append)
-                            .open(&path)
-                            .map_err(|e| Error::script(&target.span, format!("cannot open '{}': {e}", path.display())))?;
-                        writeln!(f, "{text}")
-                            .map_err(|e| Error::script(&target.span, format!("cannot write '{}': {e}", path.display())))?;
+                        if let Some(input) = self.read_files.iter().find(|f| io::same_file(&path, f)) {
+                            return Err(Error::script(
+                                &target.span,
+                                format!("Printf > '{name}' would overwrite {}, which this run reads", input.display()),
+                            )
+                            .with_hint("write to another file"));
+                        }
+                        // '>>' keeps what is there; either way the file is replaced whole, atomically
+                        let regular = std::fs::metadata(&path).is_ok_and(|m| m.is_file());
+                        let mut content = if *append && regular {
+                            match std::fs::read(&path) {
+                                Ok(old) => old,
+                                Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+                                Err(e) => {
+                                    return Err(Error::script(&target.span, format!("cannot read '{}': {e}", path.display())))
+                                }
+                            }
+                        } else {
+                            Vec::new()
+                        };
+                        content.extend_from_slice(text.as_bytes());
+                        content.push(b'\n');
+                        io::write_atomic(&path, |w| w.write_all(&content)).map_err(|err| err.within_statement(sp))?;
                     }
                 }
             }
@@ -380,6 +409,7 @@ impl Evaluator {
                 };
                 for v in range_values(a, b, s).map_err(|m| Error::script(sp, m))? {
                     let _ = v;
+                    self.steps.take(sp)?;
                     self.block(body)?;
                     if self.exited {
                         break;
@@ -389,6 +419,7 @@ impl Evaluator {
             StmtKind::ForIn { var, list, body } => {
                 let values = self.list(list)?;
                 for v in values {
+                    self.steps.take(sp)?;
                     self.vars.insert(var.clone(), Value::Num(v));
                     self.block(body)?;
                     if self.exited {
@@ -533,7 +564,7 @@ impl Evaluator {
         let (name, tag) = match (self.eval(id)?, id2) {
             (Value::Str(s), Some(e2)) => (Some(s), Some(self.tag(e2)?)),
             (Value::Str(s), None) => (Some(s), None),
-            (Value::Num(x), None) => (None, Some(to_tag(x, &id.span)?)),
+            (Value::Num(x), None) => (None, Some(defined_tag(x, &id.span)?)),
             (v, _) => {
                 return Err(Error::script(
                     &id.span,
@@ -634,6 +665,7 @@ impl Evaluator {
                     e.with_hint(format!("did you mean {}?", sugg.join(" or ")))
                 });
             }
+            Err(OptionError::BadValue(why)) => return Err(Error::script(&value.span, why)),
             Err(OptionError::WrongType { expected }) => {
                 return Err(Error::script(
                     &value.span,
@@ -693,6 +725,7 @@ impl Evaluator {
                         ))
                     }
                 };
+                check_value_size(&new, sp)?;
                 self.vars.insert(name.to_string(), new);
             }
             AssignTarget::Element(idx) => {
@@ -743,13 +776,22 @@ impl Evaluator {
             .and_then(|e| e.to_str())
             .unwrap_or("")
             .to_ascii_lowercase();
-        match ext.as_str() {
-            "stl" => self.merge_stl(path),
-            "msh" => self.merge_msh(path),
-            _ => Err(Error::other(format!(
-                "not supported: Merge of '{}' (harmesh merges STL and ASCII MSH files)",
-                path.display()
-            ))),
+        let is_msh = match ext.as_str() {
+            // an MSH file is an MSH file whatever its name says
+            "stl" => io::msh_read::looks_like_msh(path),
+            "msh" => true,
+            _ => {
+                return Err(Error::other(format!(
+                    "not supported: Merge of '{}' (harmesh merges STL and MSH files)",
+                    path.display()
+                )))
+            }
+        };
+        self.read_files.push(path.to_path_buf());
+        if is_msh {
+            self.merge_msh(path)
+        } else {
+            self.merge_stl(path)
         }
     }
 
@@ -759,8 +801,12 @@ impl Evaluator {
             .iter()
             .flat_map(|s| s.triangles.iter().flatten().copied())
             .collect();
-        let diag = weld::bbox_diagonal(corners.iter());
-        let tol = self.model.options.num("Geometry.Tolerance") * diag;
+        if corners.is_empty() {
+            return Err(Error::input(path, None, "the file has no triangles"));
+        }
+        crate::preflight::check_coordinates(corners.iter())
+            .map_err(|e| Error::input(path, None, e.to_string()))?;
+        let tol = weld::soup_tolerance(&corners, self.model.options.num("Geometry.Tolerance"));
         let welded = crate::timing::time("weld", || weld::weld(&corners, tol));
         let base = self.model.nodes.len() as u32;
         self.model.nodes.extend_from_slice(&welded.nodes);
@@ -782,7 +828,14 @@ impl Evaluator {
                 continue;
             }
             let tag = self.model.next_surface_tag();
-            created.push(self.add_merged_surface(path, tag, solid.name, tris));
+            created.extend(self.add_merged_surface(path, tag, solid.name, tris));
+        }
+        if created.is_empty() {
+            return Err(Error::input(
+                path,
+                None,
+                "no triangle is left once degenerate ones (a repeated corner, zero area) are removed: nothing to mesh",
+            ));
         }
         log::info(&format!(
             "Merged '{}': {} triangles, {} corners welded into {} nodes, surface(s) {}",
@@ -808,6 +861,8 @@ impl Evaluator {
                 "the file has no triangles: harmesh merges surface meshes".to_string(),
             ));
         }
+        crate::preflight::check_coordinates(mesh.nodes.iter())
+            .map_err(|e| Error::input(path, None, e.to_string()))?;
         if !mesh.tetrahedra.is_empty() {
             log::warn(&format!(
                 "Merge '{}': {} tetrahedra left out (only the triangles are merged)",
@@ -836,7 +891,14 @@ impl Evaluator {
                 ));
                 t
             });
-            created.push(self.add_merged_surface(path, tag, format!("entity {entity}"), tris));
+            created.extend(self.add_merged_surface(path, tag, format!("entity {entity}"), tris));
+        }
+        if created.is_empty() {
+            return Err(Error::input(
+                path,
+                None,
+                "no triangle is left once degenerate ones (a repeated corner, zero area) are removed: nothing to mesh",
+            ));
         }
         log::info(&format!(
             "Merged '{}': {} triangles on {} nodes, surface(s) {}",
@@ -856,7 +918,7 @@ impl Evaluator {
         tag: Tag,
         name: String,
         tris: Vec<[u32; 3]>,
-    ) -> Tag {
+    ) -> Option<Tag> {
         let opts = clean::CleanOptions {
             repair_non_manifold: self.model.options.num("Mesh.RepairNonManifold") != 0.0,
             min_component_triangles: self
@@ -874,6 +936,13 @@ impl Evaluator {
                 path.display()
             ));
         }
+        if tris.is_empty() {
+            log::warn(&format!(
+                "Merge '{}': surface {tag} has no triangle left once repaired (every one degenerate); skipped",
+                path.display()
+            ));
+            return None;
+        }
         self.model.surfaces.insert(
             tag,
             DiscreteSurface {
@@ -884,7 +953,7 @@ impl Evaluator {
                 clean_report,
             },
         );
-        tag
+        Some(tag)
     }
 
     /// Boundary loops of the discrete surfaces become discrete curves 1..N
@@ -950,7 +1019,14 @@ impl Evaluator {
 
     // ---- expressions -------------------------------------------------------
 
+    /// The value of an expression, within the interpreter's size limits.
     pub fn eval(&mut self, e: &Expr) -> Result<Value> {
+        let v = self.eval_unchecked(e)?;
+        check_value_size(&v, &e.span)?;
+        Ok(v)
+    }
+
+    fn eval_unchecked(&mut self, e: &Expr) -> Result<Value> {
         let sp = &e.span;
         Ok(match &e.kind {
             ExprKind::Num(x) => Value::Num(*x),
@@ -972,6 +1048,7 @@ impl Evaluator {
                             out.extend(range_values(a, b, s).map_err(|m| Error::script(sp, m))?);
                         }
                     }
+                    limits::check_size(out.len(), 0, sp)?;
                 }
                 Value::List(out)
             }
@@ -1341,9 +1418,11 @@ impl Evaluator {
         }
     }
 
+    /// The tag an entity, loop, field or group is defined with: a positive
+    /// integer (a sign only orients a reference to one).
     fn tag(&mut self, e: &Expr) -> Result<Tag> {
         let x = self.num(e)?;
-        to_tag(x, &e.span)
+        defined_tag(x, &e.span)
     }
 
     fn tags(&mut self, e: &Expr) -> Result<Vec<Tag>> {
@@ -1357,6 +1436,14 @@ impl Evaluator {
     }
 }
 
+fn check_value_size(v: &Value, sp: &Span) -> Result<()> {
+    match v {
+        Value::Num(_) => Ok(()),
+        Value::List(l) => limits::check_size(l.len(), 0, sp),
+        Value::Str(s) => limits::check_size(0, s.len(), sp),
+    }
+}
+
 fn to_tag(x: f64, sp: &Span) -> Result<Tag> {
     if x.fract() != 0.0 || x.abs() > i32::MAX as f64 || x == 0.0 {
         return Err(Error::script(
@@ -1365,6 +1452,22 @@ fn to_tag(x: f64, sp: &Span) -> Result<Tag> {
         ));
     }
     Ok(x as Tag)
+}
+
+/// The tag an entity, loop, field or group is defined with: a positive
+/// integer (a sign only orients a reference to one).
+fn defined_tag(x: f64, sp: &Span) -> Result<Tag> {
+    let t = to_tag(x, sp)?;
+    if t < 0 {
+        return Err(Error::script(
+            sp,
+            format!("{t} is not a valid tag here: a defined tag is a positive integer"),
+        )
+        .with_hint(
+            "a minus sign orients a surface where it is used, e.g. Surface Loop(1) = {-2, 3};",
+        ));
+    }
+    Ok(t)
 }
 
 fn apply_op(op: AssignOp, old: f64, x: f64) -> f64 {
@@ -1423,6 +1526,26 @@ fn check_math_eval(f: &str, value: &Expr) -> Result<()> {
     super::matheval::MathEval::compile(f)
         .map(|_| ())
         .map_err(relocate)
+}
+
+/// A script's text: UTF-8, or else read as Latin-1 (as Gmsh reads any bytes),
+/// with a warning naming the first line that is not UTF-8.
+fn decode_script(path: &Path, bytes: Vec<u8>) -> String {
+    match String::from_utf8(bytes) {
+        Ok(text) => text,
+        Err(e) => {
+            let bytes = e.into_bytes();
+            let bad = std::str::from_utf8(&bytes)
+                .err()
+                .map_or(0, |e| e.valid_up_to());
+            let line = 1 + bytes[..bad].iter().filter(|&&b| b == b'\n').count();
+            log::warn(&format!(
+                "{}:{line}: not UTF-8; the script is read as Latin-1",
+                path.display()
+            ));
+            bytes.iter().map(|&b| b as char).collect()
+        }
+    }
 }
 
 /// Tags as "1, 2, 3".

@@ -3,6 +3,7 @@
 
 pub mod ast;
 pub mod eval;
+pub mod limits;
 pub mod matheval;
 pub mod parser;
 pub mod printf;

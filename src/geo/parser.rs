@@ -16,6 +16,7 @@ struct GeoParser;
 
 /// Parse a whole script.
 pub fn parse_script(file: Arc<SourceFile>) -> Result<Vec<Stmt>> {
+    super::limits::check_nesting(&file)?;
     let pairs = GeoParser::parse(Rule::file, &file.text).map_err(|e| syntax_error(&file, e))?;
     let conv = Converter { file: file.clone() };
     let file_pair = pairs.into_iter().next().expect("file rule");
@@ -31,6 +32,7 @@ pub fn parse_script(file: Arc<SourceFile>) -> Result<Vec<Stmt>> {
 
 /// Parse a MathEval expression such as `2*Sin((x+y)/5) + 3` (field definitions).
 pub fn parse_math_expr(file: Arc<SourceFile>) -> Result<Expr> {
+    super::limits::check_nesting(&file)?;
     let pairs =
         GeoParser::parse(Rule::math_expr, &file.text).map_err(|e| syntax_error(&file, e))?;
     let conv = Converter { file: file.clone() };
@@ -61,7 +63,18 @@ fn rule_name(r: &Rule) -> String {
         kw_else => "Else",
         kw_elseif => "ElseIf",
         ternary => "'?'",
-        _ => return format!("{r:?}"),
+        incr_op => "'++' or '--'",
+        assign_target => "'[]' or '()'",
+        redirect => "'>' or '>>'",
+        dc_item | dc_braced | dc_attr | dc_attr_value | braced_raw => "a DefineConstant item",
+        list_item | range_item | expr_list => "a list item",
+        prefix_op | op_neg | op_pos | op_not => "an expression",
+        primary | define_number | entity_selector | option_ref | apply | list_length => {
+            "an expression"
+        }
+        string_inner => "the rest of the string",
+        keyword if is_keyword(*keyword) => "a keyword",
+        _ => "the rest of a statement",
     };
     s.to_string()
 }
@@ -440,6 +453,17 @@ impl Converter {
     }
 
     fn or_expr(&self, p: Pair<'_, Rule>) -> Result<Expr> {
+        let terms = p.clone().into_inner().count();
+        if terms / 2 > super::limits::MAX_TERMS {
+            return Err(Error::script(
+                &self.span(&p),
+                format!(
+                    "an expression of {} operators, more than the {} harmesh reads",
+                    terms / 2,
+                    super::limits::MAX_TERMS
+                ),
+            ));
+        }
         self.pratt_expr(p.into_inner())
     }
 

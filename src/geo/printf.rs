@@ -43,11 +43,23 @@ pub fn format(fmt: &str, args: &[Arg<'_>]) -> Result<String, String> {
                 p.push(d);
                 chars.next();
             }
-            precision = Some(p.parse().unwrap_or(0));
+            precision = Some(if p.is_empty() {
+                0
+            } else {
+                p.parse().unwrap_or(usize::MAX)
+            });
         }
         // length modifiers are accepted and ignored
         while matches!(chars.peek(), Some('l' | 'h' | 'L' | 'q' | 'j' | 'z')) {
             chars.next();
+        }
+        let width_value: usize = width.parse().unwrap_or(usize::MAX);
+        let too_wide = |n: usize| n > crate::geo::limits::MAX_FORMAT_WIDTH;
+        if (!width.is_empty() && too_wide(width_value)) || precision.is_some_and(too_wide) {
+            return Err(format!(
+                "a width or precision above {} in a % conversion",
+                crate::geo::limits::MAX_FORMAT_WIDTH
+            ));
         }
         let conv = chars
             .next()

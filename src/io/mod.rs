@@ -4,11 +4,13 @@
 
 pub mod msh;
 pub mod msh_read;
+pub mod paths;
 pub mod stl;
 pub mod vtk;
 
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+pub use paths::{check_output, check_outputs, same_file, write_atomic};
 
 use crate::diag::{Error, Result};
 use crate::femesh::FeMesh;
@@ -51,51 +53,6 @@ impl Format {
     }
 }
 
-/// Write `path` through a temporary sibling file, renamed into place on success.
-pub fn write_atomic(
-    path: &Path,
-    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-) -> Result<()> {
-    let out_err = |e: std::io::Error| Error::Output {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path.file_name().ok_or_else(|| Error::Output {
-        path: path.to_path_buf(),
-        message: "not a file name".into(),
-    })?;
-    let tmp = dir.join(format!(
-        ".{}.harmesh-{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let file = std::fs::File::create(&tmp)?;
-        let mut w = BufWriter::new(file);
-        write(&mut w)?;
-        w.flush()?;
-        w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(out_err)
-}
-
-/// Whether two paths name the same existing file (an output must never
-/// replace an input).
-pub fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
-    }
-}
-
 /// Write a mesh in the given format.
 pub fn write_mesh(mesh: &FeMesh, path: &Path, format: Format) -> Result<()> {
     match format {
@@ -125,6 +82,11 @@ pub fn read_mesh(path: &Path) -> Result<msh_read::ReadMesh> {
         .and_then(|e| e.to_str())
         .unwrap_or("")
         .to_ascii_lowercase();
+    let ext = if msh_read::looks_like_msh(path) {
+        "msh".to_string()
+    } else {
+        ext
+    };
     match ext.as_str() {
         "stl" => {
             let (solids, _) = stl::read_stl(path)?;

@@ -1,5 +1,9 @@
 //! A reader for ASCII MSH 4.1 and 2.2 (nodes, triangles, tetrahedra), enough to
-//! compute statistics of harmesh's and Gmsh's outputs.
+//! compute statistics of harmesh's and Gmsh's outputs and to merge a surface
+//! mesh. Every malformed line is an error with its line number: counts are
+//! checked against what follows (never trusted for an allocation), node
+//! coordinates must be finite, tags must fit, and an element must have all
+//! its nodes.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -17,143 +21,247 @@ pub struct ReadMesh {
     pub near_duplicate_nodes: Option<usize>,
 }
 
+/// Whether the file starts as an MSH file does (`$MeshFormat`), whatever its name.
+pub fn looks_like_msh(path: &Path) -> bool {
+    use std::io::Read;
+    let mut head = [0u8; 64];
+    let n = std::fs::File::open(path)
+        .and_then(|mut f| f.read(&mut head))
+        .unwrap_or(0);
+    let text = String::from_utf8_lossy(&head[..n]);
+    text.trim_start().starts_with("$MeshFormat")
+}
+
 pub fn read_msh(path: &Path) -> Result<ReadMesh> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
+    let bytes = std::fs::read(path)
+        .map_err(|e| Error::input(path, None, format!("cannot read the file: {e}")))?;
+    let text = String::from_utf8(bytes).map_err(|_| {
         Error::input(
             path,
             None,
-            format!("cannot read the file (ASCII MSH expected): {e}"),
+            "not an ASCII MSH file (binary MSH is not read; write ASCII)",
         )
     })?;
     parse_msh(&text).map_err(|(line, msg)| Error::input(path, Some(format!("line {line}")), msg))
 }
 
 type PErr = (usize, String);
+type Result2<T> = std::result::Result<T, PErr>;
 
+/// The lines of the file with their numbers (1-based).
 struct Lines<'a> {
     it: std::iter::Enumerate<std::str::Lines<'a>>,
     line: usize,
+    remaining: usize,
 }
 
 impl<'a> Lines<'a> {
-    fn next(&mut self) -> Result2<&'a str> {
-        match self.it.next() {
-            Some((i, l)) => {
-                self.line = i + 1;
-                Ok(l.trim())
-            }
-            None => Err((self.line, "unexpected end of file".into())),
+    fn new(text: &'a str) -> Self {
+        Lines {
+            it: text.lines().enumerate(),
+            line: 0,
+            remaining: text.lines().count(),
         }
     }
-    fn nums<T: std::str::FromStr>(&mut self) -> Result2<Vec<T>> {
+
+    fn next_line(&mut self) -> Option<&'a str> {
+        let (i, l) = self.it.next()?;
+        self.line = i + 1;
+        self.remaining = self.remaining.saturating_sub(1);
+        Some(l.trim())
+    }
+
+    fn next(&mut self) -> Result2<&'a str> {
+        self.next_line()
+            .ok_or((self.line, "unexpected end of file".into()))
+    }
+
+    fn err<T>(&self, m: impl Into<String>) -> Result2<T> {
+        Err((self.line, m.into()))
+    }
+
+    /// The numbers of the next line (at least `min` of them).
+    fn nums<T: std::str::FromStr>(&mut self, min: usize, what: &str) -> Result2<Vec<T>> {
         let l = self.next()?;
-        l.split_whitespace()
-            .map(|t| {
-                t.parse::<T>()
-                    .map_err(|_| (self.line, format!("expected numbers, found '{l}'")))
-            })
-            .collect()
+        let v: Vec<T> = l
+            .split_whitespace()
+            .map(|t| t.parse::<T>())
+            .collect::<std::result::Result<_, _>>()
+            .or_else(|_| self.err(format!("expected {what}, found '{}'", cut(l))))?;
+        if v.len() < min {
+            return self.err(format!("expected {what}, found '{}'", cut(l)));
+        }
+        Ok(v)
+    }
+
+    /// A count read from the file, of items of at least `lines_each` lines,
+    /// checked against the lines left.
+    fn count(&self, n: u64, lines_each: usize, what: &str) -> Result2<usize> {
+        if (n as u128) * (lines_each as u128) > self.remaining as u128 {
+            return self.err(format!(
+                "the header says {n} {what}, more than the file holds"
+            ));
+        }
+        Ok(n as usize)
     }
 }
 
-type Result2<T> = std::result::Result<T, PErr>;
+/// At most 60 characters of a line, for messages.
+fn cut(l: &str) -> String {
+    if l.chars().count() > 60 {
+        format!("{}...", l.chars().take(60).collect::<String>())
+    } else {
+        l.to_string()
+    }
+}
+
+fn entity_tag(lines: &Lines<'_>, t: i64) -> Result2<i32> {
+    i32::try_from(t).or_else(|_| lines.err(format!("entity tag {t} is out of range")))
+}
+
+fn finite_point(lines: &Lines<'_>, c: &[f64]) -> Result2<Point> {
+    let p = [c[0], c[1], c[2]];
+    if p.iter().any(|x| !x.is_finite()) {
+        return lines.err(format!(
+            "node coordinates ({}, {}, {}) are not finite numbers",
+            p[0], p[1], p[2]
+        ));
+    }
+    Ok(p)
+}
+
+/// Raw elements with the line they were on, before node tags are resolved.
+#[derive(Default)]
+struct Raw {
+    triangles: Vec<([u64; 3], usize)>,
+    tetrahedra: Vec<([u64; 4], usize)>,
+    triangle_entity: Vec<i32>,
+}
+
+impl Raw {
+    fn push(&mut self, lines: &Lines<'_>, etype: i64, nodes: &[u64], entity: i32) -> Result2<()> {
+        let need = match etype {
+            2 => 3,
+            4 => 4,
+            _ => return Ok(()),
+        };
+        if nodes.len() < need {
+            return lines.err(format!(
+                "a {} has {} nodes, {need} expected",
+                if etype == 2 {
+                    "triangle"
+                } else {
+                    "tetrahedron"
+                },
+                nodes.len()
+            ));
+        }
+        if etype == 2 {
+            self.triangles
+                .push(([nodes[0], nodes[1], nodes[2]], lines.line));
+            self.triangle_entity.push(entity);
+        } else {
+            self.tetrahedra
+                .push(([nodes[0], nodes[1], nodes[2], nodes[3]], lines.line));
+        }
+        Ok(())
+    }
+}
 
 pub fn parse_msh(text: &str) -> Result2<ReadMesh> {
-    let mut ls = Lines {
-        it: text.lines().enumerate(),
-        line: 0,
-    };
+    let mut ls = Lines::new(text);
     let mut version = 0.0f64;
     let mut node_index: HashMap<u64, u32> = HashMap::new();
     let mut nodes = Vec::new();
-    let mut raw_tris: Vec<[u64; 3]> = Vec::new();
-    let mut tri_entity: Vec<i32> = Vec::new();
-    let mut raw_tets: Vec<[u64; 4]> = Vec::new();
-    while let Some((i, l)) = ls.it.next() {
-        ls.line = i + 1;
-        match l.trim() {
+    let mut raw = Raw::default();
+    while let Some(l) = ls.next_line() {
+        match l {
             "$MeshFormat" => {
                 let v = ls.next()?;
                 let mut p = v.split_whitespace();
                 version = p.next().and_then(|x| x.parse().ok()).unwrap_or(0.0);
                 if p.next() != Some("0") {
-                    return Err((
-                        ls.line,
-                        "binary MSH files are not supported; write ASCII".into(),
-                    ));
+                    return ls.err("binary MSH files are not supported; write ASCII");
                 }
                 if !(2.0..5.0).contains(&version) {
-                    return Err((ls.line, format!("unsupported MSH version {version}")));
+                    return ls.err(format!("unsupported MSH version {version}"));
                 }
             }
+            "$Nodes" | "$Elements" if version == 0.0 => {
+                return ls.err(format!("{l} before $MeshFormat"));
+            }
             "$Nodes" if version >= 4.0 => {
-                let h: Vec<u64> = ls.nums()?;
-                let nblocks = *h
-                    .first()
-                    .ok_or((ls.line, "empty $Nodes header".to_string()))?;
+                let h: Vec<u64> =
+                    ls.nums(1, "the $Nodes header (blocks, nodes, min tag, max tag)")?;
+                let nblocks = ls.count(h[0], 1, "node blocks")?;
                 for _ in 0..nblocks {
-                    let b: Vec<f64> = ls.nums()?;
-                    if b.len() < 4 {
-                        return Err((ls.line, "bad node block header".into()));
-                    }
-                    let (param, n) = (b[2] as u64, b[3] as usize);
+                    let b: Vec<i64> =
+                        ls.nums(4, "a node block header (dim, tag, parametric, count)")?;
+                    let (param, n) = (b[2], ls.count(b[3].max(0) as u64, 2, "nodes in a block")?);
                     let mut tags = Vec::with_capacity(n);
                     for _ in 0..n {
-                        tags.push(ls.nums::<u64>()?[0]);
+                        tags.push(ls.nums::<u64>(1, "a node tag")?[0]);
                     }
+                    let need = if param != 0 { 4 } else { 3 };
                     for t in tags {
-                        let c: Vec<f64> = ls.nums()?;
-                        if c.len() < 3 || (param != 0 && c.len() < 4) {
-                            return Err((ls.line, "bad node coordinates".into()));
+                        let c: Vec<f64> = ls.nums(need, "node coordinates x y z")?;
+                        let p = finite_point(&ls, &c)?;
+                        if node_index.insert(t, nodes.len() as u32).is_some() {
+                            return ls.err(format!("node {t} is defined twice"));
                         }
-                        node_index.insert(t, nodes.len() as u32);
-                        nodes.push([c[0], c[1], c[2]]);
+                        nodes.push(p);
                     }
                 }
             }
             "$Nodes" => {
-                let n = ls.nums::<usize>()?[0];
+                let n = ls.nums::<u64>(1, "the number of nodes")?[0];
+                let n = ls.count(n, 1, "nodes")?;
                 for _ in 0..n {
-                    let c: Vec<f64> = ls.nums()?;
-                    if c.len() < 4 {
-                        return Err((ls.line, "bad node line".into()));
+                    let c: Vec<f64> = ls.nums(4, "a node line (tag x y z)")?;
+                    let p = finite_point(&ls, &c[1..])?;
+                    if c[0] < 0.0 || c[0].fract() != 0.0 {
+                        return ls.err(format!("{} is not a node tag", c[0]));
                     }
-                    node_index.insert(c[0] as u64, nodes.len() as u32);
-                    nodes.push([c[1], c[2], c[3]]);
+                    if node_index.insert(c[0] as u64, nodes.len() as u32).is_some() {
+                        return ls.err(format!("node {} is defined twice", c[0]));
+                    }
+                    nodes.push(p);
                 }
             }
             "$Elements" if version >= 4.0 => {
-                let h: Vec<u64> = ls.nums()?;
-                for _ in 0..h[0] {
-                    let b: Vec<u64> = ls.nums()?;
-                    if b.len() < 4 {
-                        return Err((ls.line, "bad element block header".into()));
-                    }
-                    let (etype, n) = (b[2], b[3] as usize);
+                let h: Vec<u64> = ls.nums(
+                    1,
+                    "the $Elements header (blocks, elements, min tag, max tag)",
+                )?;
+                let nblocks = ls.count(h[0], 1, "element blocks")?;
+                for _ in 0..nblocks {
+                    let b: Vec<i64> =
+                        ls.nums(4, "an element block header (dim, tag, type, count)")?;
+                    let entity = entity_tag(&ls, b[1])?;
+                    let n = ls.count(b[3].max(0) as u64, 1, "elements in a block")?;
                     for _ in 0..n {
-                        let e: Vec<u64> = ls.nums()?;
-                        push_element(etype, &e[1..], &mut raw_tris, &mut raw_tets);
-                        if etype == 2 {
-                            tri_entity.push(b[1] as i32);
-                        }
+                        let e: Vec<u64> = ls.nums(1, "an element line (tag and nodes)")?;
+                        raw.push(&ls, b[2], &e[1..], entity)?;
                     }
                 }
             }
             "$Elements" => {
-                let n = ls.nums::<usize>()?[0];
+                let n = ls.nums::<u64>(1, "the number of elements")?[0];
+                let n = ls.count(n, 1, "elements")?;
                 for _ in 0..n {
-                    let e: Vec<u64> = ls.nums()?;
-                    if e.len() < 3 {
-                        return Err((ls.line, "bad element line".into()));
-                    }
-                    let ntags = e[2] as usize;
+                    let e: Vec<i64> =
+                        ls.nums(3, "an element line (tag type ntags tags... nodes...)")?;
+                    let ntags = e[2].max(0) as usize;
                     if e.len() < 3 + ntags {
-                        return Err((ls.line, "bad element line".into()));
+                        return ls.err("an element line with fewer tags than it says");
                     }
-                    push_element(e[1], &e[3 + ntags..], &mut raw_tris, &mut raw_tets);
-                    if e[1] == 2 {
-                        tri_entity.push(if ntags >= 2 { e[4] as i32 } else { 0 });
-                    }
+                    let entity = if ntags >= 2 {
+                        entity_tag(&ls, e[4])?
+                    } else {
+                        0
+                    };
+                    let nodes: Vec<u64> = e[3 + ntags..].iter().map(|&v| v.max(0) as u64).collect();
+                    raw.push(&ls, e[1], &nodes, entity)?;
                 }
             }
             _ => {}
@@ -162,33 +270,107 @@ pub fn parse_msh(text: &str) -> Result2<ReadMesh> {
     if version == 0.0 {
         return Err((1, "no $MeshFormat section: not an MSH file".into()));
     }
-    let map = |t: u64| {
+    let map = |t: u64, line: usize| {
         node_index
             .get(&t)
             .copied()
-            .ok_or((0usize, format!("element refers to unknown node {t}")))
+            .ok_or((line, format!("element refers to unknown node {t}")))
     };
-    let triangles = raw_tris
+    let triangles = raw
+        .triangles
         .iter()
-        .map(|t| Ok([map(t[0])?, map(t[1])?, map(t[2])?]))
+        .map(|(t, l)| Ok([map(t[0], *l)?, map(t[1], *l)?, map(t[2], *l)?]))
         .collect::<Result2<Vec<_>>>()?;
-    let tetrahedra = raw_tets
+    let tetrahedra = raw
+        .tetrahedra
         .iter()
-        .map(|t| Ok([map(t[0])?, map(t[1])?, map(t[2])?, map(t[3])?]))
+        .map(|(t, l)| {
+            Ok([
+                map(t[0], *l)?,
+                map(t[1], *l)?,
+                map(t[2], *l)?,
+                map(t[3], *l)?,
+            ])
+        })
         .collect::<Result2<Vec<_>>>()?;
     Ok(ReadMesh {
         nodes,
         triangles,
         tetrahedra,
-        triangle_entity: tri_entity,
+        triangle_entity: raw.triangle_entity,
         near_duplicate_nodes: None,
     })
 }
 
-fn push_element(etype: u64, nodes: &[u64], tris: &mut Vec<[u64; 3]>, tets: &mut Vec<[u64; 4]>) {
-    match etype {
-        2 if nodes.len() >= 3 => tris.push([nodes[0], nodes[1], nodes[2]]),
-        4 if nodes.len() >= 4 => tets.push([nodes[0], nodes[1], nodes[2], nodes[3]]),
-        _ => {}
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TRIANGLE41: &str = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 3 1 3\n2 1 0 3\n1\n2\n3\n0 0 0\n1 0 0\n0 1 0\n$EndNodes\n$Elements\n1 1 1 1\n2 1 2 1\n1 1 2 3\n$EndElements\n";
+
+    #[test]
+    fn a_triangle_in_msh41_is_read() {
+        let m = parse_msh(TRIANGLE41).unwrap();
+        assert_eq!(m.nodes.len(), 3);
+        assert_eq!(m.triangles, vec![[0, 1, 2]]);
+        assert_eq!(m.triangle_entity, vec![1]);
+    }
+
+    fn error_line(text: &str) -> (usize, String) {
+        match parse_msh(text) {
+            Err(e) => e,
+            Ok(_) => panic!("accepted: {text}"),
+        }
+    }
+
+    #[test]
+    fn empty_header_lines_are_errors_with_their_line() {
+        for v in ["4.1", "2.2"] {
+            for section in ["$Nodes", "$Elements"] {
+                let text = format!("$MeshFormat\n{v} 0 8\n$EndMeshFormat\n{section}\n\n");
+                let (line, msg) = error_line(&text);
+                assert_eq!(line, 5, "{msg}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_huge_count_is_refused_before_any_allocation() {
+        let text = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 1000000000000 1 1000000000000\n2 1 0 1000000000000\n1\n";
+        let (_, msg) = error_line(text);
+        assert!(msg.contains("more than the file holds"), "{msg}");
+    }
+
+    #[test]
+    fn non_finite_coordinates_are_refused() {
+        let text = TRIANGLE41.replace("1 0 0\n", "nan 0 0\n");
+        let (line, msg) = error_line(&text);
+        assert_eq!(line, 11);
+        assert!(msg.contains("not finite"), "{msg}");
+        let text = TRIANGLE41.replace("1 0 0\n", "inf 0 0\n");
+        assert!(parse_msh(&text).is_err());
+    }
+
+    #[test]
+    fn a_triangle_with_two_nodes_is_refused() {
+        let text = TRIANGLE41.replace("1 1 2 3\n", "1 1 2\n");
+        let (line, msg) = error_line(&text);
+        assert_eq!(line, 17);
+        assert!(msg.contains("2 nodes"), "{msg}");
+    }
+
+    #[test]
+    fn an_entity_tag_out_of_range_is_refused() {
+        let text = TRIANGLE41.replace("2 1 2 1\n", "2 99999999999 2 1\n");
+        let (_, msg) = error_line(&text);
+        assert!(msg.contains("out of range"), "{msg}");
+    }
+
+    #[test]
+    fn an_unknown_node_is_reported_at_its_element() {
+        let text = TRIANGLE41.replace("1 1 2 3\n", "1 1 2 9\n");
+        let (line, msg) = error_line(&text);
+        assert_eq!(line, 17);
+        assert!(msg.contains("unknown node 9"), "{msg}");
     }
 }

@@ -25,6 +25,8 @@ pub struct CleanReport {
     pub zero_area_collapsed: usize,
     /// Zero-area "caps" removed by flipping their longest edge.
     pub zero_area_flipped: usize,
+    /// Zero-area caps on the boundary removed (the boundary runs along their other edges).
+    pub zero_area_boundary_removed: usize,
     /// Triangles whose orientation was reversed to agree with their neighbours.
     pub reoriented: usize,
     /// Closed components turned inside out so that their normals point outward.
@@ -59,6 +61,10 @@ impl CleanReport {
         add(self.duplicates_removed, "duplicate triangles removed");
         add(self.zero_area_collapsed, "zero-area triangles collapsed");
         add(self.zero_area_flipped, "zero-area triangles flipped away");
+        add(
+            self.zero_area_boundary_removed,
+            "zero-area triangles on the boundary removed",
+        );
         add(self.reoriented, "triangles re-oriented");
         add(
             self.components_turned_outward,
@@ -181,7 +187,7 @@ fn remove_zero_area(nodes: &[Point], tris: &mut Vec<[u32; 3]>, report: &mut Clea
         }
         let mut merge: HashMap<u32, u32> = HashMap::new();
         let mut removed = vec![false; tris.len()];
-        let mut flipped = 0usize;
+        let mut changed = 0usize;
         let topo = EdgeTopology::build(tris);
         for &ti in &bad {
             if removed[ti] {
@@ -216,6 +222,14 @@ fn remove_zero_area(nodes: &[Point], tris: &mut Vec<[u32; 3]>, report: &mut Clea
                     .copied()
                     .filter(|&o| o as usize != ti)
                     .collect();
+                if across.is_empty() {
+                    // a cap on the boundary: without it the boundary runs
+                    // along its two other edges, on the same line
+                    removed[ti] = true;
+                    report.zero_area_boundary_removed += 1;
+                    changed += 1;
+                    continue;
+                }
                 if across.len() != 1 || removed[across[0] as usize] {
                     continue;
                 }
@@ -231,12 +245,12 @@ fn remove_zero_area(nodes: &[Point], tris: &mut Vec<[u32; 3]>, report: &mut Clea
                 // new triangles (c, a, d) and (c, d, b) keep the orientation of (a, b, c)
                 tris[ti] = [c, a, d];
                 tris[oi] = [c, d, b];
-                flipped += 1;
+                changed += 1;
                 report.zero_area_flipped += 1;
             }
         }
-        if merge.is_empty() && flipped == 0 {
-            return; // nothing more can be done (e.g. caps on the boundary)
+        if merge.is_empty() && changed == 0 {
+            return; // nothing more can be done
         }
         let find = |mut v: u32| {
             while let Some(&w) = merge.get(&v) {

@@ -30,6 +30,32 @@ pub fn bbox_diagonal<'a>(points: impl Iterator<Item = &'a Point>) -> f64 {
     ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2)).sqrt()
 }
 
+/// The weld tolerance of a triangle soup (corners in threes): `relative` ×
+/// the bounding-box diagonal (Gmsh's `Geometry.Tolerance`), but never more
+/// than 1/1000 of the median edge length, so that one stray vertex far away
+/// (which inflates the diagonal) cannot weld the corners of ordinary triangles.
+pub fn soup_tolerance(corners: &[Point], relative: f64) -> f64 {
+    let by_diagonal = relative * bbox_diagonal(corners.iter());
+    // a strided sample of at most ~100k edges is enough for a median
+    let tris = corners.len() / 3;
+    let stride = (tris / 100_000).max(1);
+    let mut lengths: Vec<f64> = (0..tris)
+        .step_by(stride)
+        .flat_map(|t| {
+            let c = &corners[3 * t..3 * t + 3];
+            (0..3)
+                .map(move |k| crate::mesh::vec3::norm(crate::mesh::vec3::sub(c[k], c[(k + 1) % 3])))
+        })
+        .filter(|l| l.is_finite() && *l > 0.0)
+        .collect();
+    if lengths.is_empty() {
+        return by_diagonal;
+    }
+    let mid = lengths.len() / 2;
+    let (_, median, _) = lengths.select_nth_unstable_by(mid, f64::total_cmp);
+    by_diagonal.min(1e-3 * *median)
+}
+
 /// Weld `corners` within distance `tol` (absolute). `tol == 0` merges only equal
 /// coordinates (with -0.0 equal to 0.0).
 pub fn weld(corners: &[Point], tol: f64) -> Welded {
@@ -165,5 +191,23 @@ mod tests {
         }
         let w = weld(&corners, 1e-8 * bbox_diagonal(corners.iter()));
         assert_eq!(w.nodes.len(), (n + 1) * (n + 1));
+    }
+}
+
+#[cfg(test)]
+mod tolerance_tests {
+    use super::*;
+
+    #[test]
+    fn a_stray_vertex_far_away_does_not_inflate_the_tolerance() {
+        let tri = |o: f64, h: f64| [[o, 0.0, 0.0], [o + h, 0.0, 0.0], [o, h, 0.0]];
+        let mut corners: Vec<Point> = (0..10).flat_map(|i| tri(2.0 * i as f64, 1.0)).collect();
+        let plain = soup_tolerance(&corners, 1e-8);
+        assert!((plain - 1e-8 * bbox_diagonal(corners.iter())).abs() < 1e-18);
+        corners.extend(tri(1e30, 1e16));
+        let t = soup_tolerance(&corners, 1e-8);
+        assert!(t <= 1e-3, "{t}");
+        // every triangle keeps its three nodes
+        assert_eq!(weld(&corners, t).nodes.len(), 33);
     }
 }

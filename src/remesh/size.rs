@@ -17,6 +17,11 @@ pub trait SizeField: Sync {
     fn uniform(&self) -> Option<f64> {
         None
     }
+    /// The field's own value at a point before any fallback (a background
+    /// field may be undefined or not positive there; `size` then falls back).
+    fn raw(&self, p: Point) -> f64 {
+        self.size(p)
+    }
 }
 
 /// Clamping and factor applied to a raw size, as in Gmsh.
@@ -68,6 +73,9 @@ impl SizeField for Expression {
         } else {
             self.fallback
         }
+    }
+    fn raw(&self, p: Point) -> f64 {
+        self.f.eval(p)
     }
 }
 

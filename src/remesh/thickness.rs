@@ -53,6 +53,9 @@ pub fn local_thickness(nodes: &[Point], tris: &[[u32; 3]], range: &[f64]) -> Vec
     }
     let cell = 2.0 * edge_sum / (3 * tris.len()) as f64;
     let grid = Grid::new(nodes, tris, cell);
+    // no wall is thicker than the surface is wide: a ray walks no farther
+    let widest =
+        crate::mesh::weld::bbox_diagonal(tris.iter().flatten().map(|&v| &nodes[v as usize]));
     (0..n)
         .into_par_iter()
         .map(|v| {
@@ -66,7 +69,7 @@ pub fn local_thickness(nodes: &[Point], tris: &[[u32; 3]], range: &[f64]) -> Vec
                 !tris[t as usize].contains(&(v as u32))
                     && dot(face_normal[t as usize], nv) < FACING_BACK_COS
             };
-            grid.first_hit(p, nv.map(|x| -x), range[v], &facing_back)
+            grid.first_hit(p, nv.map(|x| -x), range[v].min(widest), &facing_back)
         })
         .collect()
 }

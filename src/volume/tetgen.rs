@@ -60,19 +60,36 @@ impl WorkDir {
     fn new() -> Result<Self> {
         use std::sync::atomic::{AtomicUsize, Ordering};
         static COUNTER: AtomicUsize = AtomicUsize::new(0);
-        let path = std::env::temp_dir().join(format!(
+        let tmp = temp_root()?;
+        let path = tmp.join(format!(
             "harmesh-tetgen-{}-{}",
             std::process::id(),
             COUNTER.fetch_add(1, Ordering::Relaxed)
         ));
-        std::fs::create_dir_all(&path)
+        // create_dir, not create_dir_all: a missing TMPDIR is an error, not made
+        std::fs::create_dir(&path)
             .map_err(|e| Error::other(format!("cannot create {}: {e}", path.display())))?;
+        crate::cleanup::register_dir(&path);
         Ok(WorkDir { path, keep: false })
     }
 }
 
+/// The directory for TetGen's files (`TMPDIR`, else /tmp), which must exist.
+pub(crate) fn temp_root() -> Result<PathBuf> {
+    let tmp = std::env::temp_dir();
+    if !tmp.is_dir() {
+        return Err(Error::other(format!(
+            "the temporary directory {} does not exist (TMPDIR)",
+            tmp.display()
+        ))
+        .with_hint("set TMPDIR to an existing, writable directory"));
+    }
+    Ok(tmp)
+}
+
 impl Drop for WorkDir {
     fn drop(&mut self) {
+        crate::cleanup::forget_dir(&self.path);
         if !self.keep {
             let _ = std::fs::remove_dir_all(&self.path);
         }
@@ -94,12 +111,17 @@ pub fn switches(max_volume: Option<f64>) -> String {
     s
 }
 
-pub fn run_tetgen(program: &Path, input: &TetgenInput<'_>) -> Result<TetgenOutput> {
-    let exe = find_in_path(program).ok_or_else(|| {
+/// The tetgen executable `program` names (a path, or a name looked up on PATH).
+pub fn locate_tetgen(program: &Path) -> Result<PathBuf> {
+    find_in_path(program).ok_or_else(|| {
         Error::other(format!("tetgen not found (looked for '{}')", program.display())).with_hint(
             "install it with `apt-get install tetgen` (scripts/setup does), or set General.TetgenPath / HARMESH_TETGEN",
         )
-    })?;
+    })
+}
+
+pub fn run_tetgen(program: &Path, input: &TetgenInput<'_>) -> Result<TetgenOutput> {
+    let exe = locate_tetgen(program)?;
     let mut work = WorkDir::new()?;
     let smesh = work.path.join("surface.smesh");
     write_smesh(&smesh, input)
@@ -114,10 +136,28 @@ pub fn run_tetgen(program: &Path, input: &TetgenInput<'_>) -> Result<TetgenOutpu
         }
         None => Command::new(&exe),
     };
-    cmd.arg(&sw).arg(&smesh).current_dir(&work.path);
-    let out = cmd
-        .output()
+    cmd.arg(&sw)
+        .arg(&smesh)
+        .current_dir(&work.path)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped());
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::CommandExt;
+        // SAFETY: the closure only calls pthread_sigmask, async-signal-safe.
+        unsafe {
+            cmd.pre_exec(crate::cleanup::unblock_signals_in_child);
+        }
+    }
+    let child = cmd
+        .spawn()
         .map_err(|e| Error::other(format!("cannot run {}: {e}", exe.display())))?;
+    let pid = child.id();
+    crate::cleanup::register_child(pid);
+    let out = child.wait_with_output();
+    crate::cleanup::forget_child(pid);
+    let out = out.map_err(|e| Error::other(format!("cannot run {}: {e}", exe.display())))?;
     let log_path = work.path.join("tetgen.log");
     let mut log_text = String::from_utf8_lossy(&out.stdout).into_owned();
     log_text.push_str(&String::from_utf8_lossy(&out.stderr));
