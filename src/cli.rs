@@ -231,6 +231,28 @@ fn run_script(a: &RunArgs) -> Result<()> {
     with_threads(a.threads, || {
         if is_mesh {
             ev.merge_file(file)?;
+            if matches!(a.dim, Some(2 | 3)) {
+                let raw = ev.remesh_every_surface(a.clmax.is_some() || a.clmin.is_some());
+                let size = crate::remesh::size::SizeLimits::from_model(&ev.model).apply(raw);
+                let why = if ev.model.default_size.is_none() {
+                    "the size given".to_string()
+                } else if (size - raw).abs() <= 1e-12 * raw {
+                    format!(
+                        "about {} triangles, or the input's own edges where coarser",
+                        crate::remesh::size::BARE_FILE_TRIANGLES
+                    )
+                } else {
+                    format!(
+                        "{} from the input, then the size options",
+                        crate::remesh::size::short(raw)
+                    )
+                };
+                log::info(&format!(
+                    "{}: remeshed as one compound per surface at size {} ({why}; -clmax/-clmin/-clscale change it, -0 converts without remeshing)",
+                    file.display(),
+                    crate::remesh::size::short(size),
+                ));
+            }
             if a.dim == Some(3) {
                 // a bare mesh file with -3: fill each merged surface as its own volume
                 ev.add_volume_per_surface();
@@ -240,7 +262,13 @@ fn run_script(a: &RunArgs) -> Result<()> {
         }
         Ok(())
     })?;
-    let dim = match a.dim {
+    // a bare mesh file with -0 is converted as it is (Gmsh's `-0 -o out.vtk`)
+    let dim = if is_mesh && a.dim == Some(0) {
+        Some(2)
+    } else {
+        a.dim
+    };
+    let dim = match dim {
         Some(0) | None => {
             if ev.saved.is_empty() && a.dim.is_none() {
                 log::info("nothing meshed: give -1, -2 or -3 to mesh and write the result");

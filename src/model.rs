@@ -114,6 +114,10 @@ pub struct Model {
     pub background_field: Option<Tag>,
     /// Arguments of `ClassifySurfaces{...}` (angle, boundary, forReparametrization, curveAngle).
     pub classify: Option<Vec<f64>>,
+    /// The size where no option or field gives one, before Mesh.MeshSizeMin/
+    /// Max/Factor: Gmsh's 0.1 × the diagonal when `None`; a bare mesh file on
+    /// the command line sets the size of about 50,000 triangles instead.
+    pub default_size: Option<f64>,
 }
 
 impl Model {

@@ -14,7 +14,7 @@
 use crate::diag::{Error, Result};
 use crate::mesh::vec3::{cross, dot, norm, sub};
 use crate::model::{Model, Point, Tag};
-use crate::remesh::size::SizeField;
+use crate::remesh::size::{short, SizeField};
 
 /// Model sizes harmesh meshes: squared lengths of such coordinates stay
 /// far from overflow and underflow.
@@ -72,21 +72,18 @@ fn round(x: f64) -> String {
     }
 }
 
-/// Four significant digits, in scientific notation outside [1e-3, 1e6).
-fn sig(x: f64) -> String {
-    if x != 0.0 && !(1e-3..1e6).contains(&x.abs()) {
-        format!("{x:.3e}")
-    } else {
-        format!("{x:.4}")
-    }
-}
-
 fn size_hint(model: &Model, size: &dyn SizeField, option: &str) -> String {
     let diag = crate::mesh::weld::bbox_diagonal(model.nodes.iter());
     let at = size
         .uniform()
-        .map(|d| format!("the size is {} against a diagonal of {}", sig(d), sig(diag)))
-        .unwrap_or_else(|| format!("the diagonal is {}", sig(diag)));
+        .map(|d| {
+            format!(
+                "the size is {} against a diagonal of {}",
+                short(d),
+                short(diag)
+            )
+        })
+        .unwrap_or_else(|| format!("the diagonal is {}", short(diag)));
     format!("{at}: give a larger size (-clmax, Mesh.MeshSizeMin/Max/Factor, the size field), or raise {option} if this mesh is meant")
 }
 

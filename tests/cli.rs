@@ -75,28 +75,65 @@ fn syntax_error_prints_location_and_caret_and_writes_nothing() {
 }
 
 #[test]
-fn bare_stl_argument_acts_as_merge_and_formats_follow_extension() {
+fn a_bare_stl_with_0_is_converted_and_formats_follow_extension() {
     let dir = fixture_dir();
     for (out, magic) in [("t.vtk", "# vtk DataFile"), ("t.msh", "$MeshFormat")] {
-        let o = run_cli(&["torus.stl", "-2", "-o", out], dir.path());
+        let o = run_cli(&["torus.stl", "-0", "-o", out], dir.path());
         assert!(o.status.success(), "{}", stderr(&o));
         assert!(std::fs::read_to_string(dir.path().join(out))
             .unwrap()
             .starts_with(magic));
     }
     let o = run_cli(
-        &["torus.stl", "-2", "-o", "t2.msh", "-format", "msh22"],
+        &["torus.stl", "-0", "-o", "t2.msh", "-format", "msh22"],
         dir.path(),
     );
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(std::fs::read_to_string(dir.path().join("t2.msh"))
         .unwrap()
         .starts_with("$MeshFormat\n2.2 0 8"));
-    let o = run_cli(&["torus.stl", "-2", "-o", "t3.stl"], dir.path());
+    let o = run_cli(&["torus.stl", "-0", "-o", "t3.stl"], dir.path());
     assert!(o.status.success());
+    // the input's triangles, unchanged
     assert_eq!(
         std::fs::metadata(dir.path().join("t3.stl")).unwrap().len(),
         84 + 50 * 2 * 24 * 10
+    );
+}
+
+#[test]
+fn a_bare_stl_with_2_is_remeshed_at_a_size_from_the_input_that_the_flags_change() {
+    let dir = tempfile::tempdir().unwrap();
+    // 81,920 triangles with edges about 0.02: the default aims at 50,000
+    write_shape(
+        &dir.path().join("ball.stl"),
+        &harmesh::mesh::shapes::icosphere(1.0, 6),
+    );
+    let count = |args: &[&str]| {
+        let mut all = vec!["ball.stl", "-2", "-o", "b.msh"];
+        all.extend_from_slice(args);
+        let o = run_cli(&all, dir.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains("remeshed as one compound per surface at size"),
+            "{}",
+            stderr(&o)
+        );
+        let m = parse_msh(&std::fs::read_to_string(dir.path().join("b.msh")).unwrap()).unwrap();
+        let ks = harmesh::mesh::quality::triangle_kappas(&m.nodes, &m.triangles);
+        assert!(ks.iter().cloned().fold(1.0, f64::min) >= 0.65);
+        m.triangles.len()
+    };
+    let default = count(&[]);
+    assert!((40_000..60_000).contains(&default), "{default}");
+    // -clmax gives the size (Gmsh's default 0.1 x diagonal, capped): area 4π
+    // over the area of an equilateral triangle of 0.2
+    let capped = count(&["-clmax", "0.2"]);
+    assert!((550..950).contains(&capped), "{capped}");
+    let scaled = count(&["-clscale", "2"]);
+    assert!(
+        scaled * 3 < default && scaled * 5 > default,
+        "{scaled} against {default}"
     );
 }
 
@@ -1054,8 +1091,8 @@ fn msh_files_merge_as_surfaces_and_are_never_overwritten() {
         serde_json::from_str::<serde_json::Value>(&stdout(&o)).unwrap()
     };
     let triangles = stats("two.msh")["triangles"].clone();
-    // a bare .msh: merged and written as it is
-    let o = run_cli(&["two.msh", "-2", "-o", "two.stl"], dir.path());
+    // a bare .msh with -0: merged and written as it is (a conversion)
+    let o = run_cli(&["two.msh", "-0", "-o", "two.stl"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("tetrahedra left out"), "{}", stderr(&o));
     assert!(stderr(&o).contains("surface(s) 1, 2, 3"), "{}", stderr(&o));

@@ -698,7 +698,7 @@ fn a_stray_triangle_far_away_does_not_weld_the_rest() {
         "stray.stl",
         &format!("solid s\n{text}endsolid s\n"),
     );
-    let o = run_cli(&["stray.stl", "-2", "-o", "s.msh"], dir.path());
+    let o = run_cli(&["stray.stl", "-0", "-o", "s.msh"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let m = harmesh::io::msh_read::parse_msh(
         &std::fs::read_to_string(dir.path().join("s.msh")).unwrap(),

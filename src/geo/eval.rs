@@ -146,6 +146,48 @@ impl Evaluator {
         self.merge(path)
     }
 
+    /// `CreateGeometry;`: the boundary loops become curves (if none exist
+    /// yet) and every surface not in a compound becomes a compound of its own,
+    /// remeshed in place.
+    fn create_geometry(&mut self) {
+        if self.model.curves.is_empty() {
+            self.create_topology();
+        }
+        let free: Vec<Tag> = self
+            .model
+            .surfaces
+            .keys()
+            .copied()
+            .filter(|t| self.model.compound_of(*t).is_none())
+            .collect();
+        for t in free {
+            self.model.compounds.insert(
+                t,
+                Compound {
+                    tag: t,
+                    members: vec![t],
+                    style: CompoundStyle::InPlace,
+                    part_of: None,
+                },
+            );
+        }
+    }
+
+    /// What `harmesh file.stl -2` means: as if `CreateGeometry;` ran (one
+    /// compound per surface, features at Mesh.RemeshFeatureAngle). Without a
+    /// size given (`size_given`: -clmax or -clmin), the default size comes
+    /// from the input (`size::bare_file_size`) instead of Gmsh's 0.1 × the
+    /// diagonal. Returns the default size, before Mesh.MeshSizeMin/Max/Factor.
+    pub fn remesh_every_surface(&mut self, size_given: bool) -> f64 {
+        self.create_geometry();
+        if !size_given {
+            self.model.default_size = Some(crate::remesh::size::bare_file_size(&self.model));
+        }
+        self.model
+            .default_size
+            .unwrap_or_else(|| 0.1 * weld::bbox_diagonal(self.model.nodes.iter()))
+    }
+
     /// `Surface Loop(t) = {t}; Volume(t) = {t};` for every discrete surface
     /// (what `harmesh file.stl -3` means).
     pub fn add_volume_per_surface(&mut self) {
@@ -245,29 +287,7 @@ impl Evaluator {
                 );
                 self.model.classify = Some(vals);
             }
-            StmtKind::CreateGeometry => {
-                if self.model.curves.is_empty() {
-                    self.create_topology();
-                }
-                let free: Vec<Tag> = self
-                    .model
-                    .surfaces
-                    .keys()
-                    .copied()
-                    .filter(|t| self.model.compound_of(*t).is_none())
-                    .collect();
-                for t in free {
-                    self.model.compounds.insert(
-                        t,
-                        Compound {
-                            tag: t,
-                            members: vec![t],
-                            style: CompoundStyle::InPlace,
-                            part_of: None,
-                        },
-                    );
-                }
-            }
+            StmtKind::CreateGeometry => self.create_geometry(),
             StmtKind::CoherenceMesh => self.coherence(),
             StmtKind::FieldDefine { id, field_type } => {
                 let t = self.tag(id)?;

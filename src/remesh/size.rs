@@ -83,10 +83,11 @@ impl SizeField for Expression {
 pub fn for_model(model: &Model) -> Result<Box<dyn SizeField>> {
     let limits = SizeLimits::from_model(model);
     let diag = bbox_diagonal(model.nodes.iter());
-    let default = limits.apply(0.1 * diag);
+    let raw = model.default_size.unwrap_or(0.1 * diag);
+    let default = limits.apply(raw);
     if !(default.is_finite() && default > 0.0) {
         return Err(Error::other(format!(
-            "the mesh size is {default} (0.1 x diagonal {diag}, clamped and scaled): check Mesh.MeshSizeMin/Max/Factor"
+            "the mesh size is {default} ({raw} before Mesh.MeshSizeMin/Max/Factor): check them"
         )));
     }
     if let Some(tag) = model.background_field {
@@ -106,10 +107,57 @@ pub fn for_model(model: &Model) -> Result<Box<dyn SizeField>> {
     Ok(Box::new(Uniform(default)))
 }
 
+/// A size for messages: four significant digits.
+pub fn short(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    if !(1e-3..1e6).contains(&x.abs()) {
+        return format!("{x:.3e}");
+    }
+    let decimals = (3 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
+/// Triangles a bare mesh file is remeshed to when no size is given.
+pub const BARE_FILE_TRIANGLES: f64 = 50_000.0;
+
+/// The default size of a bare mesh file: the size of about
+/// `BARE_FILE_TRIANGLES` equilateral triangles over the surfaces' area, but
+/// never finer than the input's own median edge (a coarse input is not
+/// refined for no reason).
+pub fn bare_file_size(model: &Model) -> f64 {
+    use crate::mesh::vec3::{cross, norm, sub};
+    let mut area = 0.0;
+    let mut edges = Vec::new();
+    for s in model.surfaces.values() {
+        for t in &s.triangles {
+            let [a, b, c] = t.map(|v| model.nodes[v as usize]);
+            area += 0.5 * norm(cross(sub(b, a), sub(c, a)));
+            edges.push(norm(sub(b, a)));
+        }
+    }
+    let by_count = (area / (0.433_012_701_892_219_3 * BARE_FILE_TRIANGLES)).sqrt();
+    if edges.is_empty() {
+        return by_count;
+    }
+    let mid = edges.len() / 2;
+    let (_, median, _) = edges.select_nth_unstable_by(mid, f64::total_cmp);
+    by_count.max(*median)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::options::OptValue;
+
+    #[test]
+    fn sizes_are_shown_with_four_significant_digits() {
+        assert_eq!(short(0.011_07), "0.01107");
+        assert_eq!(short(3.14159), "3.142");
+        assert_eq!(short(1234.5), "1234");
+        assert_eq!(short(2.5e-9), "2.500e-9");
+    }
 
     #[test]
     fn gmsh_default_size_clamped_and_scaled() {
@@ -139,6 +187,46 @@ mod tests {
             .set("Mesh.MeshSizeFactor", OptValue::Num(0.1))
             .unwrap();
         assert!((for_model(&m).unwrap().size([0.0; 3]) - 0.01107).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_bare_file_is_remeshed_to_about_50k_triangles_but_never_finer_than_its_edges() {
+        let sphere = crate::mesh::shapes::icosphere(1.0, 6); // 81,920 triangles, edges ~0.02
+        let mut m = Model::new();
+        m.nodes = sphere.nodes;
+        m.surfaces.insert(
+            1,
+            crate::model::DiscreteSurface {
+                tag: 1,
+                triangles: sphere.triangles.clone(),
+                source: "s.stl".into(),
+                solid_name: String::new(),
+                clean_report: Default::default(),
+            },
+        );
+        let d = bare_file_size(&m);
+        let area = 4.0 * std::f64::consts::PI;
+        let count = area / (0.433_012_701_892_219_3 * d * d);
+        assert!((count - 50_000.0).abs() < 2_000.0, "{count} at {d}");
+        // a coarse input (1,280 triangles): its own edges
+        let coarse = crate::mesh::shapes::icosphere(1.0, 3);
+        m.nodes = coarse.nodes;
+        m.surfaces[0].triangles = coarse.triangles;
+        let d = bare_file_size(&m);
+        let mut edges: Vec<f64> = m.surfaces[0]
+            .triangles
+            .iter()
+            .map(|t| {
+                crate::mesh::vec3::norm(crate::mesh::vec3::sub(
+                    m.nodes[t[1] as usize],
+                    m.nodes[t[0] as usize],
+                ))
+            })
+            .collect();
+        edges.sort_by(f64::total_cmp);
+        assert_eq!(d, edges[edges.len() / 2]);
+        m.default_size = Some(d);
+        assert!((for_model(&m).unwrap().size([0.0; 3]) - d).abs() < 1e-15);
     }
 
     #[test]
