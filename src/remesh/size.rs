@@ -154,7 +154,7 @@ mod tests {
     #[test]
     fn sizes_are_shown_with_four_significant_digits() {
         assert_eq!(short(0.011_07), "0.01107");
-        assert_eq!(short(3.14159), "3.142");
+        assert_eq!(short(4.56789), "4.568");
         assert_eq!(short(1234.5), "1234");
         assert_eq!(short(2.5e-9), "2.500e-9");
     }
