@@ -7,7 +7,7 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     if args.len() < 3 {
         eprintln!(
-            "usage: write_shape icosphere|torus|double_torus|cylinder|ytube|sphere OUT.stl [level]"
+            "usage: write_shape icosphere|torus|double_torus|cylinder|ytube|bifurcation|sphere OUT.stl [level]"
         );
         std::process::exit(2);
     }
@@ -18,6 +18,7 @@ fn main() {
         "double_torus" => shapes::double_torus(4 * level),
         "cylinder" => shapes::open_cylinder(1.0, 40.0, 8 * level, 32 * level),
         "ytube" => shapes::y_tube(4 * level),
+        "bifurcation" => shapes::bifurcation(4 * level),
         _ => shapes::uv_sphere(1.0, 4 * level, 8 * level),
     };
     std::fs::write(&args[2], shapes::to_stl_bytes(&s)).expect("write");

@@ -7,7 +7,11 @@ use crate::model::{PhysicalGroup, Point, Tag};
 pub enum ElementType {
     Line2,
     Triangle3,
+    Quadrangle4,
     Tetrahedron4,
+    /// A prism (wedge): triangle 0-1-2 and, above it, 3-4-5 with i+3 over i;
+    /// 0-1-2 turns counter-clockwise seen from 3-4-5 (Gmsh's order).
+    Prism6,
 }
 
 impl ElementType {
@@ -15,14 +19,16 @@ impl ElementType {
         match self {
             ElementType::Line2 => 2,
             ElementType::Triangle3 => 3,
+            ElementType::Quadrangle4 => 4,
             ElementType::Tetrahedron4 => 4,
+            ElementType::Prism6 => 6,
         }
     }
     pub fn dim(self) -> u8 {
         match self {
             ElementType::Line2 => 1,
-            ElementType::Triangle3 => 2,
-            ElementType::Tetrahedron4 => 3,
+            ElementType::Triangle3 | ElementType::Quadrangle4 => 2,
+            ElementType::Tetrahedron4 | ElementType::Prism6 => 3,
         }
     }
     /// Gmsh's element type number in MSH files.
@@ -30,7 +36,19 @@ impl ElementType {
         match self {
             ElementType::Line2 => 1,
             ElementType::Triangle3 => 2,
+            ElementType::Quadrangle4 => 3,
             ElementType::Tetrahedron4 => 4,
+            ElementType::Prism6 => 6,
+        }
+    }
+    /// The VTK cell type number.
+    pub fn vtk_code(self) -> u8 {
+        match self {
+            ElementType::Line2 => 3,
+            ElementType::Triangle3 => 5,
+            ElementType::Quadrangle4 => 9,
+            ElementType::Tetrahedron4 => 10,
+            ElementType::Prism6 => 13,
         }
     }
 }

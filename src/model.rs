@@ -81,6 +81,41 @@ pub struct PhysicalGroup {
     pub entities: Vec<Tag>,
 }
 
+/// A surface bounded by one curve loop, meshed in the plane the loop best
+/// fits (or, where the loop is not planar, as the harmonic surface over it).
+#[derive(Debug, Clone)]
+pub struct PlaneSurface {
+    pub tag: Tag,
+    /// The curve loop it is bounded by.
+    pub curve_loop: Tag,
+}
+
+/// Layers of prisms grown from a meshed wall (the Centerline field's
+/// `extrudeWall`, outward; harmesh's lumen boundary layer, inward): each
+/// layer's thickness is a fraction of the local vessel radius.
+#[derive(Debug, Clone)]
+pub struct PrismLayers {
+    /// The surfaces the layers grow from.
+    pub wall: Vec<Tag>,
+    /// The Centerline field that gives the radius.
+    pub field: Tag,
+    /// Away from the centerlines (a vessel wall) or towards them (the lumen).
+    pub outward: bool,
+    /// (layers, total thickness as a fraction of the radius), one entry per
+    /// stack (Gmsh's first and second wall layer).
+    pub stacks: Vec<(usize, f64)>,
+    /// Each layer this much thicker than the one before (1: all equal).
+    pub growth: f64,
+    /// The surface the last layer ends on (the outer wall, or the lumen's
+    /// inner wall, which then bounds the tetrahedra).
+    pub far_surface: Tag,
+    /// Per boundary curve of the wall, the surface of the prisms' sides there
+    /// (a ring of quadrangles).
+    pub rings: Vec<(Tag, Tag)>,
+    /// The volume of the prisms.
+    pub volume: Tag,
+}
+
 /// A size field (`Field[n] = MathEval; Field[n].F = "...";`).
 #[derive(Debug, Clone)]
 pub struct Field {
@@ -105,6 +140,11 @@ pub struct Model {
     pub compounds: IndexMap<Tag, Compound>,
     /// `Compound Line(tag) = {curves}`: recorded, curves keep their own meshes.
     pub compound_curves: IndexMap<Tag, Vec<Tag>>,
+    /// `Curve Loop(t) = {curves}`: signed curve tags, in order around the loop.
+    pub curve_loops: IndexMap<Tag, Vec<Tag>>,
+    /// `Plane Surface(t) = {loop}`: a surface meshed in the plane of its
+    /// boundary (a cap over an opening), after the curves it is bounded by.
+    pub plane_surfaces: IndexMap<Tag, PlaneSurface>,
     /// Signed surface tags (a negative tag means reversed orientation).
     pub surface_loops: IndexMap<Tag, Vec<Tag>>,
     pub volumes: IndexMap<Tag, Vec<Tag>>,
@@ -114,6 +154,10 @@ pub struct Model {
     pub background_field: Option<Tag>,
     /// Arguments of `ClassifySurfaces{...}` (angle, boundary, forReparametrization, curveAngle).
     pub classify: Option<Vec<f64>>,
+    /// Prism layers to grow once the surfaces are meshed (`vessel::layers`).
+    pub prism_layers: Vec<PrismLayers>,
+    /// The centerlines read for each Centerline field (`FileName`).
+    pub centerlines: IndexMap<Tag, std::sync::Arc<crate::vessel::centerline::Centerlines>>,
     /// The size where no option or field gives one, before Mesh.MeshSizeMin/
     /// Max/Factor: Gmsh's 0.1 × the diagonal when `None`; a bare mesh file on
     /// the command line sets the size of about 50,000 triangles instead.
@@ -130,9 +174,35 @@ impl Model {
         match dim {
             0 => false,
             1 => self.curves.contains_key(&tag) || self.compound_curves.contains_key(&tag),
-            2 => self.surfaces.contains_key(&tag) || self.compounds.contains_key(&tag),
-            _ => self.volumes.contains_key(&tag),
+            2 => {
+                self.surfaces.contains_key(&tag)
+                    || self.compounds.contains_key(&tag)
+                    || self.plane_surfaces.contains_key(&tag)
+                    || self.layer_surfaces().contains(&tag)
+            }
+            _ => {
+                self.volumes.contains_key(&tag) || self.prism_layers.iter().any(|l| l.volume == tag)
+            }
         }
+    }
+
+    /// The surfaces prism layers make (far sides and rings).
+    pub fn layer_surfaces(&self) -> Vec<Tag> {
+        self.prism_layers
+            .iter()
+            .flat_map(|l| std::iter::once(l.far_surface).chain(l.rings.iter().map(|r| r.1)))
+            .collect()
+    }
+
+    /// The next free volume tag.
+    pub fn next_volume_tag(&self) -> Tag {
+        self.volumes
+            .keys()
+            .copied()
+            .chain(self.prism_layers.iter().map(|l| l.volume))
+            .max()
+            .unwrap_or(0)
+            + 1
     }
 
     /// Tags of the surfaces a user sees: discrete surfaces not absorbed into a
@@ -156,6 +226,8 @@ impl Model {
                 .filter(|c| c.style == CompoundStyle::NewEntity)
                 .map(|c| c.tag),
         );
+        out.extend(self.plane_surfaces.keys().copied());
+        out.extend(self.layer_surfaces());
         out
     }
 
@@ -178,7 +250,9 @@ impl Model {
         self.surfaces
             .keys()
             .chain(self.compounds.keys())
+            .chain(self.plane_surfaces.keys())
             .copied()
+            .chain(self.layer_surfaces())
             .max()
             .unwrap_or(0)
             + 1

@@ -153,6 +153,12 @@ const OPTIONS: &[OptionDef] = &[
     ),
     num("Mesh.RecombineAll", 0.0, Ignored, "quadrangles"),
     num(
+        "Mesh.SmoothCrossField",
+        0.0,
+        Ignored,
+        "cross-field smoothing for quadrangles",
+    ),
+    num(
         "Mesh.ScalingFactor",
         1.0,
         Used,

@@ -105,6 +105,37 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
     if dim >= 1 {
         push_curves(model, &mut fe, &remeshed_boundary);
     }
+    // prism layers grow from the meshed wall; the caps of a lumen with an
+    // inward layer close its inner wall, over the nodes the rim moved to
+    let mut inner_rim: std::collections::HashMap<u32, u32> = Default::default();
+    if dim >= 2 {
+        for spec in &model.prism_layers {
+            let (rim, report) = crate::timing::time("prism layers", || {
+                crate::vessel::layers::grow(model, spec, &mut fe, dim >= 3)
+            })?;
+            crate::log::info(&format!(
+                "Volume {}: {} layer(s) of prisms {} from surface(s) {:?}{}, {:.3} to {:.3} x radius in all{}",
+                spec.volume,
+                report.layers,
+                if spec.outward { "outward" } else { "inward" },
+                spec.wall,
+                if dim >= 3 { format!(" ({} prisms)", report.prisms) } else { String::new() },
+                report.fraction.0,
+                report.fraction.1,
+                if report.thinned > 0 {
+                    format!("; thinner at {} node(s) where a prism would fold", report.thinned)
+                } else {
+                    String::new()
+                }
+            ));
+            if !spec.outward {
+                inner_rim.extend(rim);
+            }
+        }
+    }
+    if dim >= 2 && !model.plane_surfaces.is_empty() {
+        crate::timing::time("caps", || mesh_plane_surfaces(model, &mut fe, &inner_rim))?;
+    }
     if dim >= 3 {
         volume::mesh_volumes(model, &mut fe)?;
     }
@@ -115,6 +146,102 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
         }
     }
     Ok(fe)
+}
+
+/// Every `Plane Surface`: a cap over the line elements of its curve loop
+/// (`mesh::cap`), sharing their nodes, at the size of the model's size field.
+fn mesh_plane_surfaces(
+    model: &Model,
+    fe: &mut FeMesh,
+    moved_rim: &std::collections::HashMap<u32, u32>,
+) -> Result<()> {
+    let size = remesh::size::for_model(model)?;
+    for ps in model.plane_surfaces.values() {
+        let curves = &model.curve_loops[&ps.curve_loop];
+        let rim = loop_nodes(fe, curves)
+            .map_err(|why| crate::diag::Error::other(format!("Plane Surface {}: {why}", ps.tag)))?;
+        // over the inner wall of a boundary layer where the loop has one
+        let rim: Vec<u32> = rim.iter().map(|v| *moved_rim.get(v).unwrap_or(v)).collect();
+        let points: Vec<crate::model::Point> = rim.iter().map(|&v| fe.nodes[v as usize]).collect();
+        let cap = crate::mesh::cap::mesh_cap(&points, &|p| size.size(p))
+            .map_err(|why| crate::diag::Error::other(format!("Plane Surface {}: {why}", ps.tag)))?;
+        if cap.planar {
+            for (&v, &p) in rim.iter().zip(&cap.rim) {
+                fe.nodes[v as usize] = p;
+            }
+        }
+        let base = fe.nodes.len() as u32;
+        fe.nodes.extend_from_slice(&cap.interior);
+        let n = rim.len() as u32;
+        let conn: Vec<u32> = cap
+            .triangles
+            .iter()
+            .flatten()
+            .map(|&i| if i < n { rim[i as usize] } else { base + i - n })
+            .collect();
+        crate::log::info(&format!(
+            "Plane Surface {}: {} triangles over a loop of {} nodes{}",
+            ps.tag,
+            conn.len() / 3,
+            rim.len(),
+            if cap.planar {
+                String::new()
+            } else {
+                format!(
+                    " (not planar: {:.3e} off its plane, meshed as a film)",
+                    cap.flatness
+                )
+            }
+        ));
+        fe.entities.push(EntityInfo {
+            dim: 2,
+            tag: ps.tag,
+            boundary: curves.clone(),
+        });
+        fe.blocks.push(ElementBlock {
+            dim: 2,
+            tag: ps.tag,
+            etype: ElementType::Triangle3,
+            conn,
+        });
+    }
+    Ok(())
+}
+
+/// The nodes of a curve loop in order, from its curves' line elements (a
+/// negative tag runs the curve backwards).
+fn loop_nodes(fe: &FeMesh, curves: &[Tag]) -> std::result::Result<Vec<u32>, String> {
+    let mut out: Vec<u32> = Vec::new();
+    for &c in curves {
+        let block = fe
+            .blocks
+            .iter()
+            .find(|b| b.dim == 1 && b.tag == c.abs())
+            .ok_or_else(|| format!("Curve {} has no mesh", c.abs()))?;
+        let mut nodes: Vec<u32> = Vec::new();
+        for e in block.elements() {
+            if nodes.last() != Some(&e[0]) {
+                nodes.push(e[0]);
+            }
+            nodes.push(e[1]);
+        }
+        if c < 0 {
+            nodes.reverse();
+        }
+        if out.last() == nodes.first() {
+            nodes.remove(0);
+        }
+        out.extend(nodes);
+    }
+    if out.len() > 1 && out.first() == out.last() {
+        out.pop();
+    } else {
+        return Err("its curve loop is not closed".into());
+    }
+    if out.len() < 3 {
+        return Err(format!("its curve loop has {} nodes", out.len()));
+    }
+    Ok(out)
 }
 
 /// Edges used by one triangle of `tris`.

@@ -1158,3 +1158,39 @@ fn msh_files_merge_as_surfaces_and_are_never_overwritten() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("no triangles"), "{}", stderr(&o));
 }
+
+#[test]
+fn plane_surfaces_over_the_boundary_curves_cap_an_open_tube_into_a_volume() {
+    let dir = fixture_dir();
+    std::fs::write(
+        dir.path().join("cap.geo"),
+        "Merge \"tube.stl\";\nCreateTopology;\nCompound Surface{1};\n\
+         Curve Loop(10) = {1};\nPlane Surface(20) = {10};\n\
+         Curve Loop(11) = {2};\nPlane Surface(21) = {11};\n\
+         Surface Loop(1) = {1, 20, 21};\nVolume(1) = {1};\n\
+         Physical Surface(\"ends\") = {20, 21};\nPhysical Surface(\"wall\") = {1};\nPhysical Volume(\"inside\") = {1};\n",
+    )
+    .unwrap();
+    let o = run_cli(
+        &["cap.geo", "-3", "-o", "cap.msh", "-clmax", "0.5"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let m = parse_msh(&std::fs::read_to_string(dir.path().join("cap.msh")).unwrap()).unwrap();
+    let topo = harmesh::mesh::topology::EdgeTopology::build(&m.triangles);
+    assert_eq!(
+        topo.boundary_edges().count(),
+        0,
+        "wall and caps close the tube"
+    );
+    assert!(!m.tetrahedra.is_empty());
+    // the caps are flat: the tube's ends lie in z = 0 and z = 4
+    for (t, &e) in m.triangles.iter().zip(&m.triangle_entity) {
+        if e == 20 || e == 21 {
+            let z: Vec<f64> = t.iter().map(|&v| m.nodes[v as usize][2]).collect();
+            assert!(z.iter().all(|&w| (w - z[0]).abs() < 1e-9), "{z:?}");
+        }
+    }
+    let ks = harmesh::mesh::quality::triangle_kappas(&m.nodes, &m.triangles);
+    assert!(ks.iter().cloned().fold(1.0, f64::min) >= 0.65);
+}

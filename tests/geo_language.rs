@@ -453,7 +453,7 @@ fn cad_constructs_are_not_supported_with_location() {
     for (src, what) in [
         ("Point(1) = {0, 0, 0, 1};", "Point"),
         ("x = 1;\nLine(1) = {1, 2};", "Line"),
-        ("Plane Surface(1) = {1};", "Plane Surface"),
+        ("Ruled Surface(1) = {1};", "Ruled Surface"),
         ("Extrude {0, 0, 1} { Surface{1}; }", "Extrude"),
         ("SetFactory(\"OpenCASCADE\");", "SetFactory"),
         ("Box(1) = {0,0,0,1,1,1};", "Box"),
@@ -463,4 +463,7 @@ fn cad_constructs_are_not_supported_with_location() {
         assert!(e.contains("test.geo:"), "{e}");
     }
     assert!(err("x = 1;\nLine(1) = {1, 2};").contains("test.geo:2:1"));
+    // a Plane Surface is read, over curve loops of discrete curves
+    assert!(err("Plane Surface(1) = {1};").contains("Curve Loop 1 does not exist"));
+    assert!(err("Curve Loop(1) = {7};").contains("Curve 7 does not exist"));
 }

@@ -46,8 +46,6 @@ enum Expect {
     Triangles(usize),
     /// Meshed, no count checked.
     Meshed,
-    /// Refused with a message containing this text (what harmesh does not do yet).
-    Refused(&'static str),
 }
 use Expect::*;
 
@@ -66,11 +64,11 @@ const EXPECTED: &[(&str, Expect)] = &[
     ("4.15/extrude/aorta.geo", Remeshed),
     // everything is commented out: nothing to mesh, nothing written
     ("4.15/extrude/sphere_discrete.geo", Triangles(0)),
-    ("2.16/centerlines/aorta_centerlines.geo", Refused(".run")),
-    ("2.16/centerlines/bypass_centerlines.geo", Refused(".run")),
-    ("2.16/centerlines/carotid_centerlines.geo", Refused(".run")),
-    ("2.16/centerlines/cerebral_centerlines.geo", Refused(".run")),
-    ("2.16/centerlines/patient_centerlines.geo", Refused(".run")),
+    ("2.16/centerlines/aorta_centerlines.geo", Remeshed),
+    ("2.16/centerlines/bypass_centerlines.geo", Remeshed),
+    ("2.16/centerlines/carotid_centerlines.geo", Remeshed),
+    ("2.16/centerlines/cerebral_centerlines.geo", Remeshed),
+    ("2.16/centerlines/patient_centerlines.geo", Remeshed),
 ];
 
 #[test]
@@ -99,12 +97,6 @@ fn every_peer_script_runs_with_2() {
             .output()
             .unwrap();
         assert!(!stderr(&o).contains("panicked"), "{rel}: {}", stderr(&o));
-        if let Refused(why) = expected {
-            assert_eq!(o.status.code(), Some(1), "{rel}: {}", stderr(&o));
-            assert!(stderr(&o).contains(why), "{rel}: {}", stderr(&o));
-            assert!(!target.exists(), "{rel}");
-            continue;
-        }
         assert!(o.status.success(), "{rel}: {}", stderr(&o));
         let m = parse_msh(&std::fs::read_to_string(&target).unwrap()).unwrap();
         match expected {
@@ -114,7 +106,7 @@ fn every_peer_script_runs_with_2() {
                 assert!(mean >= 0.9, "{rel}: kappa mean {mean}");
             }
             Triangles(n) => assert_eq!(m.triangles.len(), n, "{rel}"),
-            Meshed | Refused(_) => {}
+            Meshed => {}
         }
     }
 }
@@ -177,10 +169,19 @@ fn volume_scripts_with_3() {
 }
 
 #[test]
-fn uncommented_cad_lines_of_a_peer_script_are_not_supported() {
-    // aorta.geo's commented-out part uses CAD constructions harmesh does not have
+fn the_commented_out_caps_of_gmsh_4s_aorta_example_close_it_into_a_volume() {
+    // aorta.geo's commented-out part caps the five ends with Line Loop and
+    // Plane Surface and fills the lumen: uncommented, it runs as it is
     let src = std::fs::read_to_string(peer().join("4.15/extrude/aorta.geo")).unwrap();
-    let src = src.replace("//Line Loop(60)", "Line Loop(60)");
+    let src: String = src
+        .lines()
+        .map(|l| {
+            l.strip_prefix("//")
+                .filter(|r| !r.starts_with("Mesh."))
+                .unwrap_or(l)
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
     let dir = tempfile::tempdir().unwrap();
     std::fs::copy(
         peer().join("4.15/extrude/aorta2.stl"),
@@ -188,13 +189,22 @@ fn uncommented_cad_lines_of_a_peer_script_are_not_supported() {
     )
     .unwrap();
     std::fs::write(dir.path().join("aorta.geo"), src).unwrap();
-    let o = run_cli(&["aorta.geo", "-2"], dir.path());
-    assert_eq!(o.status.code(), Some(1));
-    let err = stderr(&o);
-    assert!(
-        err.contains("aorta.geo:4:1: not supported: Line Loop"),
-        "{err}"
+    let o = run_cli(
+        &["aorta.geo", "-3", "-o", "a.msh", "-clscale", "0.3"],
+        dir.path(),
     );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let m = parse_msh(&std::fs::read_to_string(dir.path().join("a.msh")).unwrap()).unwrap();
+    let topo = harmesh::mesh::topology::EdgeTopology::build(&m.triangles);
+    assert_eq!(
+        topo.boundary_edges().count(),
+        0,
+        "five caps close the aorta"
+    );
+    assert!(m.tetrahedra.len() > 1000, "{}", m.tetrahedra.len());
+    for cap in [61, 63, 65, 67, 69] {
+        assert!(m.triangle_entity.contains(&cap), "Plane Surface {cap}");
+    }
 }
 
 /// The hip implant's stem, remeshed at 1 % of the diagonal, used to come out

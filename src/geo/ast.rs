@@ -166,6 +166,18 @@ pub enum StmtKind {
         value: Expr,
     },
     BackgroundField(Expr),
+    /// `Field[n].run;`: run a field's actions (the Centerline field's caps and layers).
+    FieldRun(Expr),
+    /// `Curve Loop(tag) = {curves};` (also `Line Loop`).
+    CurveLoop {
+        tag: Expr,
+        curves: Expr,
+    },
+    /// `Plane Surface(tag) = {curve loops};`
+    PlaneSurface {
+        tag: Expr,
+        loops: Expr,
+    },
     OptionAssign {
         name: String,
         op: AssignOp,

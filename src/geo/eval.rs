@@ -6,6 +6,8 @@ use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+mod fields;
+
 use super::ast::*;
 use super::limits;
 use super::parser;
@@ -289,48 +291,11 @@ impl Evaluator {
             }
             StmtKind::CreateGeometry => self.create_geometry(),
             StmtKind::CoherenceMesh => self.coherence(),
-            StmtKind::FieldDefine { id, field_type } => {
-                let t = self.tag(id)?;
-                if field_type != "MathEval" {
-                    return Err(Error::script(sp, format!("not supported: Field type '{field_type}'"))
-                        .with_hint("harmesh supports MathEval size fields, e.g. Field[1] = MathEval; Field[1].F = \"0.1 + 0.01*x\";"));
-                }
-                self.model.fields.insert(
-                    t,
-                    Field {
-                        tag: t,
-                        kind: field_type.clone(),
-                        options: Default::default(),
-                    },
-                );
-            }
-            StmtKind::FieldOption { id, option, value } => {
-                let t = self.tag(id)?;
-                if !self.model.fields.contains_key(&t) {
-                    return Err(Error::script(&id.span, format!("Field[{t}] is not defined"))
-                        .with_hint(format!("define it first: Field[{t}] = MathEval;")));
-                }
-                let v = match (option.as_str(), self.eval(value)?) {
-                    ("F", Value::Str(f)) => {
-                        check_math_eval(&f, value)?;
-                        FieldValue::Str(f)
-                    }
-                    ("F", other) => {
-                        return Err(Error::script(
-                            &value.span,
-                            format!("Field option F must be a string expression, got {}", other.type_name()),
-                        ))
-                    }
-                    (_, Value::Num(x)) => FieldValue::Num(x),
-                    (_, Value::List(l)) => FieldValue::List(l),
-                    (_, Value::Str(s)) => FieldValue::Str(s),
-                };
-                if option != "F" {
-                    return Err(Error::script(sp, format!("unknown option '{option}' of a MathEval field"))
-                        .with_hint("a MathEval field has one option, F"));
-                }
-                self.model.fields.get_mut(&t).unwrap().options.insert(option.clone(), v);
-            }
+            StmtKind::FieldDefine { id, field_type } => self.field_define(sp, id, field_type)?,
+            StmtKind::FieldOption { id, option, value } => self.field_option(sp, id, option, value)?,
+            StmtKind::FieldRun(id) => self.field_run(sp, id)?,
+            StmtKind::CurveLoop { tag, curves } => self.curve_loop(tag, curves)?,
+            StmtKind::PlaneSurface { tag, loops } => self.plane_surface(tag, loops)?,
             StmtKind::BackgroundField(e) => {
                 let t = self.tag(e)?;
                 if !self.model.fields.contains_key(&t) {

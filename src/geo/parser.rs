@@ -106,7 +106,13 @@ fn syntax_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Error {
         (is_keyword(*r) && !block_end(r))
             || matches!(
                 r,
-                Rule::unsupported_kw | Rule::option_cat | Rule::field_define | Rule::field_option
+                Rule::unsupported_kw
+                    | Rule::option_cat
+                    | Rule::field_define
+                    | Rule::field_option
+                    | Rule::field_run
+                    | Rule::curve_loop
+                    | Rule::plane_surface
             )
     };
     let message = match &e.variant {
@@ -272,6 +278,15 @@ impl Converter {
                 value: self.expr(it.next().unwrap())?,
             },
             Rule::background_field => StmtKind::BackgroundField(self.expr(it.next().unwrap())?),
+            Rule::field_run => StmtKind::FieldRun(self.expr(it.next().unwrap())?),
+            Rule::curve_loop => StmtKind::CurveLoop {
+                tag: self.expr(it.next().unwrap())?,
+                curves: self.expr(it.next().unwrap())?,
+            },
+            Rule::plane_surface => StmtKind::PlaneSurface {
+                tag: self.expr(it.next().unwrap())?,
+                loops: self.expr(it.next().unwrap())?,
+            },
             Rule::option_assign => {
                 let name = it.next().unwrap().as_str().to_string();
                 let op = assign_op(it.next().unwrap().as_str());

@@ -7,6 +7,7 @@ pub mod msh_read;
 pub mod paths;
 pub mod stl;
 pub mod vtk;
+pub mod vtk_read;
 
 use std::path::Path;
 
@@ -63,7 +64,7 @@ pub fn write_mesh(mesh: &FeMesh, path: &Path, format: Format) -> Result<()> {
             let tris: Vec<[u32; 3]> = mesh
                 .saved_blocks()
                 .iter()
-                .filter(|b| b.dim == 2)
+                .filter(|b| b.etype == crate::femesh::ElementType::Triangle3)
                 .flat_map(|b| b.elements().map(|e| [e[0], e[1], e[2]]))
                 .collect();
             write_atomic(path, |w| {
@@ -110,8 +111,11 @@ pub fn read_mesh(path: &Path) -> Result<msh_read::ReadMesh> {
                 .collect();
             Ok(msh_read::ReadMesh {
                 nodes: w.nodes,
+                lines: Vec::new(),
                 triangles,
                 tetrahedra: Vec::new(),
+                quadrangles: Vec::new(),
+                prisms: Vec::new(),
                 triangle_entity,
                 near_duplicate_nodes: Some(near),
             })

@@ -13,8 +13,14 @@ use crate::model::Point;
 
 pub struct ReadMesh {
     pub nodes: Vec<Point>,
+    /// 2-node line elements (MSH only).
+    pub lines: Vec<[u32; 2]>,
     pub triangles: Vec<[u32; 3]>,
     pub tetrahedra: Vec<[u32; 4]>,
+    /// 4-node quadrangles (MSH only).
+    pub quadrangles: Vec<[u32; 4]>,
+    /// 6-node prisms, in Gmsh's order (MSH only).
+    pub prisms: Vec<[u32; 6]>,
     /// Elementary entity tag of each triangle (STL: the solid's number, from 1).
     pub triangle_entity: Vec<i32>,
     /// For STL input: distinct nodes closer than Merge's weld tolerance.
@@ -133,36 +139,47 @@ fn finite_point(lines: &Lines<'_>, c: &[f64]) -> Result2<Point> {
 /// Raw elements with the line they were on, before node tags are resolved.
 #[derive(Default)]
 struct Raw {
+    lines: Vec<([u64; 2], usize)>,
     triangles: Vec<([u64; 3], usize)>,
     tetrahedra: Vec<([u64; 4], usize)>,
+    quadrangles: Vec<([u64; 4], usize)>,
+    prisms: Vec<([u64; 6], usize)>,
     triangle_entity: Vec<i32>,
 }
 
 impl Raw {
     fn push(&mut self, lines: &Lines<'_>, etype: i64, nodes: &[u64], entity: i32) -> Result2<()> {
-        let need = match etype {
-            2 => 3,
-            4 => 4,
+        let (need, name) = match etype {
+            1 => (2, "line"),
+            2 => (3, "triangle"),
+            3 => (4, "quadrangle"),
+            4 => (4, "tetrahedron"),
+            6 => (6, "prism"),
             _ => return Ok(()),
         };
         if nodes.len() < need {
             return lines.err(format!(
-                "a {} has {} nodes, {need} expected",
-                if etype == 2 {
-                    "triangle"
-                } else {
-                    "tetrahedron"
-                },
+                "a {name} has {} nodes, {need} expected",
                 nodes.len()
             ));
         }
-        if etype == 2 {
-            self.triangles
-                .push(([nodes[0], nodes[1], nodes[2]], lines.line));
-            self.triangle_entity.push(entity);
-        } else {
-            self.tetrahedra
-                .push(([nodes[0], nodes[1], nodes[2], nodes[3]], lines.line));
+        match etype {
+            1 => self.lines.push(([nodes[0], nodes[1]], lines.line)),
+            2 => {
+                self.triangles
+                    .push(([nodes[0], nodes[1], nodes[2]], lines.line));
+                self.triangle_entity.push(entity);
+            }
+            3 => self
+                .quadrangles
+                .push(([nodes[0], nodes[1], nodes[2], nodes[3]], lines.line)),
+            6 => self.prisms.push((
+                [nodes[0], nodes[1], nodes[2], nodes[3], nodes[4], nodes[5]],
+                lines.line,
+            )),
+            _ => self
+                .tetrahedra
+                .push(([nodes[0], nodes[1], nodes[2], nodes[3]], lines.line)),
         }
         Ok(())
     }
@@ -276,6 +293,11 @@ pub fn parse_msh(text: &str) -> Result2<ReadMesh> {
             .copied()
             .ok_or((line, format!("element refers to unknown node {t}")))
     };
+    let segments = raw
+        .lines
+        .iter()
+        .map(|(t, l)| Ok([map(t[0], *l)?, map(t[1], *l)?]))
+        .collect::<Result2<Vec<_>>>()?;
     let triangles = raw
         .triangles
         .iter()
@@ -293,10 +315,32 @@ pub fn parse_msh(text: &str) -> Result2<ReadMesh> {
             ])
         })
         .collect::<Result2<Vec<_>>>()?;
+    let resolve = |list: &[(Vec<u64>, usize)]| -> Result2<Vec<Vec<u32>>> {
+        list.iter()
+            .map(|(t, l)| t.iter().map(|&v| map(v, *l)).collect())
+            .collect()
+    };
+    let quads: Vec<(Vec<u64>, usize)> = raw
+        .quadrangles
+        .iter()
+        .map(|(t, l)| (t.to_vec(), *l))
+        .collect();
+    let prisms: Vec<(Vec<u64>, usize)> = raw.prisms.iter().map(|(t, l)| (t.to_vec(), *l)).collect();
+    let quadrangles = resolve(&quads)?
+        .into_iter()
+        .map(|q| [q[0], q[1], q[2], q[3]])
+        .collect();
+    let prisms = resolve(&prisms)?
+        .into_iter()
+        .map(|p| [p[0], p[1], p[2], p[3], p[4], p[5]])
+        .collect();
     Ok(ReadMesh {
         nodes,
+        lines: segments,
         triangles,
         tetrahedra,
+        quadrangles,
+        prisms,
         triangle_entity: raw.triangle_entity,
         near_duplicate_nodes: None,
     })

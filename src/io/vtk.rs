@@ -32,19 +32,20 @@ pub fn write_vtk(w: &mut dyn Write, mesh: &FeMesh) -> io::Result<()> {
     for b in &blocks {
         for e in b.elements() {
             write!(w, "{}", e.len())?;
-            for &n in e {
-                write!(w, " {}", number[n as usize])?;
+            // a VTK wedge turns its first triangle the other way from Gmsh's prism
+            let order: &[usize] = match b.etype {
+                ElementType::Prism6 => &[0, 2, 1, 3, 5, 4],
+                _ => &[0, 1, 2, 3, 4, 5][..e.len()],
+            };
+            for &k in order {
+                write!(w, " {}", number[e[k] as usize])?;
             }
             writeln!(w)?;
         }
     }
     writeln!(w, "CELL_TYPES {ncells}")?;
     for b in &blocks {
-        let code = match b.etype {
-            ElementType::Line2 => 3,
-            ElementType::Triangle3 => 5,
-            ElementType::Tetrahedron4 => 10,
-        };
+        let code = b.etype.vtk_code();
         for _ in 0..b.len() {
             writeln!(w, "{code}")?;
         }

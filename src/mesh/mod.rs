@@ -1,6 +1,7 @@
 //! The triangle-mesh core: welding, adjacency and topology, quality measures,
 //! a triangle grid, self-intersections.
 
+pub mod cap;
 pub mod clean;
 pub mod grid;
 pub mod intersect;

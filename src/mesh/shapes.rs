@@ -430,6 +430,38 @@ pub fn y_tube(n: usize) -> Shape {
     implicit(f, [-1.0, -1.0, -0.5], [1.0, 1.0, 0.5], [2 * n, 2 * n, n])
 }
 
+/// A vessel bifurcation: a trunk of radius 0.5 along y from y = -2.5 to the
+/// junction at the origin, then two branches of radius 0.35 at ±30° from the
+/// y axis, their junction rounded (a smooth minimum). Its three ends are cut
+/// flat by the planes y = -2.5 (the trunk, the widest opening) and y = 2.4.
+/// `n` grid cells per unit length (marching tetrahedra).
+pub fn bifurcation(n: usize) -> Shape {
+    let segment = |p: Point, a: Point, b: Point| {
+        let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let ap = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
+        let t = ((ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2])
+            / (ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2]))
+            .clamp(0.0, 1.0);
+        let q = [ap[0] - t * ab[0], ap[1] - t * ab[1], ap[2] - t * ab[2]];
+        (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt()
+    };
+    let (s, c) = (30f64.to_radians().sin(), 30f64.to_radians().cos());
+    let f = move |p: Point| {
+        let trunk = segment(p, [0.0, -4.0, 0.0], [0.0, 0.0, 0.0]) - 0.5;
+        let left = segment(p, [0.0, 0.0, 0.0], [-4.0 * s, 4.0 * c, 0.0]) - 0.35;
+        let right = segment(p, [0.0, 0.0, 0.0], [4.0 * s, 4.0 * c, 0.0]) - 0.35;
+        // polynomial smooth minimum, radius k: rounds the junction
+        let smin = |a: f64, b: f64, k: f64| {
+            let h = (0.5 + 0.5 * (b - a) / k).clamp(0.0, 1.0);
+            b + (a - b) * h - k * h * (1.0 - h)
+        };
+        smin(smin(left, right, 0.15), trunk, 0.25)
+    };
+    let (lo, hi) = ([-2.2, -2.5, -0.8], [2.2, 2.4, 0.8]);
+    let cells = |k: usize| ((hi[k] - lo[k]) * n as f64).ceil() as usize;
+    implicit(f, lo, hi, [cells(0), cells(1), cells(2)])
+}
+
 /// Write a shape as binary STL bytes.
 pub fn to_stl_bytes(s: &Shape) -> Vec<u8> {
     let mut out = Vec::new();
@@ -456,6 +488,17 @@ mod tests {
 
     fn topo(s: &Shape) -> Vec<crate::mesh::topology::ComponentTopology> {
         component_topology(&s.triangles, &EdgeTopology::build(&s.triangles))
+    }
+
+    #[test]
+    fn a_bifurcation_is_one_open_surface_of_three_ends() {
+        let b = bifurcation(12);
+        let topo = EdgeTopology::build(&b.triangles);
+        assert_eq!(
+            crate::mesh::topology::boundary_loops(&b.triangles, &topo).len(),
+            3
+        );
+        assert_eq!(topo.non_manifold_edges().count(), 0);
     }
 
     #[test]

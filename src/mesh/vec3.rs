@@ -8,6 +8,27 @@ pub fn sub(a: Point, b: Point) -> Point {
 }
 
 #[inline]
+pub fn add(a: Point, b: Point) -> Point {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+#[inline]
+pub fn scale(a: Point, s: f64) -> Point {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+
+/// `a` scaled to length 1 (the zero vector stays zero).
+#[inline]
+pub fn unit(a: Point) -> Point {
+    let l = norm(a);
+    if l > 0.0 {
+        scale(a, 1.0 / l)
+    } else {
+        a
+    }
+}
+
+#[inline]
 pub fn cross(a: Point, b: Point) -> Point {
     [
         a[1] * b[2] - a[2] * b[1],

@@ -6,9 +6,8 @@
 //! curvature and vessel-radius fields plug in later.
 
 use crate::diag::{Error, Result};
-use crate::geo::matheval::MathEval;
 use crate::mesh::weld::bbox_diagonal;
-use crate::model::{FieldValue, Model, Point};
+use crate::model::{Model, Point};
 
 pub trait SizeField: Sync {
     /// δ at a point of the surface (positive, finite).
@@ -57,17 +56,17 @@ impl SizeField for Uniform {
     }
 }
 
-/// A MathEval background field, clamped and scaled.
-pub struct Expression {
-    pub f: MathEval,
+/// A background field (`fields`), clamped and scaled.
+pub struct Background {
+    pub field: Box<dyn crate::fields::Field>,
     pub limits: SizeLimits,
-    /// Used where the expression is not a positive finite number.
+    /// Used where the field is not a positive finite number.
     pub fallback: f64,
 }
 
-impl SizeField for Expression {
+impl SizeField for Background {
     fn size(&self, p: Point) -> f64 {
-        let v = self.f.eval(p);
+        let v = self.field.value(p);
         if v.is_finite() && v > 0.0 {
             self.limits.apply(v)
         } else {
@@ -75,7 +74,7 @@ impl SizeField for Expression {
         }
     }
     fn raw(&self, p: Point) -> f64 {
-        self.f.eval(p)
+        self.field.value(p)
     }
 }
 
@@ -91,18 +90,11 @@ pub fn for_model(model: &Model) -> Result<Box<dyn SizeField>> {
         )));
     }
     if let Some(tag) = model.background_field {
-        let field = &model.fields[&tag];
-        if let Some(FieldValue::Str(f)) = field.options.get("F") {
-            let f = MathEval::compile(f)
-                .map_err(|e| Error::other(format!("Field[{tag}].F: {}", e.message())))?;
-            return Ok(Box::new(Expression {
-                f,
-                limits,
-                fallback: default,
-            }));
-        }
-        return Err(Error::other(format!("Field[{tag}] has no F expression"))
-            .with_hint(format!("set Field[{tag}].F = \"...\";")));
+        return Ok(Box::new(Background {
+            field: crate::fields::build(model, tag)?,
+            limits,
+            fallback: default,
+        }));
     }
     Ok(Box::new(Uniform(default)))
 }
@@ -238,9 +230,10 @@ mod tests {
             kind: "MathEval".into(),
             options: Default::default(),
         };
-        field
-            .options
-            .insert("F".into(), FieldValue::Str("0.1 + x / 10".into()));
+        field.options.insert(
+            "F".into(),
+            crate::model::FieldValue::Str("0.1 + x / 10".into()),
+        );
         m.fields.insert(1, field);
         m.background_field = Some(1);
         let s = for_model(&m).unwrap();

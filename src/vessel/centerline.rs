@@ -1,0 +1,294 @@
+//! Vessel centerlines: the polylines along the axis of a vessel tree, with
+//! the vessel radius at each point, and the nearest-point queries the
+//! Centerline size field and the wall layers ask of them.
+//!
+//! Read from the files VMTK and Gmsh write: legacy VTK (POLYDATA `LINES`, or
+//! an UNSTRUCTURED_GRID of line cells, ASCII or binary) and MSH line
+//! elements. A point array whose name contains "Radius" (VMTK's
+//! `MaximumInscribedSphereRadius`) gives the radius; otherwise it is the
+//! distance from each point to the nearest point of the vessel surface. The
+//! root of the tree, where the inlet is, is the first point of the first line
+//! (VMTK's lines all start there).
+
+use std::path::Path;
+
+use rustc_hash::FxHashMap;
+
+use crate::diag::{Error, Result};
+use crate::mesh::vec3::{add, dot, norm, scale, sub};
+use crate::model::Point;
+
+#[derive(Debug, Clone)]
+pub struct Centerlines {
+    pub points: Vec<Point>,
+    /// Segments between consecutive points of a line.
+    pub segments: Vec<[u32; 2]>,
+    /// The radius at each point, when the file gives one.
+    pub file_radius: Option<Vec<f64>>,
+    /// The root of the tree (the first point of the first line).
+    pub root: Point,
+}
+
+impl Centerlines {
+    /// Centerlines from polylines over `points`.
+    pub fn from_lines(
+        points: Vec<Point>,
+        lines: &[Vec<u32>],
+        radius: Option<Vec<f64>>,
+    ) -> Result<Self> {
+        let mut segments: Vec<[u32; 2]> = lines
+            .iter()
+            .flat_map(|l| l.windows(2).map(|w| [w[0], w[1]]))
+            .filter(|s| s[0] != s[1])
+            .collect();
+        // lines that share their first points (a trunk) share those segments
+        let mut seen = std::collections::HashSet::new();
+        segments.retain(|s| seen.insert([s[0].min(s[1]), s[0].max(s[1])]));
+        let root_index = lines.iter().find_map(|l| l.first().copied());
+        let (Some(root_index), false) = (root_index, segments.is_empty()) else {
+            return Err(Error::other("the centerlines have no line segment"));
+        };
+        Ok(Centerlines {
+            root: points[root_index as usize],
+            points,
+            segments,
+            file_radius: radius,
+        })
+    }
+
+    /// Read a centerline file (VTK or MSH, told apart by their content).
+    pub fn read(path: &Path) -> Result<Self> {
+        use crate::io::{msh_read, vtk_read};
+        let head = std::fs::read(path)
+            .map(|b| b.into_iter().take(64).collect::<Vec<u8>>())
+            .map_err(|e| {
+                Error::input(path, None, format!("cannot read the centerline file: {e}"))
+            })?;
+        let located = |e: Error| match e {
+            Error::Input { .. } => e,
+            other => Error::input(path, None, other.to_string()),
+        };
+        if vtk_read::looks_like_vtk(&head) {
+            let d = vtk_read::read_vtk(path)?;
+            let lines: Vec<Vec<u32>> = d
+                .cells
+                .iter()
+                .filter(|(t, _)| *t == vtk_read::cell::LINE || *t == vtk_read::cell::POLY_LINE)
+                .map(|(_, c)| c.clone())
+                .collect();
+            if lines.is_empty() {
+                return Err(Error::input(
+                    path,
+                    None,
+                    "no line cells: not a centerline file",
+                ));
+            }
+            let radius = d
+                .point_data
+                .iter()
+                .filter(|(name, (comps, v))| {
+                    name.to_ascii_lowercase().contains("radius")
+                        && *comps == 1
+                        && v.len() == d.points.len()
+                })
+                .min_by_key(|(name, _)| name.len())
+                .map(|(_, (_, v))| v.clone());
+            if let Some(r) = &radius {
+                if let Some(bad) = r.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+                    return Err(Error::input(
+                        path,
+                        None,
+                        format!("a radius of {bad} in the radius array"),
+                    ));
+                }
+            }
+            return Self::from_lines(d.points, &lines, radius).map_err(located);
+        }
+        if msh_read::looks_like_msh(path) {
+            let m = msh_read::read_msh(path)?;
+            if m.lines.is_empty() {
+                return Err(Error::input(
+                    path,
+                    None,
+                    "no line elements: not a centerline file",
+                ));
+            }
+            let lines: Vec<Vec<u32>> = m.lines.iter().map(|l| l.to_vec()).collect();
+            return Self::from_lines(m.nodes, &lines, None).map_err(located);
+        }
+        Err(Error::input(
+            path,
+            None,
+            "not a centerline file harmesh reads (legacy VTK lines, or MSH line elements)",
+        ))
+    }
+
+    /// The radius at every point: the file's, or the distance to the
+    /// nearest point of the surface `tris` over `nodes`.
+    pub fn radii(&self, nodes: &[Point], tris: &[[u32; 3]]) -> Vec<f64> {
+        if let Some(r) = &self.file_radius {
+            return r.clone();
+        }
+        use rayon::prelude::*;
+        let cell = crate::mesh::grid::cell_size(nodes, tris, 0.0);
+        let surface = crate::remesh::project::SurfaceProjector::new(nodes, tris, cell);
+        self.points
+            .par_iter()
+            .map(|&p| surface.project(p, None).distance)
+            .collect()
+    }
+
+    /// Total length of the segments.
+    pub fn length(&self) -> f64 {
+        self.segments
+            .iter()
+            .map(|s| norm(sub(self.points[s[1] as usize], self.points[s[0] as usize])))
+            .sum()
+    }
+}
+
+/// The nearest point of the centerlines and the radius there.
+#[derive(Debug, Clone, Copy)]
+pub struct Nearest {
+    pub point: Point,
+    pub distance: f64,
+    /// The radius, interpolated along the segment.
+    pub radius: f64,
+    pub segment: u32,
+}
+
+/// A grid over the centerline segments for nearest-point queries.
+pub struct CenterlineIndex {
+    pub lines: Centerlines,
+    pub radius: Vec<f64>,
+    cell: f64,
+    grid: FxHashMap<[i32; 3], Vec<u32>>,
+}
+
+impl CenterlineIndex {
+    pub fn new(lines: Centerlines, radius: Vec<f64>) -> Self {
+        let mut sorted: Vec<f64> = radius.iter().copied().filter(|r| *r > 0.0).collect();
+        sorted.sort_by(f64::total_cmp);
+        let median_radius = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
+        let mean_segment = lines.length() / lines.segments.len().max(1) as f64;
+        // queries come from the wall, about a radius away
+        let cell = median_radius.max(2.0 * mean_segment).max(f64::MIN_POSITIVE);
+        let mut grid: FxHashMap<[i32; 3], Vec<u32>> = FxHashMap::default();
+        for (i, s) in lines.segments.iter().enumerate() {
+            let (a, b) = (lines.points[s[0] as usize], lines.points[s[1] as usize]);
+            let lo = [0, 1, 2].map(|k| (a[k].min(b[k]) / cell).floor() as i32);
+            let hi = [0, 1, 2].map(|k| (a[k].max(b[k]) / cell).floor() as i32);
+            for x in lo[0]..=hi[0] {
+                for y in lo[1]..=hi[1] {
+                    for z in lo[2]..=hi[2] {
+                        grid.entry([x, y, z]).or_default().push(i as u32);
+                    }
+                }
+            }
+        }
+        CenterlineIndex {
+            lines,
+            radius,
+            cell,
+            grid,
+        }
+    }
+
+    fn on_segment(&self, p: Point, i: u32) -> Nearest {
+        let s = self.lines.segments[i as usize];
+        let (a, b) = (
+            self.lines.points[s[0] as usize],
+            self.lines.points[s[1] as usize],
+        );
+        let ab = sub(b, a);
+        let l2 = dot(ab, ab);
+        let t = if l2 > 0.0 {
+            (dot(sub(p, a), ab) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let q = add(a, scale(ab, t));
+        let (ra, rb) = (self.radius[s[0] as usize], self.radius[s[1] as usize]);
+        Nearest {
+            point: q,
+            distance: norm(sub(p, q)),
+            radius: ra + t * (rb - ra),
+            segment: i,
+        }
+    }
+
+    /// The nearest point of the centerlines to `p`.
+    pub fn nearest(&self, p: Point) -> Nearest {
+        let centre = p.map(|x| (x / self.cell).floor() as i32);
+        let mut best: Option<Nearest> = None;
+        for r in 0..32i32 {
+            for i in -r..=r {
+                for j in -r..=r {
+                    for k in -r..=r {
+                        if i.abs() != r && j.abs() != r && k.abs() != r {
+                            continue;
+                        }
+                        let key = [centre[0] + i, centre[1] + j, centre[2] + k];
+                        for &s in self.grid.get(&key).map(Vec::as_slice).unwrap_or(&[]) {
+                            let n = self.on_segment(p, s);
+                            if best.is_none_or(|b| n.distance < b.distance) {
+                                best = Some(n);
+                            }
+                        }
+                    }
+                }
+            }
+            // everything within r cells of p's cell has been seen
+            if best.is_some_and(|b| b.distance <= r as f64 * self.cell) {
+                return best.unwrap();
+            }
+        }
+        // far from every segment: look at all of them
+        (0..self.lines.segments.len() as u32)
+            .map(|s| self.on_segment(p, s))
+            .min_by(|a, b| a.distance.total_cmp(&b.distance))
+            .expect("centerlines have segments")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn straight() -> Centerlines {
+        let points: Vec<Point> = (0..11).map(|i| [i as f64, 0.0, 0.0]).collect();
+        let radius = Some(points.iter().map(|p| 1.0 + 0.1 * p[0]).collect());
+        Centerlines::from_lines(points, &[(0..11).collect()], radius).unwrap()
+    }
+
+    #[test]
+    fn the_nearest_point_and_its_radius_are_interpolated_along_the_segment() {
+        let c = straight();
+        let r = c.file_radius.clone().unwrap();
+        let index = CenterlineIndex::new(c, r);
+        let n = index.nearest([3.5, 2.0, 0.0]);
+        assert!((n.distance - 2.0).abs() < 1e-12);
+        assert!((n.point[0] - 3.5).abs() < 1e-12);
+        assert!((n.radius - 1.35).abs() < 1e-12);
+        // far away, beyond the grid's rings
+        let n = index.nearest([-500.0, 0.0, 0.0]);
+        assert!((n.distance - 500.0).abs() < 1e-9);
+        assert_eq!(index.lines.root, [0.0; 3]);
+    }
+
+    #[test]
+    fn the_radius_of_a_tube_is_its_distance_to_the_wall() {
+        let tube = crate::mesh::shapes::open_cylinder(2.0, 10.0, 64, 20);
+        let points: Vec<Point> = (1..10).map(|i| [0.0, 0.0, i as f64]).collect();
+        // the tube's axis: z from 0 to 10
+        let c = Centerlines::from_lines(points, &[(0..9).collect()], None).unwrap();
+        let r = c.radii(&tube.nodes, &tube.triangles);
+        // a 64-gon of radius 2: its faces are at 2 cos(pi/64)
+        for x in r {
+            assert!(
+                (x - 2.0 * (std::f64::consts::PI / 64.0).cos()).abs() < 1e-9,
+                "{x}"
+            );
+        }
+    }
+}
