@@ -8,13 +8,13 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 use harmesh::io::stl::parse_stl;
 use harmesh::mesh::grid::cell_size;
-use harmesh::mesh::shapes::{icosphere, to_stl_bytes, Shape};
+use harmesh::mesh::planar::{triangulate, ChartPoints};
+use harmesh::mesh::shapes::{icosphere, Shape};
 use harmesh::mesh::weld::weld;
 use harmesh::model::Point;
 use harmesh::remesh::harmonic::{map_to_disk, Weights};
 use harmesh::remesh::linsolve::{solve, Kind};
 use harmesh::remesh::partition::split;
-use harmesh::remesh::planar::{triangulate, ChartPoints};
 use harmesh::remesh::project::SurfaceProjector;
 
 /// The lower half of an icosphere: a topological disk (nodes renumbered, as
@@ -54,7 +54,7 @@ fn uniform(n: usize, mut seed: u64) -> Vec<f64> {
 
 fn stl_and_weld(c: &mut Criterion) {
     let s = icosphere(1.0, 6); // 81,920 triangles
-    let bytes = to_stl_bytes(&s);
+    let bytes = harmesh::io::stl::to_bytes(&s);
     c.bench_function("stl parse 82k triangles", |b| {
         b.iter(|| parse_stl(black_box(&bytes)).unwrap())
     });

@@ -4,7 +4,7 @@
 //!
 //! Run with `cargo run --example make_phantom`.
 
-use harmesh::mesh::shapes::{implicit, to_stl_bytes, torus_fn};
+use harmesh::mesh::shapes::{implicit, torus_fn};
 
 fn main() {
     let s = 0.22; // scale: overall diagonal about 1.1
@@ -22,6 +22,6 @@ fn main() {
         [45, 29, 13],
     );
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/skull/phantom.stl");
-    std::fs::write(&path, to_stl_bytes(&shape)).expect("write phantom.stl");
+    std::fs::write(&path, harmesh::io::stl::to_bytes(&shape)).expect("write phantom.stl");
     println!("{}: {} triangles", path.display(), shape.triangles.len());
 }

@@ -21,6 +21,6 @@ fn main() {
         "bifurcation" => shapes::bifurcation(4 * level),
         _ => shapes::uv_sphere(1.0, 4 * level, 8 * level),
     };
-    std::fs::write(&args[2], shapes::to_stl_bytes(&s)).expect("write");
+    std::fs::write(&args[2], harmesh::io::stl::to_bytes(&s)).expect("write");
     println!("{}: {} triangles", args[2], s.triangles.len());
 }

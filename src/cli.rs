@@ -22,6 +22,7 @@ Examples:
   harmesh stats in.stl --compare out.msh --png q.png   before/after table and histograms
   harmesh view out.msh -o out.png --view all   a picture, coloured by triangle quality
   harmesh atlas skull.stl --png charts.png     the charts of the remesher and their disk maps
+  harmesh centerlines vessel.stl -o cl.vtk     the centerlines of a vessel (VTK, with radii)
 
 Gmsh's single-dash long flags are accepted (-setnumber, -clmax, -format, -nt);
 so are the double-dash forms. Command-line sizes (-clmax, -clmin, -clscale)
@@ -86,6 +87,8 @@ pub enum Command {
     View(crate::cli_stats::ViewArgs),
     /// Split an STL into disk-like charts with one-to-one maps onto the unit disk
     Atlas(crate::cli_atlas::AtlasArgs),
+    /// Compute the centerlines of a vessel surface with open ends (VTK polylines with radii)
+    Centerlines(crate::cli_centerlines::CenterlinesArgs),
 }
 
 /// Rewrite Gmsh's single-dash flags into the forms clap parses (arguments
@@ -106,7 +109,7 @@ fn normalise_args(args: Vec<OsString>) -> Vec<OsString> {
     if args
         .get(1)
         .and_then(|a| a.to_str())
-        .is_some_and(|a| matches!(a, "stats" | "view" | "atlas" | "help"))
+        .is_some_and(|a| matches!(a, "stats" | "view" | "atlas" | "centerlines" | "help"))
     {
         return args;
     }
@@ -151,6 +154,7 @@ pub fn run(args: Vec<OsString>) -> i32 {
         Some(Command::Stats(a)) => crate::cli_stats::run(&a),
         Some(Command::View(a)) => crate::cli_stats::run_view(&a),
         Some(Command::Atlas(a)) => crate::cli_atlas::run(&a),
+        Some(Command::Centerlines(a)) => crate::cli_centerlines::run(&a),
         None => run_script(&cli.run),
     };
     match result {
@@ -168,6 +172,7 @@ fn run_script(a: &RunArgs) -> Result<()> {
     }
     if a.list_options {
         print!("{}", crate::options::Options::describe_all());
+        print!("{}", crate::fields::describe_all());
         return Ok(());
     }
     let file = a.file.as_ref().ok_or_else(|| {

@@ -8,6 +8,7 @@
 pub mod cleanup;
 pub mod cli;
 pub mod cli_atlas;
+pub mod cli_centerlines;
 pub mod cli_stats;
 pub mod conformity;
 pub mod diag;

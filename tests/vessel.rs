@@ -271,3 +271,41 @@ fn gmsh_216_aorta_benchmark_makes_a_closed_lumen_with_its_groups() {
     assert_eq!(boundary.len(), m.triangles.len());
     assert!(kappa_min(&m) >= 0.7);
 }
+
+#[test]
+fn flow_extensions_lengthen_each_end_by_the_radii_asked_before_capping() {
+    let dir = tempfile::tempdir().unwrap();
+    let tube = harmesh::mesh::shapes::open_cylinder(1.0, 6.0, 32, 30);
+    write_shape(&dir.path().join("tube.stl"), &tube);
+    std::fs::write(
+        dir.path().join("t.geo"),
+        "Merge \"tube.stl\";\nField[1] = Centerline;\nField[1].nbPoints = 16;\nField[1].reMesh = 1;\n\
+         Field[1].closeVolume = 1;\nField[1].FlowExtension = 2;\nField[1].run;\nBackground Field = 1;\n",
+    )
+    .unwrap();
+    let o = run_cli(&["t.geo", "-3", "-o", "t.msh"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("2 open end(s) extended by 2 radii"),
+        "{}",
+        stderr(&o)
+    );
+    let m = read(&dir.path().join("t.msh"));
+    let zs: Vec<f64> = m
+        .triangles
+        .iter()
+        .flatten()
+        .map(|&v| m.nodes[v as usize][2])
+        .collect();
+    let (lo, hi) = zs
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &z| {
+            (a.min(z), b.max(z))
+        });
+    // a 32-gon's area has a radius just under 1: each end moves out by about 2
+    assert!(
+        (lo + 2.0).abs() < 0.05 && (hi - 8.0).abs() < 0.05,
+        "{lo} {hi}"
+    );
+    assert_eq!(boundary_faces(&m).len(), m.triangles.len());
+}

@@ -19,12 +19,34 @@ pub trait Field: Sync + Send {
     fn value(&self, p: Point) -> f64;
 }
 
-/// The field types harmesh knows, with their options (for messages).
-pub const KNOWN: &[(&str, &[&str])] = &[("MathEval", &["F"]), ("Centerline", centerline::OPTIONS)];
+/// An option of a field type: name, default, what it does.
+pub type FieldOption = (&'static str, &'static str, &'static str);
 
-/// The options of a field type, if harmesh knows the type.
-pub fn options_of(kind: &str) -> Option<&'static [&'static str]> {
-    KNOWN.iter().find(|(k, _)| *k == kind).map(|(_, o)| *o)
+const MATH_EVAL: &[FieldOption] = &[("F", "", "the size as an expression in x, y, z")];
+
+/// The field types harmesh knows, with their options.
+pub const KNOWN: &[(&str, &[FieldOption])] =
+    &[("MathEval", MATH_EVAL), ("Centerline", centerline::OPTIONS)];
+
+/// The option names of a field type, if harmesh knows the type.
+pub fn options_of(kind: &str) -> Option<Vec<&'static str>> {
+    KNOWN
+        .iter()
+        .find(|(k, _)| *k == kind)
+        .map(|(_, o)| o.iter().map(|o| o.0).collect())
+}
+
+/// The field types and their options, for `--list-options`.
+pub fn describe_all() -> String {
+    let mut s = String::new();
+    for (kind, options) in KNOWN {
+        for (name, default, help) in options.iter() {
+            s.push_str(&format!(
+                "Field[n] = {kind}; Field[n].{name:<22} {default:>6}  {help}\n"
+            ));
+        }
+    }
+    s
 }
 
 struct Expression(MathEval);

@@ -254,6 +254,13 @@ impl<'a> Tokens<'a> {
 }
 
 /// Write triangles as a binary STL (normals computed from the vertices).
+/// A shape as binary STL bytes.
+pub fn to_bytes(s: &crate::mesh::shapes::Shape) -> Vec<u8> {
+    let mut out = Vec::new();
+    write_binary_stl(&mut out, &s.nodes, s.triangles.iter().copied()).expect("writing to memory");
+    out
+}
+
 pub fn write_binary_stl<W: std::io::Write + ?Sized>(
     w: &mut W,
     nodes: &[Point],

@@ -6,7 +6,7 @@
 //! centroid); the loop in that plane's coordinates; interior points on a
 //! hexagonal lattice at the size of the middle of the cap, kept where they
 //! are at least 0.6 × the local size from the loop; the constrained Delaunay
-//! triangulation of the loop and the points (`remesh::planar`); then rounds
+//! triangulation of the loop and the points (`mesh::planar`); then rounds
 //! of moving every interior point to the area-weighted centroid of the
 //! triangles around it, and triangulating again, which evens the triangles
 //! out. A loop that is planar within `PLANAR_TOLERANCE` × its diameter is
@@ -19,9 +19,9 @@
 //! oriented so that each loop edge i → i+1 is traversed backwards (the
 //! orientation of a cap closing a surface whose boundary runs i → i+1).
 
+use crate::mesh::planar::{triangulate, ChartPoints};
 use crate::mesh::vec3::{add, cross, dot, norm, scale, sub, unit};
 use crate::model::Point;
-use crate::remesh::planar::{triangulate, ChartPoints};
 
 /// A loop whose points lie this close to their plane (× the loop's
 /// diameter) is flattened onto it.

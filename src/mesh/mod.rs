@@ -6,6 +6,7 @@ pub mod clean;
 pub mod grid;
 pub mod intersect;
 pub mod obb;
+pub mod planar;
 pub mod quality;
 pub mod shapes;
 pub mod stats;

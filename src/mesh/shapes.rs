@@ -462,14 +462,6 @@ pub fn bifurcation(n: usize) -> Shape {
     implicit(f, lo, hi, [cells(0), cells(1), cells(2)])
 }
 
-/// Write a shape as binary STL bytes.
-pub fn to_stl_bytes(s: &Shape) -> Vec<u8> {
-    let mut out = Vec::new();
-    crate::io::stl::write_binary_stl(&mut out, &s.nodes, s.triangles.iter().copied())
-        .expect("writing to memory");
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -47,10 +47,7 @@ impl DiskMap {
     }
 }
 
-/// Signed area of a triangle in the (u, v) plane.
-pub fn uv_area(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
-    0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]))
-}
+pub use crate::mesh::planar::uv_area;
 
 fn bbox_diagonal(nodes: &[Point], ids: &[u32]) -> f64 {
     crate::mesh::weld::bbox_diagonal(ids.iter().map(|&i| &nodes[i as usize]))

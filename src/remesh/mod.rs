@@ -19,7 +19,6 @@ pub mod junctions;
 pub mod lines;
 pub mod linsolve;
 pub mod partition;
-pub mod planar;
 pub mod project;
 pub mod sampling;
 pub mod shared_lines;

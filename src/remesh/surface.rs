@@ -18,13 +18,13 @@ use super::harmonic::uv_area;
 use super::lines::{
     discretise_at_least, discretise_exact, model_edges_ending_at, Discretisation, ModelEdge,
 };
-use super::planar::{has_topology, triangulate, ChartPoints, PlanarError};
 use super::project::SurfaceProjector;
 use super::sampling::{poisson_disk, Sample};
 use super::shared_lines::BoundaryPoints;
 use super::size::SizeField;
 use super::surface_opt::{OptStats, Optimiser, REPAIR_BELOW};
 use crate::mesh::grid::cell_size;
+use crate::mesh::planar::{has_topology, triangulate, ChartPoints, PlanarError};
 use crate::mesh::vec3::{cross, dist, dot, sub};
 use crate::model::Point;
 

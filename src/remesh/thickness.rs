@@ -7,7 +7,7 @@
 //! tetrahedron inside such a ridge can be good (γ 0.19). The size field
 //! (`adapted_size.rs`) caps the size by the thickness. (The liver's tunnel
 //! a few voxels wide, once closed over without the cap, was lost by a
-//! chart's (u,v) triangulation, not by the size: `planar::has_topology`.)
+//! chart's (u,v) triangulation, not by the size: `mesh::planar::has_topology`.)
 //!
 //! Only walls, not gaps between two parts of the surface (outward): capping
 //! by the gap as well refined the folds of the intestines and the heart to

@@ -138,6 +138,34 @@ impl Centerlines {
             .collect()
     }
 
+    /// Write as legacy VTK polydata (one line per segment) with the radius
+    /// at each point as `MaximumInscribedSphereRadius`, as VMTK names it.
+    pub fn write_vtk(&self, w: &mut dyn std::io::Write, radius: &[f64]) -> std::io::Result<()> {
+        writeln!(
+            w,
+            "# vtk DataFile Version 3.0\ncenterlines by harmesh\nASCII\nDATASET POLYDATA"
+        )?;
+        writeln!(w, "POINTS {} double", self.points.len())?;
+        for p in &self.points {
+            writeln!(w, "{:?} {:?} {:?}", p[0], p[1], p[2])?;
+        }
+        writeln!(
+            w,
+            "LINES {} {}",
+            self.segments.len(),
+            3 * self.segments.len()
+        )?;
+        for s in &self.segments {
+            writeln!(w, "2 {} {}", s[0], s[1])?;
+        }
+        writeln!(w, "POINT_DATA {}\nFIELD FieldData 1", self.points.len())?;
+        writeln!(w, "MaximumInscribedSphereRadius 1 {} double", radius.len())?;
+        for r in radius {
+            writeln!(w, "{r:?}")?;
+        }
+        Ok(())
+    }
+
     /// Total length of the segments.
     pub fn length(&self) -> f64 {
         self.segments

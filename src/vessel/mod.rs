@@ -8,8 +8,10 @@
 //! - `setup`: what `Field[n].run;` adds to the model (caps, groups, layers).
 //! - `layers`: prism layers grown from the meshed wall.
 //! - `skeleton`: centerlines computed from the surface when no file is given.
+//! - `extend`: flow extensions, straight tubes added at the open ends.
 
 pub mod centerline;
+pub mod extend;
 pub mod layers;
 pub mod setup;
 pub mod skeleton;

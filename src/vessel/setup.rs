@@ -24,7 +24,7 @@ use crate::model::{Compound, CompoundStyle, Model, PhysicalGroup, PlaneSurface, 
 
 /// What `run` did, in words for the log.
 pub fn run(model: &mut Model, field: Tag) -> Result<String> {
-    let flag = |model: &Model, name: &str| num(model, field, name, 0.0) != 0.0;
+    let flag = |model: &Model, name: &str| num(model, field, name) != 0.0;
     let wall: Vec<Tag> = model.surfaces.keys().copied().collect();
     if wall.is_empty() {
         return Err(Error::other(
@@ -57,7 +57,7 @@ pub fn run(model: &mut Model, field: Tag) -> Result<String> {
         .collect();
     add_group(model, 2, 1, "wall", wall_entities.clone());
     let inlet_curve = inlet(model, field, &ends);
-    let lumen_layers = num(model, field, "LumenLayers", 0.0);
+    let lumen_layers = num(model, field, "LumenLayers");
     if lumen_layers < 0.0 || lumen_layers.fract() != 0.0 || lumen_layers > 50.0 {
         return Err(Error::other(format!(
             "Field[{field}].LumenLayers = {lumen_layers}: a whole number of layers from 0 to 50"
@@ -113,7 +113,7 @@ pub fn run(model: &mut Model, field: Tag) -> Result<String> {
             done.push(format!(
                 "{} lumen layer(s) of {} x radius",
                 lumen_layers,
-                num(model, field, "LumenLayerThickness", 0.1)
+                num(model, field, "LumenLayerThickness")
             ));
             model.prism_layers.push(layers);
         }
@@ -131,7 +131,7 @@ pub fn run(model: &mut Model, field: Tag) -> Result<String> {
         ));
     }
     if flag(model, "extrudeWall") {
-        let n = num(model, field, "nbElemLayer", 3.0);
+        let n = num(model, field, "nbElemLayer");
         if n < 1.0 || n.fract() != 0.0 || n > 50.0 {
             return Err(Error::other(format!(
                 "Field[{field}].nbElemLayer = {n}: a whole number of layers from 1 to 50"
@@ -216,14 +216,14 @@ fn prism_layers(
     layers: usize,
 ) -> Result<PrismLayers> {
     let stacks = if outward {
-        let mut s = vec![(layers, num(model, field, "hLayer", 0.3))];
-        let second = num(model, field, "nbElemSecondLayer", 0.0);
+        let mut s = vec![(layers, num(model, field, "hLayer"))];
+        let second = num(model, field, "nbElemSecondLayer");
         if second >= 1.0 {
-            s.push((second as usize, num(model, field, "hSecondLayer", 0.3)));
+            s.push((second as usize, num(model, field, "hSecondLayer")));
         }
         s
     } else {
-        vec![(layers, num(model, field, "LumenLayerThickness", 0.1))]
+        vec![(layers, num(model, field, "LumenLayerThickness"))]
     };
     for &(_, h) in &stacks {
         let limit = if outward { 2.0 } else { 0.5 };
@@ -236,7 +236,7 @@ fn prism_layers(
     let growth = if outward {
         1.0
     } else {
-        num(model, field, "LumenLayerRatio", 1.2)
+        num(model, field, "LumenLayerRatio")
     };
     if !(1.0..=3.0).contains(&growth) {
         return Err(Error::other(format!(

@@ -27,6 +27,30 @@ use super::centerline::Centerlines;
 
 /// Levels of the distance this many median edge lengths apart.
 const LEVEL_SPACING: f64 = 3.0;
+/// Levels at most this fraction of the narrowest opening's radius apart
+/// (a coarser surface is split in four first, up to `MAX_SPLITS` times).
+const LEVELS_PER_RADIUS_SPACING: f64 = 0.3;
+const MAX_SPLITS: usize = 3;
+
+/// Each triangle into four at its edges' midpoints (the surface's shape and
+/// orientation unchanged).
+fn split_in_four(nodes: &mut Vec<Point>, tris: &[[u32; 3]], topo: &EdgeTopology) -> Vec<[u32; 3]> {
+    let first = nodes.len() as u32;
+    for e in &topo.edges {
+        nodes.push(scale(add(nodes[e[0] as usize], nodes[e[1] as usize]), 0.5));
+    }
+    let mut out = Vec::with_capacity(4 * tris.len());
+    for (t, tri) in tris.iter().enumerate() {
+        let m = topo.tri_edges[t].map(|e| first + e);
+        // tri_edges[t][k] is the edge from corner k to corner k+1
+        let [a, b, c] = *tri;
+        out.push([a, m[0], m[2]]);
+        out.push([m[0], b, m[1]]);
+        out.push([m[2], m[1], c]);
+        out.push([m[0], m[1], m[2]]);
+    }
+    out
+}
 
 #[derive(PartialEq)]
 struct Item(f64, u32);
@@ -66,6 +90,34 @@ fn opening_area(nodes: &[Point], lp: &[u32]) -> f64 {
 
 /// Centerlines of the vessel surface `tris` over `nodes`.
 pub fn centerlines(nodes: &[Point], tris: &[[u32; 3]]) -> Result<Centerlines> {
+    // a coarse surface is split until its levels are fine against the
+    // narrowest opening (each split halves the edges)
+    let mut nodes = nodes.to_vec();
+    let mut tris = tris.to_vec();
+    for _ in 0..MAX_SPLITS {
+        let topo = EdgeTopology::build(&tris);
+        let loops = boundary_loops(&tris, &topo);
+        let narrowest = loops
+            .iter()
+            .map(|lp| (opening_area(&nodes, lp) / std::f64::consts::PI).sqrt())
+            .fold(f64::INFINITY, f64::min);
+        let mut lengths: Vec<f64> = topo
+            .edges
+            .iter()
+            .map(|e| norm(sub(nodes[e[0] as usize], nodes[e[1] as usize])))
+            .collect();
+        if lengths.is_empty() {
+            break;
+        }
+        let mid = lengths.len() / 2;
+        let (_, median, _) = lengths.select_nth_unstable_by(mid, f64::total_cmp);
+        if LEVEL_SPACING * *median <= LEVELS_PER_RADIUS_SPACING * narrowest {
+            break;
+        }
+        tris = split_in_four(&mut nodes, &tris, &topo);
+    }
+    let nodes = &nodes[..];
+    let tris = &tris[..];
     let topo = EdgeTopology::build(tris);
     let loops = boundary_loops(tris, &topo);
     if loops.len() < 2 {

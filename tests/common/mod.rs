@@ -25,7 +25,7 @@ pub fn run(source: &str) -> Result<Evaluator, harmesh::diag::Error> {
 
 /// Write a generated shape as a binary STL file.
 pub fn write_shape(path: &Path, s: &shapes::Shape) {
-    std::fs::write(path, shapes::to_stl_bytes(s)).unwrap();
+    std::fs::write(path, harmesh::io::stl::to_bytes(s)).unwrap();
 }
 
 /// A temp directory holding sphere.stl (closed), tube.stl (open, 2 loops), torus.stl.

@@ -47,7 +47,7 @@ impl Evaluator {
                     .with_hint(format!("define it first, e.g. Field[{t}] = MathEval;")),
             );
         };
-        let known = fields::options_of(&kind).unwrap_or(&[]);
+        let known = fields::options_of(&kind).unwrap_or_default();
         if !known.contains(&option) {
             return Err(
                 Error::script(sp, format!("unknown option '{option}' of a {kind} field"))
@@ -149,6 +149,34 @@ impl Evaluator {
             return Err(Error::script(sp, format!("Field[{t}] has no FileName")).with_hint(format!(
                 "set Field[{t}].FileName = \"centerlines.vtk\"; (VMTK's centerlines), or leave it out on a vessel with open ends to have harmesh compute them"
             )));
+        }
+        let extension = crate::fields::centerline::num(&self.model, t, "FlowExtension");
+        if extension != 0.0 {
+            if !(extension > 0.0 && extension <= 100.0) {
+                return Err(Error::script(
+                    sp,
+                    format!("Field[{t}].FlowExtension = {extension}: a length in radii above 0 and at most 100"),
+                ));
+            }
+            if !self.model.curves.is_empty() {
+                return Err(Error::script(
+                    sp,
+                    "FlowExtension changes the open ends: run the field before CreateTopology",
+                ));
+            }
+            let mut ends = 0;
+            for s in self.model.surfaces.values_mut() {
+                let (tris, n) = crate::vessel::extend::flow_extensions(
+                    &mut self.model.nodes,
+                    &s.triangles,
+                    extension,
+                );
+                s.triangles = tris;
+                ends += n;
+            }
+            log::info(&format!(
+                "Field[{t}]: {ends} open end(s) extended by {extension} radii"
+            ));
         }
         if !self.model.centerlines.contains_key(&t) {
             let tris: Vec<[u32; 3]> = self

@@ -11,7 +11,6 @@
 use spade::{ConstrainedDelaunayTriangulation, HasPosition, Point2, Triangulation};
 use std::collections::VecDeque;
 
-use super::harmonic::uv_area;
 use crate::mesh::topology::{component_topology, EdgeTopology};
 
 /// The points of one chart, in its (u,v) plane.
@@ -68,6 +67,11 @@ impl std::fmt::Display for PlanarError {
             PlanarError::Other(s) => f.write_str(s),
         }
     }
+}
+
+/// Signed area of a triangle in the (u, v) plane (positive counter-clockwise).
+pub fn uv_area(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+    0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]))
 }
 
 /// Triangulate the chart. `sign` is the orientation (±1) that the chart's
