@@ -151,6 +151,8 @@ pub struct Model {
     pub physicals: Vec<PhysicalGroup>,
     pub options: Options,
     pub fields: IndexMap<Tag, Field>,
+    /// `Point(t) = {x, y, z};`: places that size fields refer to.
+    pub points: IndexMap<Tag, Point>,
     pub background_field: Option<Tag>,
     /// Arguments of `ClassifySurfaces{...}` (angle, boundary, forReparametrization, curveAngle).
     pub classify: Option<Vec<f64>>,
@@ -172,7 +174,7 @@ impl Model {
     /// Does an elementary entity of this dimension and tag exist?
     pub fn has_entity(&self, dim: u8, tag: Tag) -> bool {
         match dim {
-            0 => false,
+            0 => self.points.contains_key(&tag),
             1 => self.curves.contains_key(&tag) || self.compound_curves.contains_key(&tag),
             2 => {
                 self.surfaces.contains_key(&tag)

@@ -53,8 +53,11 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
         let shared = if model.compounds.is_empty() {
             remesh::shared_lines::SharedLines::default()
         } else {
-            let size = remesh::size::for_model(model)?;
-            remesh::shared_lines::SharedLines::build(meshing, size.as_ref(), &mut fe.nodes)
+            let size_on = |surfaces: &[crate::model::Tag]| {
+                let context = crate::fields::Context::BoundaryOf(surfaces.to_vec());
+                remesh::size::for_context(model, &context)
+            };
+            remesh::shared_lines::SharedLines::build(meshing, &size_on, &mut fe.nodes)?
         };
         conformity::warn_unshared_boundaries(meshing, &shared);
         conformity::warn_coincident_boundaries(model);
@@ -155,8 +158,8 @@ fn mesh_plane_surfaces(
     fe: &mut FeMesh,
     moved_rim: &std::collections::HashMap<u32, u32>,
 ) -> Result<()> {
-    let size = remesh::size::for_model(model)?;
     for ps in model.plane_surfaces.values() {
+        let size = remesh::size::for_surfaces(model, &[ps.tag])?;
         let curves = &model.curve_loops[&ps.curve_loop];
         let rim = loop_nodes(fe, curves)
             .map_err(|why| crate::diag::Error::other(format!("Plane Surface {}: {why}", ps.tag)))?;

@@ -374,7 +374,7 @@ fn size_fields() {
         e.contains("unknown variable 'w'") && e.contains("test.geo:1:36"),
         "{e}"
     );
-    assert!(err("Field[1] = Threshold;").contains("not supported: Field type 'Threshold'"));
+    assert!(err("Field[1] = Octree;").contains("not supported: Field type 'Octree'"));
     assert!(err("Background Field = 3;").contains("Field[3] is not defined"));
 }
 
@@ -451,7 +451,6 @@ fn syntax_errors_point_at_line_and_column() {
 #[test]
 fn cad_constructs_are_not_supported_with_location() {
     for (src, what) in [
-        ("Point(1) = {0, 0, 0, 1};", "Point"),
         ("x = 1;\nLine(1) = {1, 2};", "Line"),
         ("Ruled Surface(1) = {1};", "Ruled Surface"),
         ("Extrude {0, 0, 1} { Surface{1}; }", "Extrude"),
@@ -466,4 +465,19 @@ fn cad_constructs_are_not_supported_with_location() {
     // a Plane Surface is read, over curve loops of discrete curves
     assert!(err("Plane Surface(1) = {1};").contains("Curve Loop 1 does not exist"));
     assert!(err("Curve Loop(1) = {7};").contains("Curve 7 does not exist"));
+}
+
+#[test]
+fn points_are_places_for_size_fields() {
+    let ev = run("Point(3) = {1, 2.5, -4};\nPoint(4) = {0, 0, 0, 0.1};").unwrap();
+    assert_eq!(ev.model.points[&3], [1.0, 2.5, -4.0]);
+    assert!(ev.model.has_entity(0, 4) && !ev.model.has_entity(0, 5));
+    assert!(err("Point(1) = {0, 0};").contains("a Point needs {x, y, z}"));
+    assert!(err("Point(1) = \"a\";").contains("got a string"));
+    // options under Gmsh's older names are the new ones
+    let ev = run("Field[1] = Threshold; Field[1].IField = 2; Field[1].LcMin = 0.5;").unwrap();
+    let options = &ev.model.fields[&1].options;
+    assert!(options.contains_key("InField") && options.contains_key("SizeMin"));
+    assert!(err("Field[1] = Distance; Field[1].Foo = 1;")
+        .contains("the options of Distance: PointsList"));
 }

@@ -173,6 +173,11 @@ pub enum StmtKind {
         tag: Expr,
         curves: Expr,
     },
+    /// `Point(tag) = {x, y, z};` or `{x, y, z, lc}`.
+    PointDef {
+        tag: Expr,
+        coords: Expr,
+    },
     /// `Plane Surface(tag) = {curve loops};`
     PlaneSurface {
         tag: Expr,

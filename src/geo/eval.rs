@@ -29,7 +29,7 @@ pub enum Value {
 }
 
 impl Value {
-    fn type_name(&self) -> &'static str {
+    pub(crate) fn type_name(&self) -> &'static str {
         match self {
             Value::Num(_) => "a number",
             Value::List(_) => "a list",
@@ -214,7 +214,7 @@ impl Evaluator {
         }
     }
 
-    fn warn_once(&mut self, key: &str, msg: &str) {
+    pub(super) fn warn_once(&mut self, key: &str, msg: &str) {
         if self.warned.insert(key.to_string()) {
             log::warn(msg);
         }
@@ -296,6 +296,7 @@ impl Evaluator {
             StmtKind::FieldRun(id) => self.field_run(sp, id)?,
             StmtKind::CurveLoop { tag, curves } => self.curve_loop(tag, curves)?,
             StmtKind::PlaneSurface { tag, loops } => self.plane_surface(tag, loops)?,
+            StmtKind::PointDef { tag, coords } => self.point_def(tag, coords)?,
             StmtKind::BackgroundField(e) => {
                 let t = self.tag(e)?;
                 if !self.model.fields.contains_key(&t) {

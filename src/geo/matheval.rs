@@ -1,5 +1,6 @@
 //! MathEval size fields: `Field[n].F = "2*Sin((x+y)/5) + 3"` compiled once and
-//! evaluated at points (x, y, z). Same expression syntax as the .geo language.
+//! evaluated at points (x, y, z). Same expression syntax as the .geo language;
+//! `F<n>` is the value of field n at the point (Gmsh's MathEval over fields).
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -13,6 +14,34 @@ use crate::diag::{Error, Result, SourceFile};
 pub struct MathEval {
     expr: Expr,
     source: String,
+    fields: Vec<i32>,
+}
+
+/// The field a variable names: `F3` is field 3.
+fn field_of(v: &str) -> Option<i32> {
+    let digits = v.strip_prefix('F')?;
+    if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    digits.parse().ok()
+}
+
+fn collect_fields(e: &Expr, out: &mut Vec<i32>) {
+    match &e.kind {
+        ExprKind::Var(v) => out.extend(field_of(v)),
+        ExprKind::Unary(_, a) => collect_fields(a, out),
+        ExprKind::Binary(_, a, b) => {
+            collect_fields(a, out);
+            collect_fields(b, out);
+        }
+        ExprKind::Ternary(c, a, b) => {
+            collect_fields(c, out);
+            collect_fields(a, out);
+            collect_fields(b, out);
+        }
+        ExprKind::Apply { args, .. } => args.iter().for_each(|a| collect_fields(a, out)),
+        _ => {}
+    }
 }
 
 impl MathEval {
@@ -23,12 +52,27 @@ impl MathEval {
             text: f.to_string(),
         });
         let expr = parse_math_expr(file)?;
+        let mut fields = Vec::new();
+        collect_fields(&expr, &mut fields);
+        fields.sort_unstable();
+        fields.dedup();
         let m = MathEval {
             expr,
             source: f.to_string(),
+            fields,
         };
-        m.eval_checked([0.0; 3])?;
+        eval(&m.expr, [0.0; 3], &|_| 1.0)?;
         Ok(m)
+    }
+
+    /// The fields the expression refers to (`F<n>`), each once, in order.
+    pub fn fields(&self) -> &[i32] {
+        &self.fields
+    }
+
+    /// Value at a point, `field(n)` giving the value of `F<n>` there.
+    pub fn eval_with(&self, p: [f64; 3], field: &dyn Fn(i32) -> f64) -> f64 {
+        eval(&self.expr, p, field).unwrap_or(f64::NAN)
     }
 
     pub fn source(&self) -> &str {
@@ -37,15 +81,11 @@ impl MathEval {
 
     /// Value at a point (NaN where the expression is undefined, e.g. Sqrt(-1)).
     pub fn eval(&self, p: [f64; 3]) -> f64 {
-        self.eval_checked(p).unwrap_or(f64::NAN)
-    }
-
-    fn eval_checked(&self, p: [f64; 3]) -> Result<f64> {
-        eval(&self.expr, p)
+        self.eval_with(p, &|_| f64::NAN)
     }
 }
 
-fn eval(e: &Expr, p: [f64; 3]) -> Result<f64> {
+fn eval(e: &Expr, p: [f64; 3], field: &dyn Fn(i32) -> f64) -> Result<f64> {
     let err = |m: String| Error::script(&e.span, m);
     Ok(match &e.kind {
         ExprKind::Num(x) => *x,
@@ -54,14 +94,17 @@ fn eval(e: &Expr, p: [f64; 3]) -> Result<f64> {
             "y" => p[1],
             "z" => p[2],
             "Pi" => std::f64::consts::PI,
-            _ => {
-                return Err(err(format!(
-                    "unknown variable '{v}' (MathEval knows x, y, z and Pi)"
-                )))
-            }
+            _ => match field_of(v) {
+                Some(n) => field(n),
+                None => {
+                    return Err(err(format!(
+                        "unknown variable '{v}' (MathEval knows x, y, z, Pi and F1, F2, ... for other fields)"
+                    )))
+                }
+            },
         },
         ExprKind::Unary(op, a) => {
-            let v = eval(a, p)?;
+            let v = eval(a, p, field)?;
             match op {
                 UnOp::Neg => -v,
                 UnOp::Pos => v,
@@ -69,7 +112,7 @@ fn eval(e: &Expr, p: [f64; 3]) -> Result<f64> {
             }
         }
         ExprKind::Binary(op, a, b) => {
-            let (x, y) = (eval(a, p)?, eval(b, p)?);
+            let (x, y) = (eval(a, p, field)?, eval(b, p, field)?);
             match op {
                 BinOp::Add => x + y,
                 BinOp::Sub => x - y,
@@ -88,14 +131,14 @@ fn eval(e: &Expr, p: [f64; 3]) -> Result<f64> {
             }
         }
         ExprKind::Ternary(c, a, b) => {
-            if eval(c, p)? != 0.0 {
-                eval(a, p)?
+            if eval(c, p, field)? != 0.0 {
+                eval(a, p, field)?
             } else {
-                eval(b, p)?
+                eval(b, p, field)?
             }
         }
         ExprKind::Apply { name, args } => {
-            let v: Vec<f64> = args.iter().map(|a| eval(a, p)).collect::<Result<_>>()?;
+            let v: Vec<f64> = args.iter().map(|a| eval(a, p, field)).collect::<Result<_>>()?;
             let one = |f: fn(f64) -> f64| -> Result<f64> {
                 if v.len() == 1 {
                     Ok(f(v[0]))
@@ -158,6 +201,15 @@ mod tests {
         assert_eq!(f.eval([3.0, 4.0, 1.0]), 5.0);
         assert_eq!(f.eval([3.0, 4.0, -0.5]), 0.5);
         assert_eq!(MathEval::compile("0.1 + 0*Pi").unwrap().eval([9.0; 3]), 0.1);
+    }
+
+    #[test]
+    fn other_fields_by_name() {
+        let f = MathEval::compile("Min(F2, 3*F10) + x").unwrap();
+        assert_eq!(f.fields(), &[2, 10]);
+        let v = f.eval_with([1.0, 0.0, 0.0], &|n| if n == 2 { 5.0 } else { 1.0 });
+        assert_eq!(v, 4.0);
+        assert!(MathEval::compile("Fx + 1").is_err());
     }
 
     #[test]

@@ -113,6 +113,7 @@ fn syntax_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Error {
                     | Rule::field_run
                     | Rule::curve_loop
                     | Rule::plane_surface
+                    | Rule::point_def
             )
     };
     let message = match &e.variant {
@@ -283,6 +284,13 @@ impl Converter {
                 tag: self.expr(it.next().unwrap())?,
                 curves: self.expr(it.next().unwrap())?,
             },
+            Rule::point_def => {
+                let mut inner = it.filter(|p| p.as_rule() != Rule::kw_point);
+                StmtKind::PointDef {
+                    tag: self.expr(inner.next().unwrap())?,
+                    coords: self.expr(inner.next().unwrap())?,
+                }
+            }
             Rule::plane_surface => StmtKind::PlaneSurface {
                 tag: self.expr(it.next().unwrap())?,
                 loops: self.expr(it.next().unwrap())?,

@@ -5,6 +5,7 @@ pub mod cap;
 pub mod clean;
 pub mod grid;
 pub mod intersect;
+pub mod nearest;
 pub mod obb;
 pub mod planar;
 pub mod quality;

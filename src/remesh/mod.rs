@@ -151,7 +151,11 @@ pub fn remesh_compound(
             b.on_edge.len()
         ));
     }
-    let size = size::for_model(model)?;
+    let entities: Vec<Tag> = std::iter::once(compound.tag)
+        .chain(compound.part_of)
+        .chain(compound.members.iter().copied())
+        .collect();
+    let size = size::for_surfaces(model, &entities)?;
     log::info(&format!(
         "{}: mesh size {}",
         name,

@@ -10,6 +10,7 @@
 use rustc_hash::FxHashMap;
 
 use crate::mesh::grid::{bin_triangles, cell_key};
+pub use crate::mesh::nearest::closest_on_triangle;
 use crate::mesh::vec3::{cross, dot, norm, sub};
 use crate::model::Point;
 
@@ -106,11 +107,12 @@ impl<'a> SurfaceProjector<'a> {
     }
 
     /// Whether some triangle lies within `r` of `p`. Stops at the first one
-    /// found, starting in p's own cell, so on a point near the surface it
-    /// costs a few triangle tests instead of a full projection.
+    /// found, starting in p's own cell and going outward ring by ring, so on
+    /// a point near the surface it costs a few triangle tests instead of a
+    /// full projection, and far from it at most the cells within `r`.
     pub fn within(&self, p: Point, r: f64) -> bool {
-        if r > self.cell {
-            return self.project(p, None).distance <= r;
+        if self.tris.is_empty() {
+            return false;
         }
         let centre = cell_key(p, self.cell);
         let near = |key: [i32; 3]| {
@@ -126,14 +128,17 @@ impl<'a> SurfaceProjector<'a> {
                 })
             })
         };
-        if near(centre) {
-            return true;
-        }
-        // every triangle within r <= cell overlaps one of the 27 cells
-        (-1..=1).any(|i| {
-            (-1..=1).any(|j| {
-                (-1..=1).any(|k| {
-                    (i, j, k) != (0, 0, 0) && near([centre[0] + i, centre[1] + j, centre[2] + k])
+        // every triangle within r overlaps a cell within `rings` of p's;
+        // nearer rings first, so a point near the surface stops early
+        let rings = (r / self.cell).ceil().min(64.0) as i32;
+        (0..=rings.max(1)).any(|ring| {
+            (-ring..=ring).any(|i| {
+                (-ring..=ring).any(|j| {
+                    let shell = i.abs() == ring || j.abs() == ring;
+                    (-ring..=ring).any(|k| {
+                        (shell || k.abs() == ring)
+                            && near([centre[0] + i, centre[1] + j, centre[2] + k])
+                    })
                 })
             })
         })
@@ -143,6 +148,13 @@ impl<'a> SurfaceProjector<'a> {
     /// the closest among triangles facing the same way (dot > 0), if any.
     /// Searches outward ring by ring until something is found.
     pub fn project(&self, p: Point, hint: Option<Point>) -> Foot {
+        if self.tris.is_empty() {
+            return Foot {
+                point: p,
+                triangle: 0,
+                distance: 0.0,
+            };
+        }
         let centre = cell_key(p, self.cell);
         // distance from p to the walls of its own cell
         let wall = (0..3)
@@ -221,49 +233,6 @@ impl<'a> SurfaceProjector<'a> {
     }
 }
 
-/// The point of triangle abc closest to p (Ericson's region tests).
-pub fn closest_on_triangle(p: Point, a: Point, b: Point, c: Point) -> Point {
-    let ab = sub(b, a);
-    let ac = sub(c, a);
-    let ap = sub(p, a);
-    let d1 = dot(ab, ap);
-    let d2 = dot(ac, ap);
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return a;
-    }
-    let bp = sub(p, b);
-    let d3 = dot(ab, bp);
-    let d4 = dot(ac, bp);
-    if d3 >= 0.0 && d4 <= d3 {
-        return b;
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        let v = d1 / (d1 - d3);
-        return [0, 1, 2].map(|k| a[k] + v * ab[k]);
-    }
-    let cp = sub(p, c);
-    let d5 = dot(ab, cp);
-    let d6 = dot(ac, cp);
-    if d6 >= 0.0 && d5 <= d6 {
-        return c;
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        let w = d2 / (d2 - d6);
-        return [0, 1, 2].map(|k| a[k] + w * ac[k]);
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return [0, 1, 2].map(|k| b[k] + w * (c[k] - b[k]));
-    }
-    let denom = 1.0 / (va + vb + vc);
-    let v = vb * denom;
-    let w = vc * denom;
-    [0, 1, 2].map(|k| a[k] + ab[k] * v + ac[k] * w)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -309,6 +278,17 @@ mod tests {
             }
         }
         assert!(checked[0] > 100 && checked[1] > 100, "{checked:?}");
+    }
+
+    #[test]
+    fn within_reaches_past_one_cell_and_an_empty_set_holds_nothing() {
+        let s = shapes::icosphere(1.0, 3);
+        let proj = SurfaceProjector::new(&s.nodes, &s.triangles, 0.05);
+        // 0.5 off the sphere: within 0.6 (twelve cells), not within 0.4
+        assert!(proj.within([0.0, 0.0, 1.5], 0.6));
+        assert!(!proj.within([0.0, 0.0, 1.5], 0.4));
+        let none = SurfaceProjector::new(&s.nodes, &[], 0.05);
+        assert!(!none.within([0.0; 3], 10.0));
     }
 
     #[test]

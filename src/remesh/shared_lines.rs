@@ -16,6 +16,7 @@ use std::collections::{BTreeMap, HashMap, HashSet};
 
 use super::lines::{discretise_at_least, polylines, Discretisation, ModelEdge};
 use super::size::SizeField;
+use crate::diag::Result;
 use crate::mesh::topology::EdgeTopology;
 use crate::model::{Model, Point, Tag};
 
@@ -61,17 +62,26 @@ struct Chain {
     exact: bool,
 }
 
+/// The size field on a line bounding some surfaces (compounds and members).
+pub type SizeOnLine<'a> = dyn Fn(&[Tag]) -> Result<Box<dyn SizeField>> + 'a;
+
 impl SharedLines {
     /// Find and discretise the lines where owners meet; the points between
     /// input nodes are appended to `nodes` (the pool the meshes index).
-    pub fn build(model: &Model, size: &dyn SizeField, nodes: &mut Vec<Point>) -> SharedLines {
+    /// `size_on(surfaces)` is the size field on a line bounding those
+    /// surfaces (compounds and their members).
+    pub fn build(
+        model: &Model,
+        size_on: &SizeOnLine,
+        nodes: &mut Vec<Point>,
+    ) -> Result<SharedLines> {
         let mut out = SharedLines::default();
         // one owner (the usual script: one compound over everything), or no
         // compound: nothing is shared, and nothing is counted
         let owners: std::collections::BTreeSet<Owner> =
             model.surfaces.keys().map(|&s| owner_of(model, s)).collect();
         if owners.len() < 2 || !owners.iter().any(|o| o.0) {
-            return out;
+            return Ok(out);
         }
         // per owner: how many of its triangles hold each edge
         let mut per_owner: BTreeMap<Owner, HashMap<[u32; 2], u32>> = BTreeMap::new();
@@ -102,7 +112,7 @@ impl SharedLines {
             .filter(|(e, os)| os.len() >= 2 && os.iter().any(|o| o.0) && !inside.contains(e))
             .collect();
         if shared.is_empty() {
-            return out;
+            return Ok(out);
         }
         let chains = chains(&shared, &mut out.ends);
         let mut same_ends: HashMap<(u32, u32), usize> = HashMap::new();
@@ -113,6 +123,7 @@ impl SharedLines {
         for c in chains.iter().filter(|c| !c.closed) {
             *same_ends.entry(ends_of(c)).or_default() += 1;
         }
+        let mut sizes: HashMap<Vec<Owner>, Box<dyn SizeField>> = HashMap::new();
         for chain in &chains {
             out.lines += 1;
             let n = chain.vertices.len();
@@ -143,7 +154,23 @@ impl SharedLines {
             } else {
                 1
             };
-            let d: Discretisation = discretise_at_least(&edge, nodes, size, min);
+            let (a, b) = (chain.vertices[0], chain.vertices[1]);
+            let owners = shared[&[a.min(b), a.max(b)]].clone();
+            if !sizes.contains_key(&owners) {
+                let surfaces: Vec<Tag> = owners
+                    .iter()
+                    .flat_map(|&(compound, t)| {
+                        let members = match compound {
+                            true => model.compounds[&t].members.clone(),
+                            false => Vec::new(),
+                        };
+                        std::iter::once(t).chain(members)
+                    })
+                    .collect();
+                sizes.insert(owners.clone(), size_on(&surfaces)?);
+            }
+            let size = &sizes[&owners];
+            let d: Discretisation = discretise_at_least(&edge, nodes, size.as_ref(), min);
             let inner = if chain.closed {
                 0..d.points.len()
             } else {
@@ -178,7 +205,7 @@ impl SharedLines {
                 out.by_position.insert(key(nodes[id as usize]), id);
             }
         }
-        out
+        Ok(out)
     }
 
     pub fn is_empty(&self) -> bool {

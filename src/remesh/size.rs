@@ -1,13 +1,14 @@
 //! The mesh size δ(x) of compound remeshing, with Gmsh's semantics: a discrete
 //! surface without sizes gets 0.1 × the model's bounding-box diagonal, or the
-//! background field (`Background Field = n;`, MathEval) where there is one;
+//! background field (`Background Field = n;`, `fields`) where there is one;
 //! the value is clamped to [Mesh.MeshSizeMin, Mesh.MeshSizeMax] and multiplied
 //! by Mesh.MeshSizeFactor. Every size field sits behind `SizeField`, so the
 //! curvature and vessel-radius fields plug in later.
 
 use crate::diag::{Error, Result};
+use crate::fields::Context;
 use crate::mesh::weld::bbox_diagonal;
-use crate::model::{Model, Point};
+use crate::model::{Model, Point, Tag};
 
 pub trait SizeField: Sync {
     /// δ at a point of the surface (positive, finite).
@@ -78,8 +79,20 @@ impl SizeField for Background {
     }
 }
 
-/// The size field of a model: the background field if any, else the default.
+/// The size field of a model: the background field if any, else the default,
+/// for no entity in particular (size checks, estimates).
 pub fn for_model(model: &Model) -> Result<Box<dyn SizeField>> {
+    for_context(model, &Context::Anywhere)
+}
+
+/// The size field on the surfaces `tags` (a compound and its members).
+pub fn for_surfaces(model: &Model, tags: &[Tag]) -> Result<Box<dyn SizeField>> {
+    for_context(model, &Context::Surfaces(tags.to_vec()))
+}
+
+/// The size field for meshing in `context` (a `Restrict` field applies on
+/// some entities only).
+pub fn for_context(model: &Model, context: &Context) -> Result<Box<dyn SizeField>> {
     let limits = SizeLimits::from_model(model);
     let diag = bbox_diagonal(model.nodes.iter());
     let raw = model.default_size.unwrap_or(0.1 * diag);
@@ -91,7 +104,7 @@ pub fn for_model(model: &Model) -> Result<Box<dyn SizeField>> {
     }
     if let Some(tag) = model.background_field {
         return Ok(Box::new(Background {
-            field: crate::fields::build(model, tag)?,
+            field: crate::fields::build(model, tag, context)?,
             limits,
             fallback: default,
         }));

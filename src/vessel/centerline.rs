@@ -12,10 +12,9 @@
 
 use std::path::Path;
 
-use rustc_hash::FxHashMap;
-
 use crate::diag::{Error, Result};
-use crate::mesh::vec3::{add, dot, norm, scale, sub};
+use crate::mesh::nearest::NearestTree;
+use crate::mesh::vec3::{norm, sub};
 use crate::model::Point;
 
 #[derive(Debug, Clone)]
@@ -185,97 +184,34 @@ pub struct Nearest {
     pub segment: u32,
 }
 
-/// A grid over the centerline segments for nearest-point queries.
+/// The centerline segments indexed for nearest-point queries.
 pub struct CenterlineIndex {
     pub lines: Centerlines,
     pub radius: Vec<f64>,
-    cell: f64,
-    grid: FxHashMap<[i32; 3], Vec<u32>>,
+    tree: NearestTree,
 }
 
 impl CenterlineIndex {
     pub fn new(lines: Centerlines, radius: Vec<f64>) -> Self {
-        let mut sorted: Vec<f64> = radius.iter().copied().filter(|r| *r > 0.0).collect();
-        sorted.sort_by(f64::total_cmp);
-        let median_radius = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
-        let mean_segment = lines.length() / lines.segments.len().max(1) as f64;
-        // queries come from the wall, about a radius away
-        let cell = median_radius.max(2.0 * mean_segment).max(f64::MIN_POSITIVE);
-        let mut grid: FxHashMap<[i32; 3], Vec<u32>> = FxHashMap::default();
-        for (i, s) in lines.segments.iter().enumerate() {
-            let (a, b) = (lines.points[s[0] as usize], lines.points[s[1] as usize]);
-            let lo = [0, 1, 2].map(|k| (a[k].min(b[k]) / cell).floor() as i32);
-            let hi = [0, 1, 2].map(|k| (a[k].max(b[k]) / cell).floor() as i32);
-            for x in lo[0]..=hi[0] {
-                for y in lo[1]..=hi[1] {
-                    for z in lo[2]..=hi[2] {
-                        grid.entry([x, y, z]).or_default().push(i as u32);
-                    }
-                }
-            }
-        }
+        let tree = NearestTree::segments(lines.points.clone(), &lines.segments);
         CenterlineIndex {
             lines,
             radius,
-            cell,
-            grid,
-        }
-    }
-
-    fn on_segment(&self, p: Point, i: u32) -> Nearest {
-        let s = self.lines.segments[i as usize];
-        let (a, b) = (
-            self.lines.points[s[0] as usize],
-            self.lines.points[s[1] as usize],
-        );
-        let ab = sub(b, a);
-        let l2 = dot(ab, ab);
-        let t = if l2 > 0.0 {
-            (dot(sub(p, a), ab) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let q = add(a, scale(ab, t));
-        let (ra, rb) = (self.radius[s[0] as usize], self.radius[s[1] as usize]);
-        Nearest {
-            point: q,
-            distance: norm(sub(p, q)),
-            radius: ra + t * (rb - ra),
-            segment: i,
+            tree,
         }
     }
 
     /// The nearest point of the centerlines to `p`.
     pub fn nearest(&self, p: Point) -> Nearest {
-        let centre = p.map(|x| (x / self.cell).floor() as i32);
-        let mut best: Option<Nearest> = None;
-        for r in 0..32i32 {
-            for i in -r..=r {
-                for j in -r..=r {
-                    for k in -r..=r {
-                        if i.abs() != r && j.abs() != r && k.abs() != r {
-                            continue;
-                        }
-                        let key = [centre[0] + i, centre[1] + j, centre[2] + k];
-                        for &s in self.grid.get(&key).map(Vec::as_slice).unwrap_or(&[]) {
-                            let n = self.on_segment(p, s);
-                            if best.is_none_or(|b| n.distance < b.distance) {
-                                best = Some(n);
-                            }
-                        }
-                    }
-                }
-            }
-            // everything within r cells of p's cell has been seen
-            if best.is_some_and(|b| b.distance <= r as f64 * self.cell) {
-                return best.unwrap();
-            }
+        let n = self.tree.nearest(p).expect("centerlines have segments");
+        let s = self.lines.segments[n.primitive as usize];
+        let (ra, rb) = (self.radius[s[0] as usize], self.radius[s[1] as usize]);
+        Nearest {
+            point: n.point,
+            distance: n.distance,
+            radius: ra + n.t * (rb - ra),
+            segment: n.primitive,
         }
-        // far from every segment: look at all of them
-        (0..self.lines.segments.len() as u32)
-            .map(|s| self.on_segment(p, s))
-            .min_by(|a, b| a.distance.total_cmp(&b.distance))
-            .expect("centerlines have segments")
     }
 }
 

@@ -47,11 +47,23 @@ impl Evaluator {
                     .with_hint(format!("define it first, e.g. Field[{t}] = MathEval;")),
             );
         };
-        let known = fields::options_of(&kind).unwrap_or_default();
-        if !known.contains(&option) {
+        let Some(option) = fields::canonical_option(&kind, option) else {
+            let known = fields::options_of(&kind).unwrap_or_default();
             return Err(
                 Error::script(sp, format!("unknown option '{option}' of a {kind} field"))
                     .with_hint(format!("the options of {kind}: {}", known.join(", "))),
+            );
+        };
+        if kind == "Restrict" && matches!(option, "PointsList" | "CurvesList") {
+            self.warn_once(
+                "restrict lines",
+                &format!("Field[{t}].{option} has no effect: harmesh meshes points and lines with the surfaces they bound (SurfacesList, with IncludeBoundary = 1)"),
+            );
+        }
+        if kind == "Distance" && option == "Sampling" {
+            self.warn_once(
+                "distance sampling",
+                &format!("Field[{t}].Sampling has no effect: harmesh's Distance is exact, not measured to sample points"),
             );
         }
         let v = match (option, self.eval(value)?) {
@@ -225,6 +237,42 @@ impl Evaluator {
             ));
         }
         self.model.curve_loops.insert(t, list);
+        Ok(())
+    }
+
+    pub(super) fn point_def(&mut self, tag: &Expr, coords: &Expr) -> Result<()> {
+        let t = self.tag(tag)?;
+        let c = match self.eval(coords)? {
+            Value::List(l) if l.len() == 3 || l.len() == 4 => l,
+            Value::List(l) => {
+                return Err(Error::script(
+                    &coords.span,
+                    format!(
+                        "a Point needs {{x, y, z}} or {{x, y, z, lc}}, got {} numbers",
+                        l.len()
+                    ),
+                ))
+            }
+            other => {
+                return Err(Error::script(
+                    &coords.span,
+                    format!(
+                        "a Point needs {{x, y, z}} or {{x, y, z, lc}}, got {}",
+                        other.type_name()
+                    ),
+                ))
+            }
+        };
+        if c.iter().any(|x| !x.is_finite()) {
+            return Err(Error::script(
+                &coords.span,
+                "a Point's coordinates must be finite",
+            ));
+        }
+        if c.len() == 4 {
+            self.warn_once("point size", "a Point's mesh size (its 4th number) has no effect: harmesh meshes no geometry lines; a Distance and a Threshold field make a size near it");
+        }
+        self.model.points.insert(t, [c[0], c[1], c[2]]);
         Ok(())
     }
 

@@ -46,11 +46,12 @@
 use super::{Optimiser, SHARP_WEDGE_COS};
 
 use crate::mesh::intersect::faces_cross;
+use crate::mesh::nearest::closest_on_triangle;
 use crate::mesh::vec3::{cross, dist, dot, sub};
 use crate::model::Point;
 use crate::remesh::edit_mesh::{min_kappa, normal_cos};
 use crate::remesh::fidelity_refine::lattice;
-use crate::remesh::project::{closest_on_triangle, SurfaceProjector};
+use crate::remesh::project::SurfaceProjector;
 
 /// Faces below this κ get the repair: the κ min target is 0.65,
 /// and a face just above it (the liver's 0.666 at its voxel tunnel) is
