@@ -1194,3 +1194,54 @@ fn plane_surfaces_over_the_boundary_curves_cap_an_open_tube_into_a_volume() {
     let ks = harmesh::mesh::quality::triangle_kappas(&m.nodes, &m.triangles);
     assert!(ks.iter().cloned().fold(1.0, f64::min) >= 0.65);
 }
+
+#[test]
+fn create_topology_and_stats_name_each_opening_by_place_and_size() {
+    let dir = tempfile::tempdir().unwrap();
+    // a tube of radius 1 along z, and a narrower one beside it (radius 0.5)
+    let mut s = harmesh::mesh::shapes::open_cylinder(1.0, 6.0, 48, 12);
+    let thin = harmesh::mesh::shapes::open_cylinder(0.5, 4.0, 48, 12);
+    let base = s.nodes.len() as u32;
+    s.nodes
+        .extend(thin.nodes.iter().map(|p| [p[0] + 5.0, p[1], p[2]]));
+    s.triangles
+        .extend(thin.triangles.iter().map(|t| t.map(|v| v + base)));
+    write_shape(&dir.path().join("tubes.stl"), &s);
+    std::fs::write(
+        dir.path().join("t.geo"),
+        "Merge \"tubes.stl\";\nCreateTopology;\n",
+    )
+    .unwrap();
+    let out = run_cli(&["t.geo", "-0", "-o", "t.msh"], dir.path());
+    let log = stderr(&out);
+    assert!(out.status.success(), "{log}");
+    let lines: Vec<&str> = log.lines().filter(|l| l.contains(": centre (")).collect();
+    assert_eq!(lines.len(), 4, "{log}");
+    // the wide tube's ends: the largest openings, normals along -z and +z
+    assert!(
+        log.contains(
+            "centre (0, 0, 0), opening area 3.133 (radius 0.9986), normal (0.000, 0.000, -1.000)"
+        ),
+        "{log}"
+    );
+    assert!(log.contains("centre (0, 0, 6.000), opening area 3.133 (radius 0.9986), normal (0.000, 0.000, 1.000)"), "{log}");
+    assert!(
+        log.contains("centre (5.000, 0, 4.000), opening area 0.7832 (radius 0.4993)"),
+        "{log}"
+    );
+    assert_eq!(log.matches("the largest opening").count(), 1);
+    let out = run_cli(&["stats", "tubes.stl", "--json"], dir.path());
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let openings = json["openings"].as_array().expect("openings listed");
+    assert_eq!(openings.len(), 4);
+    let radii: Vec<f64> = openings
+        .iter()
+        .map(|o| o["radius"].as_f64().unwrap())
+        .collect();
+    assert_eq!(
+        radii.iter().filter(|r| (**r - 0.9986).abs() < 1e-3).count(),
+        2
+    );
+    assert!(stdout(&run_cli(&["stats", "tubes.stl"], dir.path()))
+        .contains("opening 1         centre (0, 0"));
+}

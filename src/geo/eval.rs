@@ -978,6 +978,49 @@ impl Evaluator {
             "CreateTopology: {} discrete curve(s)",
             self.model.curves.len()
         ));
+        self.log_openings();
+    }
+
+    /// Each boundary curve as an opening (centre, area, radius, normal), the
+    /// largest marked, so a script can name the inlet without guessing.
+    fn log_openings(&self) {
+        const SHOWN: usize = 20;
+        let openings: Vec<(Tag, crate::mesh::openings::Opening)> = self
+            .model
+            .curves
+            .values()
+            .filter(|c| c.closed && c.nodes.len() >= 3)
+            .map(|c| {
+                let tris: Vec<[u32; 3]> = c
+                    .surfaces
+                    .iter()
+                    .flat_map(|s| self.model.surfaces[s].triangles.iter().copied())
+                    .collect();
+                let o = crate::mesh::openings::opening(&self.model.nodes, &c.nodes, &tris);
+                (c.tag, o)
+            })
+            .collect();
+        let largest = openings
+            .iter()
+            .max_by(|a, b| a.1.area.total_cmp(&b.1.area))
+            .map(|o| o.0);
+        for (tag, o) in openings.iter().take(SHOWN) {
+            log::info(&format!(
+                "  Curve {tag}: {}{}",
+                crate::mesh::openings::describe(o),
+                if Some(*tag) == largest && openings.len() > 1 {
+                    " - the largest opening"
+                } else {
+                    ""
+                }
+            ));
+        }
+        if openings.len() > SHOWN {
+            log::info(&format!(
+                "  ... and {} more (`harmesh stats --json` lists them all)",
+                openings.len() - SHOWN
+            ));
+        }
     }
 
     /// `Coherence Mesh;`: merge nodes that coincide (within Geometry.Tolerance of the model size).

@@ -7,6 +7,7 @@ pub mod grid;
 pub mod intersect;
 pub mod nearest;
 pub mod obb;
+pub mod openings;
 pub mod planar;
 pub mod quality;
 pub mod shapes;

@@ -26,6 +26,8 @@ pub struct MeshStats {
     pub tetrahedra: usize,
     pub components: Vec<topology::ComponentTopology>,
     pub boundary_loops: usize,
+    /// Every boundary loop as an opening (centre, area, radius, normal).
+    pub openings: Vec<super::openings::Opening>,
     pub non_manifold_edges: usize,
     pub non_manifold_vertices: usize,
     /// Manifold edges whose two triangles disagree on orientation.
@@ -135,6 +137,11 @@ impl MeshStats {
             triangles: tris.len(),
             tetrahedra: tets.len(),
             boundary_loops: components.iter().map(|c| c.boundary_loops).sum(),
+            openings: if topo.non_manifold_edges().next().is_none() {
+                super::openings::openings(nodes, tris)
+            } else {
+                Vec::new()
+            },
             components,
             non_manifold_edges: topo.non_manifold_edges().count(),
             non_manifold_vertices: topology::non_manifold_vertices(tris, &topo),
@@ -168,6 +175,9 @@ impl MeshStats {
             "components": self.components.len(),
             "genus": self.genus(),
             "boundary_loops": self.boundary_loops,
+            "openings": self.openings.iter().map(|o| json!({
+                "centre": o.centre, "area": o.area, "radius": o.radius,
+                "normal": o.normal, "length": o.length})).collect::<Vec<_>>(),
             "edge_manifold": self.non_manifold_edges == 0,
             "non_manifold_edges": self.non_manifold_edges,
             "non_manifold_vertices": self.non_manifold_vertices,
@@ -226,6 +236,21 @@ impl MeshStats {
             genera.join(", ")
         );
         s += &format!("boundary loops      {}\n", self.boundary_loops);
+        let mut by_area: Vec<&super::openings::Opening> = self.openings.iter().collect();
+        by_area.sort_by(|a, b| b.area.total_cmp(&a.area));
+        for (i, o) in by_area.iter().take(10).enumerate() {
+            s += &format!(
+                "  opening {}         {}\n",
+                i + 1,
+                super::openings::describe(o)
+            );
+        }
+        if by_area.len() > 10 {
+            s += &format!(
+                "  ... {} more openings (--json lists them all)\n",
+                by_area.len() - 10
+            );
+        }
         s += &format!(
             "edge-manifold       {}\n",
             if self.non_manifold_edges == 0 {

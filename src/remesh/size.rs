@@ -112,17 +112,7 @@ pub fn for_context(model: &Model, context: &Context) -> Result<Box<dyn SizeField
     Ok(Box::new(Uniform(default)))
 }
 
-/// A size for messages: four significant digits.
-pub fn short(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    if !(1e-3..1e6).contains(&x.abs()) {
-        return format!("{x:.3e}");
-    }
-    let decimals = (3 - x.abs().log10().floor() as i32).max(0) as usize;
-    format!("{x:.decimals$}")
-}
+pub use crate::log::short;
 
 /// Triangles a bare mesh file is remeshed to when no size is given.
 pub const BARE_FILE_TRIANGLES: f64 = 50_000.0;
