@@ -355,7 +355,7 @@ fn output_format(out: &Path, msh_version: f64) -> Result<Format> {
 
 /// Threads to use: `-nt` over `General.NumThreads`; 0 means all cores; never
 /// more than the machine has.
-pub(crate) fn thread_count(flag: Option<usize>, option: f64) -> usize {
+pub fn thread_count(flag: Option<usize>, option: f64) -> usize {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let asked = flag.unwrap_or(if option.is_finite() && option >= 1.0 {
         option as usize
@@ -371,7 +371,7 @@ pub(crate) fn thread_count(flag: Option<usize>, option: f64) -> usize {
 
 /// Run `f` on a thread pool of `threads` (capped at the machine's cores), or
 /// on the default pool when `threads` is `None`.
-pub(crate) fn with_threads<T: Send>(
+pub fn with_threads<T: Send>(
     threads: Option<usize>,
     f: impl FnOnce() -> Result<T> + Send,
 ) -> Result<T> {

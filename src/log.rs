@@ -2,8 +2,40 @@
 //! the verbosity level of `-v N` / `General.Verbosity`.
 
 use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::RwLock;
 
 static VERBOSITY: AtomicU32 = AtomicU32::new(5);
+
+/// How serious a message is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    Warning,
+    Info,
+    Debug,
+}
+
+/// Where messages go instead of stderr (the Python module's `logging`).
+pub type Sink = Box<dyn Fn(Level, &str) + Send + Sync>;
+
+static SINK: RwLock<Option<Sink>> = RwLock::new(None);
+
+/// Send every message to `sink` (its own filtering applies, not the
+/// verbosity), or back to stderr with `None`.
+pub fn set_sink(sink: Option<Sink>) {
+    *SINK.write().unwrap_or_else(|e| e.into_inner()) = sink;
+}
+
+/// Whether a sink took the message.
+fn to_sink(level: Level, msg: &str) -> bool {
+    let sink = SINK.read().unwrap_or_else(|e| e.into_inner());
+    match sink.as_ref() {
+        Some(f) => {
+            f(level, msg);
+            true
+        }
+        None => false,
+    }
+}
 
 pub fn set_verbosity(v: u32) {
     VERBOSITY.store(v, Ordering::Relaxed);
@@ -14,19 +46,25 @@ pub fn verbosity() -> u32 {
 }
 
 pub fn warn(msg: &str) {
+    if to_sink(Level::Warning, msg) {
+        return;
+    }
     if verbosity() >= 2 {
         eprintln!("Warning : {msg}");
     }
 }
 
 pub fn info(msg: &str) {
+    if to_sink(Level::Info, msg) {
+        return;
+    }
     if verbosity() >= 4 {
         eprintln!("Info    : {msg}");
     }
 }
 
 pub fn debug(msg: &str) {
-    if verbosity() >= 99 {
+    if verbosity() >= 99 && !to_sink(Level::Debug, msg) {
         eprintln!("Debug   : {msg}");
     }
 }

@@ -481,3 +481,35 @@ fn points_are_places_for_size_fields() {
     assert!(err("Field[1] = Distance; Field[1].Foo = 1;")
         .contains("the options of Distance: PointsList"));
 }
+
+#[test]
+fn arrays_merge_as_an_stl_of_them_does() {
+    let mut s = harmesh::mesh::shapes::icosphere(1.0, 2);
+    // an STL holds float32 coordinates
+    s.nodes
+        .iter_mut()
+        .for_each(|p| *p = p.map(|x| x as f32 as f64));
+    let dir = tempfile::tempdir().unwrap();
+    write_shape(&dir.path().join("a.stl"), &s);
+    let from_file = run_in(dir.path(), "Merge \"a.stl\";", &EvalSettings::default())
+        .unwrap()
+        .model;
+    let mut ev = harmesh::geo::Evaluator::new(&EvalSettings::default());
+    assert_eq!(
+        ev.merge_arrays("<arrays>", &s.nodes, &s.triangles).unwrap(),
+        vec![1]
+    );
+    assert_eq!(ev.model.nodes, from_file.nodes);
+    assert_eq!(
+        ev.model.surfaces[&1].triangles,
+        from_file.surfaces[&1].triangles
+    );
+    let e = ev
+        .merge_arrays("<arrays>", &s.nodes[..3], &[[0, 1, 7]])
+        .unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("triangle 0 refers to point 7 of 3 points"),
+        "{e}"
+    );
+}

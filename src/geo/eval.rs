@@ -148,6 +148,59 @@ impl Evaluator {
         self.merge(path)
     }
 
+    /// Merge a triangle mesh given as arrays (the Python module's input) as
+    /// `Merge` merges an STL file: coordinates checked, corners welded, the
+    /// same repairs; `name` stands for the file in messages. Returns the new
+    /// surfaces' tags.
+    pub fn merge_arrays(
+        &mut self,
+        name: &str,
+        points: &[Point],
+        triangles: &[[u32; 3]],
+    ) -> Result<Vec<Tag>> {
+        let path = PathBuf::from(name);
+        if let Some((i, t)) = triangles
+            .iter()
+            .enumerate()
+            .find(|(_, t)| t.iter().any(|&v| v as usize >= points.len()))
+        {
+            return Err(Error::other(format!(
+                "{name}: triangle {i} refers to point {} of {} points",
+                t.iter().max().unwrap_or(&0),
+                points.len()
+            )));
+        }
+        let corners: Vec<Point> = triangles
+            .iter()
+            .flat_map(|t| t.map(|v| points[v as usize]))
+            .collect();
+        if corners.is_empty() {
+            return Err(Error::other(format!("{name}: no triangles")));
+        }
+        crate::preflight::check_coordinates(corners.iter())
+            .map_err(|e| Error::other(format!("{name}: {e}")))?;
+        let tol = weld::soup_tolerance(&corners, self.model.options.num("Geometry.Tolerance"));
+        let welded = weld::weld(&corners, tol);
+        let base = self.model.nodes.len() as u32;
+        self.model.nodes.extend_from_slice(&welded.nodes);
+        let tris: Vec<[u32; 3]> = welded
+            .corner_to_node
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]].map(|v| base + v))
+            .collect();
+        let tag = self.model.next_surface_tag();
+        let created: Vec<Tag> = self
+            .add_merged_surface(&path, tag, name.to_string(), tris)
+            .into_iter()
+            .collect();
+        if created.is_empty() {
+            return Err(Error::other(format!(
+                "{name}: no triangle is left once degenerate ones are removed: nothing to mesh"
+            )));
+        }
+        Ok(created)
+    }
+
     /// `CreateGeometry;`: the boundary loops become curves (if none exist
     /// yet) and every surface not in a compound becomes a compound of its own,
     /// remeshed in place.
