@@ -10,7 +10,7 @@ use indexmap::IndexMap;
 use crate::options::Options;
 
 pub type Tag = i32;
-pub type Point = [f64; 3];
+pub use crate::mesh::vec3::Point;
 
 /// A triangulated surface read from an input file (one STL solid).
 #[derive(Debug, Clone)]

@@ -91,7 +91,7 @@ pub fn read_mesh(path: &Path) -> Result<msh_read::ReadMesh> {
     match ext.as_str() {
         "stl" => {
             let (solids, _) = stl::read_stl(path)?;
-            let corners: Vec<crate::model::Point> = solids
+            let corners: Vec<crate::mesh::vec3::Point> = solids
                 .iter()
                 .flat_map(|s| s.triangles.iter().flatten().copied())
                 .collect();

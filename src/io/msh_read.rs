@@ -9,7 +9,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use crate::diag::{Error, Result};
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 pub struct ReadMesh {
     pub nodes: Vec<Point>,

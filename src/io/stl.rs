@@ -9,7 +9,7 @@
 use std::path::Path;
 
 use crate::diag::{Error, Result};
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 /// One `solid` of an STL file: a triangle soup.
 #[derive(Debug, Clone, Default)]

@@ -14,7 +14,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use crate::diag::{Error, Result};
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 /// VTK cell type numbers used here.
 pub mod cell {

@@ -20,8 +20,8 @@
 //! orientation of a cap closing a surface whose boundary runs i → i+1).
 
 use crate::mesh::planar::{triangulate, ChartPoints};
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{add, cross, dot, norm, scale, sub, unit};
-use crate::model::Point;
 
 /// A loop whose points lie this close to their plane (× the loop's
 /// diameter) is flattened onto it.

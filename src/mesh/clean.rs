@@ -13,7 +13,7 @@ use crate::mesh::vec3::{cross, dot, norm, sub};
 use std::collections::HashMap;
 
 use super::topology::{components, EdgeTopology};
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct CleanReport {

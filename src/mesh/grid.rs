@@ -5,8 +5,8 @@
 
 use rustc_hash::FxHashMap;
 
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{norm, sub};
-use crate::model::Point;
 
 /// The cell of point p.
 pub fn cell_key(p: Point, cell: f64) -> [i32; 3] {

@@ -13,8 +13,8 @@
 use rayon::prelude::*;
 
 use crate::mesh::grid::{bin_triangles, cell_key, cell_size, triangle_bounds};
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dot, norm, sub};
-use crate::model::Point;
 
 /// Whether segment pq passes through the inside of triangle abc (ends and
 /// the triangle's border excluded, with a relative tolerance).

@@ -8,8 +8,8 @@
 //! the nearest point, its distance, the primitive and, on a segment, where
 //! along it.
 
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{add, dot, norm, scale, sub};
-use crate::model::Point;
 
 /// Primitives per leaf of the tree.
 const LEAF: usize = 4;

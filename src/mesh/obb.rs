@@ -5,7 +5,7 @@
 
 use nalgebra::{Matrix3, Rotation3, SymmetricEigen, Vector3};
 
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Obb {

@@ -8,8 +8,8 @@
 //! ½ Σ (pᵢ − c) × (pᵢ₊₁ − c), exact for a planar loop and the least area
 //! any spanning surface has along its normal otherwise.
 
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{add, cross, dot, norm, scale, sub};
-use crate::model::Point;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Opening {

@@ -5,8 +5,8 @@
 //! γ (tetrahedra) = 6√6 V / (Σ face areas · ℓ_max) = 2√6 r_in / ℓ_max: 1 for the
 //! regular tetrahedron, 0 for a sliver, negative when inverted.
 
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dot, norm, sub};
-use crate::model::Point;
 
 /// κ of a triangle, computed from edge lengths and area: κ = 16 A² / (l₀ l₁ l₂ (l₀+l₁+l₂))·... (see below).
 pub fn kappa(a: Point, b: Point, c: Point) -> f64 {

@@ -8,7 +8,7 @@
 use crate::mesh::vec3::{cross, dot, sub};
 use std::collections::HashMap;
 
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 /// A plain indexed triangle mesh.
 #[derive(Debug, Clone, Default)]

@@ -5,7 +5,7 @@ use serde_json::{json, Value};
 
 use super::quality::{self, QualityStats};
 use super::topology::{self, EdgeTopology};
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 /// Lengths of the edges of a triangle mesh (each edge once).
 pub fn edge_lengths(nodes: &[Point], tris: &[[u32; 3]]) -> Vec<f64> {

@@ -1,6 +1,7 @@
 //! The few 3-vector operations the geometry code needs, on plain `[f64; 3]`.
 
-use crate::model::Point;
+/// A point (or vector) in 3-D.
+pub type Point = [f64; 3];
 
 #[inline]
 pub fn sub(a: Point, b: Point) -> Point {

@@ -4,7 +4,7 @@
 
 use rustc_hash::FxHashMap;
 
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 /// Result of welding: the unique nodes and, for every input corner, its node index.
 pub struct Welded {

@@ -18,7 +18,7 @@
 //! positively oriented tetrahedra filling the same region, and counts.
 
 use crate::mesh::quality::{gamma, tet_volume};
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 /// Rings larger than this are left alone (the DP is O(n³) and such edges are rare).
 const MAX_RING: usize = 10;

@@ -6,8 +6,8 @@
 //! boundary (the surface mesh) never moves.
 
 use crate::log;
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dot, norm, sub};
-use crate::model::Point;
 
 use super::flips::{improve_topology_near, node_balls, quality};
 use super::split::split_slivers;

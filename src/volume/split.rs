@@ -13,7 +13,7 @@
 
 use super::flips::{edge_ring, node_balls, quality, TET_EDGES};
 use super::optimize::ideal_apex;
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 const MIN_GAIN: f64 = 1e-6;
 /// Node moves tried for the new node.

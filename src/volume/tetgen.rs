@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use crate::diag::{Error, Result};
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 /// One TetGen run: the surface triangles (local node numbering) to fill.
 pub struct TetgenInput<'a> {
