@@ -225,14 +225,42 @@ fn run_script(a: &RunArgs) -> Result<()> {
     let started = std::time::Instant::now();
     let mut ev = Evaluator::new(&settings);
     // a bare STL or MSH file acts as `Merge "file";`
-    let is_mesh = file
+    let extension = file
         .extension()
         .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("stl") || e.eq_ignore_ascii_case("msh"));
+        .map(|e| e.to_ascii_lowercase())
+        .unwrap_or_default();
+    let is_mesh = extension == "stl" || extension == "msh";
+    // an MSH or VTK file with -0 is converted element for element: every
+    // element type, its entities and physical groups (Gmsh's `-0 -o out.vtk`)
+    let converts_as_is = a.dim == Some(0)
+        && (extension == "msh" || extension == "vtk" || io::msh_read::looks_like_msh(file));
     // outputs named on the command line are checked before any work
     let out = a.output.clone().unwrap_or_else(|| default_output(file));
     let mut inputs = vec![file.clone()];
     check_run_outputs(a, &out, &inputs)?;
+    if converts_as_is {
+        if a.report.is_some() {
+            log::warn("--report has no effect on a conversion (-0): nothing is meshed");
+        }
+        let read = io::read_mesh(file)?;
+        let mesh = crate::femesh::FeMesh::from_read(&read);
+        let format = match format {
+            Some(f) => f,
+            None => output_format(&out, 4.1)?,
+        };
+        crate::timing::time("write", || io::write_mesh(&mesh, &out, format))?;
+        log::info(&format!(
+            "Wrote '{}': {} nodes, {} triangles, {} tetrahedra, {} physical group(s), converted as they are ({:.2} s)",
+            out.display(),
+            mesh.used_node_count(),
+            mesh.count(crate::femesh::ElementType::Triangle3),
+            mesh.count(crate::femesh::ElementType::Tetrahedron4),
+            mesh.physicals.len(),
+            started.elapsed().as_secs_f64()
+        ));
+        return Ok(());
+    }
     with_threads(a.threads, || {
         if is_mesh {
             ev.merge_file(file)?;

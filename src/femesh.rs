@@ -96,6 +96,82 @@ pub struct FeMesh {
 }
 
 impl FeMesh {
+    /// A mesh file's elements as they are (a conversion): one block per
+    /// element type and entity, in the file's order of entities, with its
+    /// physical groups and names.
+    pub fn from_read(m: &crate::io::msh_read::ReadMesh) -> FeMesh {
+        let mut fe = FeMesh {
+            nodes: m.nodes.clone(),
+            physicals: m.physicals.clone(),
+            ..FeMesh::default()
+        };
+        let mut add = |etype: ElementType, rows: &mut dyn Iterator<Item = (&[u32], i32)>| {
+            let mut by_entity: indexmap::IndexMap<Tag, Vec<u32>> = Default::default();
+            for (nodes, e) in rows {
+                by_entity.entry(e).or_default().extend_from_slice(nodes);
+            }
+            for (tag, conn) in by_entity {
+                let dim = etype.dim();
+                if !fe.entities.iter().any(|x| x.dim == dim && x.tag == tag) {
+                    fe.entities.push(EntityInfo {
+                        dim,
+                        tag,
+                        boundary: Vec::new(),
+                    });
+                }
+                fe.blocks.push(ElementBlock {
+                    dim,
+                    tag,
+                    etype,
+                    conn,
+                });
+            }
+        };
+        let o = &m.other_entity;
+        let entity = |list: &[i32], i: usize| list.get(i).copied().unwrap_or(1);
+        add(
+            ElementType::Line2,
+            &mut m
+                .lines
+                .iter()
+                .enumerate()
+                .map(|(i, l)| (&l[..], entity(&o.lines, i))),
+        );
+        add(
+            ElementType::Triangle3,
+            &mut m
+                .triangles
+                .iter()
+                .enumerate()
+                .map(|(i, t)| (&t[..], entity(&m.triangle_entity, i))),
+        );
+        add(
+            ElementType::Quadrangle4,
+            &mut m
+                .quadrangles
+                .iter()
+                .enumerate()
+                .map(|(i, q)| (&q[..], entity(&o.quadrangles, i))),
+        );
+        add(
+            ElementType::Tetrahedron4,
+            &mut m
+                .tetrahedra
+                .iter()
+                .enumerate()
+                .map(|(i, t)| (&t[..], entity(&o.tetrahedra, i))),
+        );
+        add(
+            ElementType::Prism6,
+            &mut m
+                .prisms
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (&p[..], entity(&o.prisms, i))),
+        );
+        fe
+    }
+
     /// The blocks that a file should contain: all of them when there are no physical
     /// groups or `save_all` is set, otherwise only those of entities in a group (Gmsh's rule).
     pub fn saved_blocks(&self) -> Vec<&ElementBlock> {

@@ -1076,7 +1076,7 @@ fn curves_of_a_remeshed_compound_follow_its_new_boundary() {
 /// two-region example): one surface per entity with the file's tags and
 /// its shared nodes, so it can be remeshed surface by surface and filled
 /// again; tetrahedra in it are left out with a warning. A bare `.msh`
-/// argument is merged like a bare STL (a conversion). No output may
+/// argument with -0 is converted as it is. No output may
 /// replace a merged input, by `-o` or by `Save`; a file without triangles
 /// is refused.
 #[test]
@@ -1091,11 +1091,15 @@ fn msh_files_merge_as_surfaces_and_are_never_overwritten() {
         serde_json::from_str::<serde_json::Value>(&stdout(&o)).unwrap()
     };
     let triangles = stats("two.msh")["triangles"].clone();
-    // a bare .msh with -0: merged and written as it is (a conversion)
+    // a bare .msh with -0: written as it is (a conversion; an STL holds
+    // its triangles)
     let o = run_cli(&["two.msh", "-0", "-o", "two.stl"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("tetrahedra left out"), "{}", stderr(&o));
-    assert!(stderr(&o).contains("surface(s) 1, 2, 3"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("converted as they are"),
+        "{}",
+        stderr(&o)
+    );
     assert_eq!(stats("two.stl")["triangles"], triangles);
     // remeshed coarser, surface by surface, and filled again
     std::fs::write(
@@ -1244,4 +1248,51 @@ fn create_topology_and_stats_name_each_opening_by_place_and_size() {
     );
     assert!(stdout(&run_cli(&["stats", "tubes.stl"], dir.path()))
         .contains("opening 1         centre (0, 0"));
+}
+
+#[test]
+fn conversions_keep_tetrahedra_entities_and_physical_names() {
+    let dir = fixture_dir();
+    std::fs::write(
+        dir.path().join("v.geo"),
+        "Merge \"sphere.stl\";\nCompound Surface(100) = {1};\nSurface Loop(2) = {100};\nVolume(3) = {2};\nPhysical Surface(\"outer wall\") = {100};\nPhysical Volume(\"core\", 7) = {3};\n",
+    )
+    .unwrap();
+    let out = run_cli(&["v.geo", "-3", "-o", "v.msh"], dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let read = |name: &str| harmesh::io::read_mesh(&dir.path().join(name)).unwrap();
+    let original = read("v.msh");
+    assert!(original.tetrahedra.len() > 100);
+    // MSH 4.1 -> VTK -> MSH 2.2, each converted as it is
+    for (from, to, format) in [("v.msh", "v.vtk", "vtk"), ("v.vtk", "v22.msh", "msh22")] {
+        let out = run_cli(&[from, "-0", "-o", to, "-format", format], dir.path());
+        assert!(out.status.success(), "{}", stderr(&out));
+        assert!(stderr(&out).contains("2 physical group(s), converted as they are"));
+    }
+    for name in ["v.vtk", "v22.msh"] {
+        let m = read(name);
+        assert_eq!(m.tetrahedra.len(), original.tetrahedra.len(), "{name}");
+        assert_eq!(m.triangles.len(), original.triangles.len(), "{name}");
+        let mut groups: Vec<(u8, i32, Option<String>, Vec<i32>)> = m
+            .physicals
+            .iter()
+            .map(|g| (g.dim, g.tag, g.name.clone(), g.entities.clone()))
+            .collect();
+        groups.sort();
+        assert_eq!(
+            groups,
+            vec![
+                (2, 1, Some("outer wall".to_string()), vec![100]),
+                (3, 7, Some("core".to_string()), vec![3])
+            ],
+            "{name}"
+        );
+        assert!(m.other_entity.tetrahedra.iter().all(|&e| e == 3));
+    }
+    let stats = stdout(&run_cli(&["stats", "v.vtk", "--json"], dir.path()));
+    let json: serde_json::Value = serde_json::from_str(&stats).unwrap();
+    assert_eq!(
+        json["tetrahedra"].as_u64().unwrap() as usize,
+        original.tetrahedra.len()
+    );
 }

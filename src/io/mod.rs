@@ -74,9 +74,11 @@ pub fn write_mesh(mesh: &FeMesh, path: &Path, format: Format) -> Result<()> {
     }
 }
 
-/// Read a mesh file for statistics: STL (corners merged only where their
-/// coordinates are equal, as a plain STL reader does, so the numbers are those
-/// of the file itself) or ASCII MSH.
+/// Read a mesh file for statistics and conversion: STL (corners merged only
+/// where their coordinates are equal, as a plain STL reader does, so the
+/// numbers are those of the file itself), ASCII MSH, or legacy VTK (ASCII or
+/// binary; the `entity` and `physical` cell data harmesh and Gmsh write give
+/// the entities and groups).
 pub fn read_mesh(path: &Path) -> Result<msh_read::ReadMesh> {
     let ext = path
         .extension()
@@ -117,11 +119,92 @@ pub fn read_mesh(path: &Path) -> Result<msh_read::ReadMesh> {
                 quadrangles: Vec::new(),
                 prisms: Vec::new(),
                 triangle_entity,
+                other_entity: Default::default(),
+                physicals: Vec::new(),
                 near_duplicate_nodes: Some(near),
             })
         }
         "msh" => msh_read::read_msh(path),
+        "vtk" => Ok(from_vtk(&vtk_read::read_vtk(path)?)),
         _ => Err(Error::input(path, None, "unknown mesh format")
-            .with_hint("harmesh reads .stl and .msh files")),
+            .with_hint("harmesh reads .stl, .msh and legacy .vtk files")),
     }
+}
+
+/// The elements of a VTK file as a read mesh: entities from its `entity`
+/// (or `gmsh:geometrical`) cell data, groups from `physical` (or
+/// `gmsh:physical`), 1 and none without them.
+fn from_vtk(v: &vtk_read::VtkData) -> msh_read::ReadMesh {
+    use vtk_read::cell;
+    let data = |names: [&str; 2]| {
+        names
+            .iter()
+            .find_map(|n| v.cell_data.get(*n))
+            .filter(|(k, d)| *k == 1 && d.len() == v.cells.len())
+            .map(|(_, d)| d.clone())
+    };
+    let entity = data(["entity", "gmsh:geometrical"]);
+    let physical = data(["physical", "gmsh:physical"]);
+    let mut m = msh_read::ReadMesh {
+        nodes: v.points.clone(),
+        lines: Vec::new(),
+        triangles: Vec::new(),
+        tetrahedra: Vec::new(),
+        quadrangles: Vec::new(),
+        prisms: Vec::new(),
+        triangle_entity: Vec::new(),
+        other_entity: Default::default(),
+        physicals: Vec::new(),
+        near_duplicate_nodes: None,
+    };
+    let names = v.physical_names();
+    let mut groups: std::collections::BTreeMap<(u8, i32), Vec<i32>> = Default::default();
+    for (i, (t, c)) in v.cells.iter().enumerate() {
+        let e = entity.as_ref().map_or(1, |d| d[i] as i32);
+        let dim = match (*t, c.len()) {
+            (cell::LINE, 2) => {
+                m.lines.push([c[0], c[1]]);
+                m.other_entity.lines.push(e);
+                1
+            }
+            (cell::TRIANGLE, 3) | (cell::POLYGON, 3) => {
+                m.triangles.push([c[0], c[1], c[2]]);
+                m.triangle_entity.push(e);
+                2
+            }
+            (cell::QUAD, 4) => {
+                m.quadrangles.push([c[0], c[1], c[2], c[3]]);
+                m.other_entity.quadrangles.push(e);
+                2
+            }
+            (cell::TETRA, 4) => {
+                m.tetrahedra.push([c[0], c[1], c[2], c[3]]);
+                m.other_entity.tetrahedra.push(e);
+                3
+            }
+            // a VTK wedge turns its first triangle the other way from Gmsh's prism
+            (cell::WEDGE, 6) => {
+                m.prisms.push([c[0], c[2], c[1], c[3], c[5], c[4]]);
+                m.other_entity.prisms.push(e);
+                3
+            }
+            _ => continue,
+        };
+        if let Some(p) = physical.as_ref().map(|d| d[i] as i32).filter(|p| *p != 0) {
+            let list = groups.entry((dim, p)).or_default();
+            if !list.contains(&e) {
+                list.push(e);
+            }
+        }
+    }
+    m.physicals = groups
+        .into_iter()
+        .map(|((dim, tag), entities)| crate::model::PhysicalGroup {
+            dim,
+            tag,
+            name: names.get(&(dim, tag)).cloned(),
+            entities,
+        })
+        .collect();
+    m
 }

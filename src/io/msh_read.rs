@@ -23,6 +23,10 @@ pub struct ReadMesh {
     pub prisms: Vec<[u32; 6]>,
     /// Elementary entity tag of each triangle (STL: the solid's number, from 1).
     pub triangle_entity: Vec<i32>,
+    /// Elementary entity tag of each line, quadrangle, tetrahedron and prism.
+    pub other_entity: OtherEntities,
+    /// Physical groups: dimension, tag, name (`$PhysicalNames`), entities.
+    pub physicals: Vec<crate::model::PhysicalGroup>,
     /// For STL input: distinct nodes closer than Merge's weld tolerance.
     pub near_duplicate_nodes: Option<usize>,
 }
@@ -136,6 +140,15 @@ fn finite_point(lines: &Lines<'_>, c: &[f64]) -> Result2<Point> {
     Ok(p)
 }
 
+/// The elementary entity of each element of the other types, in order.
+#[derive(Debug, Default, Clone)]
+pub struct OtherEntities {
+    pub lines: Vec<i32>,
+    pub quadrangles: Vec<i32>,
+    pub tetrahedra: Vec<i32>,
+    pub prisms: Vec<i32>,
+}
+
 /// Raw elements with the line they were on, before node tags are resolved.
 #[derive(Default)]
 struct Raw {
@@ -145,6 +158,19 @@ struct Raw {
     quadrangles: Vec<([u64; 4], usize)>,
     prisms: Vec<([u64; 6], usize)>,
     triangle_entity: Vec<i32>,
+    other: OtherEntities,
+    /// (dimension, physical tag, entity) of MSH 2.2 element tags.
+    physical_of: std::collections::BTreeSet<(u8, i32, i32)>,
+}
+
+/// The dimension of an MSH element type harmesh reads.
+fn element_dim(etype: i64) -> Option<u8> {
+    match etype {
+        1 => Some(1),
+        2 | 3 => Some(2),
+        4 | 6 => Some(3),
+        _ => None,
+    }
 }
 
 impl Raw {
@@ -164,22 +190,32 @@ impl Raw {
             ));
         }
         match etype {
-            1 => self.lines.push(([nodes[0], nodes[1]], lines.line)),
+            1 => {
+                self.lines.push(([nodes[0], nodes[1]], lines.line));
+                self.other.lines.push(entity);
+            }
             2 => {
                 self.triangles
                     .push(([nodes[0], nodes[1], nodes[2]], lines.line));
                 self.triangle_entity.push(entity);
             }
-            3 => self
-                .quadrangles
-                .push(([nodes[0], nodes[1], nodes[2], nodes[3]], lines.line)),
-            6 => self.prisms.push((
-                [nodes[0], nodes[1], nodes[2], nodes[3], nodes[4], nodes[5]],
-                lines.line,
-            )),
-            _ => self
-                .tetrahedra
-                .push(([nodes[0], nodes[1], nodes[2], nodes[3]], lines.line)),
+            3 => {
+                self.quadrangles
+                    .push(([nodes[0], nodes[1], nodes[2], nodes[3]], lines.line));
+                self.other.quadrangles.push(entity);
+            }
+            6 => {
+                self.prisms.push((
+                    [nodes[0], nodes[1], nodes[2], nodes[3], nodes[4], nodes[5]],
+                    lines.line,
+                ));
+                self.other.prisms.push(entity);
+            }
+            _ => {
+                self.tetrahedra
+                    .push(([nodes[0], nodes[1], nodes[2], nodes[3]], lines.line));
+                self.other.tetrahedra.push(entity);
+            }
         }
         Ok(())
     }
@@ -191,8 +227,46 @@ pub fn parse_msh(text: &str) -> Result2<ReadMesh> {
     let mut node_index: HashMap<u64, u32> = HashMap::new();
     let mut nodes = Vec::new();
     let mut raw = Raw::default();
+    let mut names: HashMap<(u8, i32), String> = HashMap::new();
+    // MSH 4: the physical tags of each (dimension, entity) from $Entities
+    let mut entity_physicals: Vec<(u8, i32, i32)> = Vec::new();
     while let Some(l) = ls.next_line() {
         match l {
+            "$PhysicalNames" => {
+                let n = ls.nums::<u64>(1, "the number of physical names")?[0];
+                for _ in 0..ls.count(n, 1, "physical names")? {
+                    let line = ls.next()?;
+                    let mut p = line.splitn(3, char::is_whitespace);
+                    let dim = p.next().and_then(|x| x.parse::<u8>().ok());
+                    let tag = p.next().and_then(|x| x.parse::<i32>().ok());
+                    let name = p.next().map(|x| x.trim().trim_matches('"').to_string());
+                    match (dim, tag, name) {
+                        (Some(d), Some(t), Some(n)) if d <= 3 => {
+                            names.insert((d, t), n);
+                        }
+                        _ => return ls.err("a physical name line is not: dim tag \"name\""),
+                    }
+                }
+            }
+            "$Entities" if version >= 4.0 => {
+                let h: Vec<u64> =
+                    ls.nums(4, "the $Entities header (points curves surfaces volumes)")?;
+                for dim in 0..4u8 {
+                    for _ in 0..ls.count(h[dim as usize], 1, "entities")? {
+                        let e: Vec<f64> =
+                            ls.nums(if dim == 0 { 5 } else { 8 }, "an entity line")?;
+                        let at = if dim == 0 { 4 } else { 7 };
+                        let n = e[at].max(0.0) as usize;
+                        if e.len() < at + 1 + n {
+                            return ls.err("an entity line with fewer physical tags than it says");
+                        }
+                        let tag = entity_tag(&ls, e[0] as i64)?;
+                        for &p in &e[at + 1..at + 1 + n] {
+                            entity_physicals.push((dim, p as i32, tag));
+                        }
+                    }
+                }
+            }
             "$MeshFormat" => {
                 let v = ls.next()?;
                 let mut p = v.split_whitespace();
@@ -277,6 +351,12 @@ pub fn parse_msh(text: &str) -> Result2<ReadMesh> {
                     } else {
                         0
                     };
+                    if let (Some(dim), true) = (element_dim(e[1]), ntags >= 2) {
+                        if e[3] != 0 {
+                            raw.physical_of
+                                .insert((dim, entity_tag(&ls, e[3])?, entity));
+                        }
+                    }
                     let nodes: Vec<u64> = e[3 + ntags..].iter().map(|&v| v.max(0) as u64).collect();
                     raw.push(&ls, e[1], &nodes, entity)?;
                 }
@@ -334,6 +414,22 @@ pub fn parse_msh(text: &str) -> Result2<ReadMesh> {
         .into_iter()
         .map(|p| [p[0], p[1], p[2], p[3], p[4], p[5]])
         .collect();
+    let mut groups: std::collections::BTreeMap<(u8, i32), Vec<i32>> = Default::default();
+    for (dim, physical, entity) in raw.physical_of.iter().copied().chain(entity_physicals) {
+        let list = groups.entry((dim, physical)).or_default();
+        if !list.contains(&entity) {
+            list.push(entity);
+        }
+    }
+    let physicals = groups
+        .into_iter()
+        .map(|((dim, tag), entities)| crate::model::PhysicalGroup {
+            dim,
+            tag,
+            name: names.get(&(dim, tag)).cloned(),
+            entities,
+        })
+        .collect();
     Ok(ReadMesh {
         nodes,
         lines: segments,
@@ -342,6 +438,8 @@ pub fn parse_msh(text: &str) -> Result2<ReadMesh> {
         quadrangles,
         prisms,
         triangle_entity: raw.triangle_entity,
+        other_entity: raw.other,
+        physicals,
         near_duplicate_nodes: None,
     })
 }
@@ -351,6 +449,33 @@ mod tests {
     use super::*;
 
     const TRIANGLE41: &str = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 3 1 3\n2 1 0 3\n1\n2\n3\n0 0 0\n1 0 0\n0 1 0\n$EndNodes\n$Elements\n1 1 1 1\n2 1 2 1\n1 1 2 3\n$EndElements\n";
+
+    #[test]
+    fn physical_groups_and_names_are_read_in_both_versions() {
+        let v22 = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n1\n2 5 \"inner wall\"\n$EndPhysicalNames\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n$EndNodes\n$Elements\n2\n1 2 2 5 9 1 2 3\n2 4 2 0 4 1 2 3 4\n$EndElements\n";
+        let m = parse_msh(v22).unwrap();
+        assert_eq!(m.physicals.len(), 1);
+        let g = &m.physicals[0];
+        assert_eq!(
+            (g.dim, g.tag, g.name.as_deref(), g.entities.as_slice()),
+            (2, 5, Some("inner wall"), &[9][..])
+        );
+        assert_eq!(
+            (
+                m.triangle_entity.as_slice(),
+                m.other_entity.tetrahedra.as_slice()
+            ),
+            (&[9][..], &[4][..])
+        );
+        let v41 = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$PhysicalNames\n1\n3 7 \"core\"\n$EndPhysicalNames\n$Entities\n0 0 1 1\n9 0 0 0 1 1 0 0 0\n4 0 0 0 1 1 1 1 7 1 9\n$EndEntities\n$Nodes\n1 4 1 4\n3 4 0 4\n1\n2\n3\n4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n$EndNodes\n$Elements\n1 1 1 1\n3 4 4 1\n1 1 2 3 4\n$EndElements\n";
+        let m = parse_msh(v41).unwrap();
+        assert_eq!(m.physicals.len(), 1);
+        let g = &m.physicals[0];
+        assert_eq!(
+            (g.dim, g.tag, g.name.as_deref(), g.entities.as_slice()),
+            (3, 7, Some("core"), &[4][..])
+        );
+    }
 
     #[test]
     fn a_triangle_in_msh41_is_read() {

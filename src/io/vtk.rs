@@ -1,5 +1,7 @@
 //! Legacy ASCII VTK writer (unstructured grid) with the elementary entity tag
-//! and the physical tag of each cell as cell data.
+//! and the physical tag of each cell as cell data, and the physical names as
+//! a field-data table (an array per group, named after it, holding its tag
+//! and dimension, as meshio writes `field_data`).
 
 use std::io::{self, Write};
 
@@ -21,6 +23,19 @@ pub fn write_vtk(w: &mut dyn Write, mesh: &FeMesh) -> io::Result<()> {
         w,
         "# vtk DataFile Version 3.0\nwritten by harmesh\nASCII\nDATASET UNSTRUCTURED_GRID"
     )?;
+    // the physical names, as a name table: one (tag, dim) array per group
+    let named: Vec<_> = mesh
+        .physicals
+        .iter()
+        .filter(|g| g.name.as_deref().is_some_and(|n| !n.is_empty()))
+        .collect();
+    if !named.is_empty() {
+        writeln!(w, "FIELD FieldData {}", named.len())?;
+        for g in named {
+            let name = g.name.as_deref().unwrap_or_default().replace(' ', "%20");
+            writeln!(w, "{name} 2 1 int\n{} {}", g.tag, g.dim)?;
+        }
+    }
     writeln!(w, "POINTS {} double", used.len())?;
     for &n in &used {
         let p = mesh.nodes[n as usize];

@@ -38,9 +38,23 @@ pub struct VtkData {
     pub point_data: HashMap<String, (usize, Vec<f64>)>,
     /// Cell arrays by name: (components, values).
     pub cell_data: HashMap<String, (usize, Vec<f64>)>,
+    /// Arrays of the dataset itself (a FIELD before the point and cell
+    /// data), by name: (components, values).
+    pub field_data: HashMap<String, (usize, Vec<f64>)>,
 }
 
 impl VtkData {
+    /// Physical names from the dataset's field data, as harmesh and meshio
+    /// write them: an array named after the group holding (tag, dim), with
+    /// `%20` for a space.
+    pub fn physical_names(&self) -> HashMap<(u8, i32), String> {
+        self.field_data
+            .iter()
+            .filter(|(_, (k, v))| *k == 2 && v.len() == 2 && (0.0..=3.0).contains(&v[1]))
+            .map(|(name, (_, v))| ((v[1] as u8, v[0] as i32), name.replace("%20", " ")))
+            .collect()
+    }
+
     /// The cells of one type, as index lists.
     pub fn cells_of(&self, t: u8) -> impl Iterator<Item = &[u32]> {
         self.cells
@@ -352,9 +366,6 @@ pub fn parse_vtk(bytes: &[u8]) -> R<VtkData> {
             "FIELD" => {
                 let _field_name = words.next();
                 let arrays = count(&c, words.next(), "arrays")?;
-                let Some((on_points, _)) = attach else {
-                    return c.err("FIELD before POINT_DATA or CELL_DATA");
-                };
                 for _ in 0..arrays {
                     let Some(head) = c.line() else {
                         return c.err("the file ends inside a FIELD");
@@ -370,10 +381,10 @@ pub fn parse_vtk(bytes: &[u8]) -> R<VtkData> {
                     let tuples: usize = w[2].parse().or_else(|_| c.err("bad tuple count"))?;
                     let v = c.numbers(comps.saturating_mul(tuples), w[3])?;
                     c.end_of_data();
-                    let target = if on_points {
-                        &mut data.point_data
-                    } else {
-                        &mut data.cell_data
+                    let target = match attach {
+                        Some((true, _)) => &mut data.point_data,
+                        Some((false, _)) => &mut data.cell_data,
+                        None => &mut data.field_data,
                     };
                     target.insert(w[0].to_string(), (comps, v));
                 }
