@@ -130,7 +130,10 @@ pub fn run(a: &StatsArgs) -> Result<()> {
         let series = |pick: fn(&MeshStats) -> &Option<crate::mesh::quality::QualityStats>| -> Vec<histogram::Series<'_>> {
             all.iter()
                 .zip(&labels)
-                .filter_map(|((_, _, s), l)| pick(s).as_ref().map(|q| histogram::Series { label: l, stats: q }))
+                .enumerate()
+                .filter_map(|(i, ((_, _, s), l))| {
+                    pick(s).as_ref().map(|q| histogram::Series { label: l, stats: q, colour: i })
+                })
                 .collect()
         };
         let kappa = series(|s| &s.kappa);

@@ -119,9 +119,14 @@ pub struct QualityStats {
     pub p5: f64,
     pub mean: f64,
     pub max: f64,
-    /// 10 bins over [0, 1]; values below 0 go to the first, above 1 to the last.
-    pub histogram: [usize; 10],
+    /// `HISTOGRAM_BINS` bins over [0, 1]; values below 0 go to the first,
+    /// above 1 to the last.
+    pub histogram: Vec<usize>,
 }
+
+/// Bins of a quality histogram: 0.025 wide, so that the good range
+/// (0.9 to 1) shows its shape in four bars.
+pub const HISTOGRAM_BINS: usize = 40;
 
 impl QualityStats {
     pub fn of(values: &[f64]) -> Option<Self> {
@@ -140,9 +145,10 @@ impl QualityStats {
                 v[i]
             }
         };
-        let mut histogram = [0usize; 10];
+        let mut histogram = vec![0usize; HISTOGRAM_BINS];
+        let bins = HISTOGRAM_BINS as f64;
         for &x in &v {
-            let b = ((x * 10.0).floor() as i64).clamp(0, 9) as usize;
+            let b = ((x * bins).floor() as i64).clamp(0, HISTOGRAM_BINS as i64 - 1) as usize;
             histogram[b] += 1;
         }
         Some(QualityStats {
@@ -221,6 +227,8 @@ mod tests {
         assert!((s.p5 - 0.05).abs() < 1e-12);
         assert!((s.mean - 0.5).abs() < 1e-12);
         assert_eq!(s.histogram.iter().sum::<usize>(), 101);
-        assert_eq!(s.histogram[9], 11); // 0.90..=1.00
+        assert_eq!(s.histogram.len(), 40);
+        assert_eq!(s.histogram[39], 3); // 0.975..=1.00: 0.98, 0.99, 1.00
+        assert_eq!(s.histogram[0], 3); // 0.00, 0.01, 0.02
     }
 }

@@ -1,6 +1,7 @@
 //! Quality histograms as a PNG (like Fig. 5 of the paper): one panel per
-//! measure (κ of triangles, γ of tetrahedra), one bar colour per file, bars in
-//! percent of elements so meshes of different sizes compare.
+//! measure (κ of triangles, γ of tetrahedra), 40 bins, one bar colour per
+//! file (the same file the same colour in every panel), bars in percent of
+//! elements so meshes of different sizes compare.
 
 use super::canvas::{palette, Canvas, BLACK, GREY, LIGHT_GREY, WHITE};
 use crate::mesh::quality::QualityStats;
@@ -9,6 +10,8 @@ use crate::mesh::quality::QualityStats;
 pub struct Series<'a> {
     pub label: &'a str,
     pub stats: &'a QualityStats,
+    /// The file's colour (`palette` index), the same in every panel.
+    pub colour: usize,
 }
 
 /// A panel per (title, series list); panels without series are skipped.
@@ -63,10 +66,11 @@ fn draw_panel(c: &mut Canvas, top: i64, w: i64, h: i64, title: &str, series: &[S
         v += step;
     }
     // bars
-    let bin_w = (right - left) as f64 / 10.0;
+    let bins = series.first().map_or(1, |s| s.stats.histogram.len().max(1));
+    let bin_w = (right - left) as f64 / bins as f64;
     let n = series.len().max(1) as f64;
     for (si, s) in series.iter().enumerate() {
-        let colour = palette(si);
+        let colour = palette(s.colour);
         for (b, &count) in s.stats.histogram.iter().enumerate() {
             let pct = 100.0 * count as f64 / s.stats.count.max(1) as f64;
             let x0 = left as f64 + bin_w * (b as f64 + 0.08 + 0.84 * si as f64 / n);
@@ -83,8 +87,9 @@ fn draw_panel(c: &mut Canvas, top: i64, w: i64, h: i64, title: &str, series: &[S
     // axes and x labels
     c.line(left, plot_bottom, right, plot_bottom, BLACK);
     c.line(left, plot_top, left, plot_bottom, BLACK);
+    let tick_w = (right - left) as f64 / 10.0;
     for t in 0..=10 {
-        let x = left + (bin_w * t as f64).round() as i64;
+        let x = left + (tick_w * t as f64).round() as i64;
         c.line(x, plot_bottom, x, plot_bottom + 5, BLACK);
         let label = format!("{:.1}", t as f64 / 10.0);
         c.text(
@@ -98,7 +103,7 @@ fn draw_panel(c: &mut Canvas, top: i64, w: i64, h: i64, title: &str, series: &[S
     // legend: colour, label, min and mean
     for (si, s) in series.iter().enumerate() {
         let y = plot_bottom + 34 + 16 * si as i64;
-        c.fill_rect(left, y, left + 12, y + 12, palette(si));
+        c.fill_rect(left, y, left + 12, y + 12, palette(s.colour));
         let text = format!(
             "{}  N={}  MIN {:.3}  P1 {:.3}  MEAN {:.3}",
             s.label, s.stats.count, s.stats.min, s.stats.p1, s.stats.mean
@@ -120,14 +125,52 @@ mod tests {
             vec![Series {
                 label: "a.msh",
                 stats: &stats,
+                colour: 0,
             }],
         )]);
-        // all elements in the last bin: its bar reaches the top of the plot
-        let x = 80 + (88.0 * 9.5) as usize;
+        // all elements in the bins from 0.95: their bars reach up the plot
+        let x = 80 + (850.0 * 0.97) as usize;
         let mid_y = 200;
         assert_eq!(c.get(x, mid_y), palette(0));
         // the first bin is empty
         let x0 = 80 + 40;
         assert_ne!(c.get(x0, mid_y), palette(0));
+        // nor does the bin below 0.95
+        let x1 = 80 + (850.0 * 0.93) as usize;
+        assert_ne!(c.get(x1, mid_y), palette(0));
+    }
+
+    #[test]
+    fn a_file_keeps_its_colour_in_every_panel() {
+        let values: Vec<f64> = vec![0.5; 50];
+        let stats = QualityStats::of(&values).unwrap();
+        // the second file alone in the second panel: its colour, not the first's
+        let c = render(&[
+            (
+                "KAPPA",
+                vec![
+                    Series {
+                        label: "a",
+                        stats: &stats,
+                        colour: 0,
+                    },
+                    Series {
+                        label: "b",
+                        stats: &stats,
+                        colour: 1,
+                    },
+                ],
+            ),
+            (
+                "GAMMA",
+                vec![Series {
+                    label: "b",
+                    stats: &stats,
+                    colour: 1,
+                }],
+            ),
+        ]);
+        let x = 80 + (850.0 * 0.5125) as usize;
+        assert_eq!(c.get(x, 430 + 250), palette(1));
     }
 }
