@@ -170,12 +170,7 @@ fn atlas(a: &AtlasArgs) -> Result<()> {
             &tris,
             &entity,
             view::Colouring::Entity,
-            &[
-                view::Camera::Iso,
-                view::Camera::Front,
-                view::Camera::Right,
-                view::Camera::Top,
-            ],
+            &view::principal_views(&mesh.nodes),
             (1200, 900),
         )
         .save_png(png)?;

@@ -203,12 +203,7 @@ pub fn run_view(a: &ViewArgs) -> Result<()> {
         return Err(Error::input(&a.file, None, "no triangles to draw"));
     }
     let cameras: Vec<view::Camera> = match a.view.as_str() {
-        "all" => vec![
-            view::Camera::Iso,
-            view::Camera::Front,
-            view::Camera::Right,
-            view::Camera::Top,
-        ],
+        "all" => view::principal_views(&m.nodes),
         v => vec![view::Camera::from_name(v).ok_or_else(|| {
             Error::other(format!("unknown view '{v}'"))
                 .with_hint("views: iso, front, back, left, right, top, bottom, all")

@@ -1,14 +1,22 @@
 //! A small software renderer: orthographic camera fitted to the bounding box,
 //! z-buffer, flat two-sided shading, triangle edges where they are large enough
-//! to see, colour by element quality (κ, red = bad) or by entity.
+//! to see, colour by element quality (κ, red = bad, the worst 1 % ringed) or
+//! by entity. `principal_views` looks along the shape's principal axes, so
+//! each view shows a different side of it, framed to fill the picture.
 
 use super::canvas::{lerp, quality_colour, Canvas, Rgb, BLACK, WHITE};
 use crate::mesh::quality::kappa;
 use crate::mesh::vec3::{cross, dot, sub};
 use crate::model::Point;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Camera {
+    /// Looking from `eye` (a direction from the object), `up` up the screen.
+    Along {
+        eye: Point,
+        up: Point,
+        name: &'static str,
+    },
     Iso,
     Front,
     Back,
@@ -34,6 +42,7 @@ impl Camera {
     /// Direction from the object towards the eye, and the screen's up direction.
     fn frame(self) -> (Point, Point) {
         match self {
+            Camera::Along { eye, up, .. } => (eye, up),
             Camera::Iso => ([1.0, -1.2, 0.9], [0.0, 0.0, 1.0]),
             Camera::Front => ([0.0, -1.0, 0.0], [0.0, 0.0, 1.0]),
             Camera::Back => ([0.0, 1.0, 0.0], [0.0, 0.0, 1.0]),
@@ -45,6 +54,7 @@ impl Camera {
     }
     pub fn name(self) -> &'static str {
         match self {
+            Camera::Along { name, .. } => name,
             Camera::Iso => "ISO",
             Camera::Front => "FRONT",
             Camera::Back => "BACK",
@@ -63,6 +73,65 @@ pub enum Colouring {
     /// One colour per elementary entity (charts of `harmesh atlas` are entities).
     Entity,
 }
+
+/// Four views from the principal axes of the points (largest extent first):
+/// across the two largest extents (the broadest side), then along the
+/// middle one, along the largest one, and from between all three.
+pub fn principal_views(points: &[Point]) -> Vec<Camera> {
+    let Some(b) = crate::mesh::obb::obb(points) else {
+        return vec![Camera::Iso];
+    };
+    let [a1, a2, a3] = b.axes;
+    let iso = [0, 1, 2].map(|k| a1[k] + 0.8 * a2[k] + 0.6 * a3[k]);
+    vec![
+        Camera::Along {
+            eye: a3,
+            up: a2,
+            name: "BROADEST SIDE",
+        },
+        Camera::Along {
+            eye: a2,
+            up: a3,
+            name: "EDGE ON",
+        },
+        Camera::Along {
+            eye: a1,
+            up: a3,
+            name: "END ON",
+        },
+        Camera::Along {
+            eye: iso,
+            up: a3,
+            name: "OBLIQUE",
+        },
+    ]
+}
+
+/// The worst `fraction` of the triangles by κ (at least one), as marks.
+pub fn worst_by_kappa(nodes: &[Point], tris: &[[u32; 3]], fraction: f64) -> (Vec<bool>, f64) {
+    let k: Vec<f64> = tris
+        .iter()
+        .map(|t| {
+            kappa(
+                nodes[t[0] as usize],
+                nodes[t[1] as usize],
+                nodes[t[2] as usize],
+            )
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..k.len()).collect();
+    order.sort_by(|&a, &b| k[a].total_cmp(&k[b]));
+    let n = ((fraction * k.len() as f64).ceil() as usize).clamp(1, k.len().max(1));
+    let mut marks = vec![false; k.len()];
+    for &i in order.iter().take(n) {
+        marks[i] = true;
+    }
+    let below = order.get(n.saturating_sub(1)).map_or(0.0, |&i| k[i]);
+    (marks, below)
+}
+
+/// The colour of the rings around the worst triangles.
+pub const MARK: Rgb = [200, 30, 200];
 
 fn unit(a: Point) -> Point {
     let l = dot(a, a).sqrt();
@@ -106,6 +175,7 @@ pub fn draw(
     nodes: &[Point],
     tris: &[[u32; 3]],
     colours: &[Rgb],
+    marks: &[bool],
     camera: Camera,
 ) {
     let (x0, y0, w, h) = rect;
@@ -223,6 +293,33 @@ pub fn draw(
             }
         }
     }
+    // a ring around each marked triangle whose centre is in sight
+    for (t, _) in tris.iter().zip(marks).filter(|(_, m)| **m) {
+        let s = t.map(|i| screen(nodes[i as usize]));
+        let (cx, cy, d) = (
+            (s[0].0 + s[1].0 + s[2].0) / 3.0,
+            (s[0].1 + s[1].1 + s[2].1) / 3.0,
+            (s[0].2 + s[1].2 + s[2].2) / 3.0,
+        );
+        let (px, py) = (cx.floor() as i64, cy.floor() as i64);
+        if px < x0 as i64 || py < y0 as i64 || px >= (x0 + w) as i64 || py >= (y0 + h) as i64 {
+            continue;
+        }
+        let k = (py as usize - y0) * w + (px as usize - x0);
+        let span = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        if depth[k] > d + 1e-3 * span {
+            continue;
+        }
+        for a in 0..48 {
+            let phi = a as f64 / 48.0 * std::f64::consts::TAU;
+            for r in [6.0, 7.0] {
+                let (x, y) = (cx + r * phi.cos(), cy + r * phi.sin());
+                if x >= x0 as f64 && y >= y0 as f64 && x < (x0 + w) as f64 && y < (y0 + h) as f64 {
+                    canvas.set(x as i64, y as i64, MARK);
+                }
+            }
+        }
+    }
 }
 
 /// A picture with a title, one or four views, and a κ colour bar when colouring by quality.
@@ -238,8 +335,12 @@ pub fn picture(
     let (w, h) = size;
     let mut c = Canvas::new(w, h, WHITE);
     let colours = triangle_colours(nodes, tris, entity, how);
+    let (marks, worst_below) = match how {
+        Colouring::Quality => worst_by_kappa(nodes, tris, 0.01),
+        Colouring::Entity => (vec![false; tris.len()], 0.0),
+    };
     let header = 40;
-    let footer = if how == Colouring::Quality { 50 } else { 10 };
+    let footer = if how == Colouring::Quality { 70 } else { 10 };
     let (cols, rows) = if cameras.len() > 1 {
         (2, cameras.len().div_ceil(2))
     } else {
@@ -248,22 +349,59 @@ pub fn picture(
     let (cw, ch) = (w / cols, (h - header - footer) / rows);
     for (i, cam) in cameras.iter().enumerate() {
         let (cx, cy) = ((i % cols) * cw, header + (i / cols) * ch);
-        draw(&mut c, (cx, cy, cw, ch), nodes, tris, &colours, *cam);
+        draw(
+            &mut c,
+            (cx, cy, cw, ch),
+            nodes,
+            tris,
+            &colours,
+            &marks,
+            *cam,
+        );
         if cameras.len() > 1 {
             c.text(cx as i64 + 8, cy as i64 + 4, cam.name(), 2, [90, 90, 90]);
         }
     }
     c.text(12, 12, title, 2, BLACK);
     if how == Colouring::Quality {
-        // colour bar from 0 to 1
-        let (bx, by, bw) = (w as i64 / 2 - 200, h as i64 - 40, 400);
+        // colour bar from 0 to 1, ticks every 0.1, the 0.7 target marked
+        let (bx, by, bw) = (w as i64 / 2 - 200, h as i64 - 62, 400);
         for i in 0..bw {
             let col = quality_colour(i as f64 / (bw - 1) as f64);
             c.line(bx + i, by, bx + i, by + 14, col);
         }
-        c.text(bx - 40, by + 1, "0.0", 2, BLACK);
-        c.text(bx + bw + 8, by + 1, "1.0", 2, BLACK);
-        c.text(bx + bw / 2 - 90, by + 18, "TRIANGLE KAPPA", 2, BLACK);
+        for t in 0..=10 {
+            let x = bx + (bw - 1) * t / 10;
+            c.line(x, by + 14, x, by + 18, BLACK);
+            if t % 2 == 0 {
+                let label = format!("{:.1}", t as f64 / 10.0);
+                c.text(
+                    x - Canvas::text_width(&label, 2) / 2,
+                    by + 20,
+                    &label,
+                    2,
+                    BLACK,
+                );
+            }
+        }
+        let target = bx + (bw - 1) * 7 / 10;
+        c.line(target, by - 4, target, by + 14, BLACK);
+        let label = "TRIANGLE KAPPA";
+        c.text(
+            bx - 12 - Canvas::text_width(label, 2),
+            by + 1,
+            label,
+            2,
+            BLACK,
+        );
+        let note = format!("RINGS: THE WORST 1% (KAPPA <= {worst_below:.3})");
+        c.text(
+            w as i64 / 2 - Canvas::text_width(&note, 2) / 2,
+            by + 38,
+            &note,
+            2,
+            MARK,
+        );
     }
     c
 }
@@ -290,6 +428,50 @@ mod tests {
         assert_ne!(mid, WHITE);
         assert_eq!(c.get(2, 198), WHITE);
         assert_eq!(c.get(198, 60), WHITE);
+    }
+
+    #[test]
+    fn the_worst_percent_is_ringed_and_the_views_are_the_principal_axes() {
+        // a flat box 4 x 2 x 1: the broadest side looks along z
+        let mut s = shapes::icosphere(1.0, 3);
+        s.nodes
+            .iter_mut()
+            .for_each(|p| *p = [4.0 * p[0], 2.0 * p[1], p[2]]);
+        let views = principal_views(&s.nodes);
+        let Camera::Along { eye, .. } = views[0] else {
+            panic!("principal views")
+        };
+        assert!(eye[2].abs() > 0.99, "{eye:?}");
+        let Camera::Along { eye, .. } = views[2] else {
+            panic!("principal views")
+        };
+        assert!(eye[0].abs() > 0.99, "{eye:?}");
+        // one sliver among good triangles: it alone is marked, and ringed
+        let nodes = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.5, 0.866, 0.0],
+            [2.0, 0.0, 0.0],
+            [1.5, 0.02, 0.0],
+        ];
+        let tris = [[0, 1, 2], [1, 3, 4]];
+        let (marks, below) = worst_by_kappa(&nodes, &tris, 0.01);
+        assert_eq!(marks, vec![false, true]);
+        assert!(below < 0.1);
+        let c = picture(
+            "T",
+            &nodes,
+            &tris,
+            &[1, 1],
+            Colouring::Quality,
+            &[Camera::Top],
+            (400, 400),
+        );
+        let rings = (0..400)
+            .flat_map(|y| (0..400).map(move |x| (x, y)))
+            .filter(|&(x, y)| c.get(x, y) == MARK && y < 300)
+            .count();
+        assert!(rings > 20, "{rings} ring pixels");
     }
 
     #[test]
