@@ -45,6 +45,63 @@ pub struct ViewArgs {
     /// Picture size in pixels, WIDTHxHEIGHT
     #[arg(long, default_value = "1200x900")]
     pub size: String,
+    /// Show the tetrahedra cut by a plane, coloured by gamma: x, y or z (through the
+    /// middle), x=VALUE, or NX,NY,NZ[,OFFSET] (the kept side is n . p <= offset)
+    #[arg(long, value_name = "PLANE")]
+    pub cut: Option<String>,
+}
+
+/// A cut plane (normal, offset) from `--cut`, the offset through the
+/// middle of the points when none is given.
+fn cut_plane(text: &str, nodes: &[crate::mesh::vec3::Point]) -> Result<([f64; 3], f64)> {
+    let bad = || {
+        Error::other(format!(
+            "--cut {text}: expected x, y, z, x=VALUE or NX,NY,NZ[,OFFSET]"
+        ))
+    };
+    let (normal, offset): ([f64; 3], Option<f64>) = match text.split_once('=') {
+        Some((axis, v)) => {
+            let n = match axis.trim() {
+                "x" => [1.0, 0.0, 0.0],
+                "y" => [0.0, 1.0, 0.0],
+                "z" => [0.0, 0.0, 1.0],
+                _ => return Err(bad()),
+            };
+            (n, Some(v.trim().parse().map_err(|_| bad())?))
+        }
+        None => match text.trim() {
+            "x" => ([1.0, 0.0, 0.0], None),
+            "y" => ([0.0, 1.0, 0.0], None),
+            "z" => ([0.0, 0.0, 1.0], None),
+            other => {
+                let v: Vec<f64> = other
+                    .split(',')
+                    .map(|x| x.trim().parse::<f64>())
+                    .collect::<std::result::Result<_, _>>()
+                    .map_err(|_| bad())?;
+                match v.as_slice() {
+                    [a, b, c] => ([*a, *b, *c], None),
+                    [a, b, c, d] => ([*a, *b, *c], Some(*d)),
+                    _ => return Err(bad()),
+                }
+            }
+        },
+    };
+    let len = crate::mesh::vec3::norm(normal);
+    if !(len.is_finite() && len > 0.0) || offset.is_some_and(|d| !d.is_finite()) {
+        return Err(bad());
+    }
+    let n = normal.map(|x| x / len);
+    let offset = offset.map(|d| d / len).unwrap_or_else(|| {
+        let (lo, hi) = nodes
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                let d = crate::mesh::vec3::dot(*p, n);
+                (lo.min(d), hi.max(d))
+            });
+        0.5 * (lo + hi)
+    });
+    Ok((n, offset))
 }
 
 fn file_name(p: &std::path::Path) -> String {
@@ -220,6 +277,57 @@ pub fn run_view(a: &ViewArgs) -> Result<()> {
                 a.size
             ))
         })?;
+    if let Some(text) = &a.cut {
+        if m.tetrahedra.is_empty() {
+            return Err(Error::input(
+                &a.file,
+                None,
+                "--cut shows tetrahedra, and the file has none",
+            ));
+        }
+        let (normal, offset) = cut_plane(text, &m.nodes)?;
+        let (faces, gammas) =
+            crate::render::cut::cut_faces(&m.nodes, &m.tetrahedra, normal, offset);
+        if faces.is_empty() {
+            return Err(Error::other(format!(
+                "--cut {text}: no tetrahedron lies on the kept side (n . p <= {offset})"
+            )));
+        }
+        let colours: Vec<_> = gammas
+            .iter()
+            .map(|&g| crate::render::canvas::quality_colour(g))
+            .collect();
+        let mut order: Vec<usize> = (0..gammas.len()).collect();
+        order.sort_by(|&x, &y| gammas[x].total_cmp(&gammas[y]));
+        let n_marked = gammas.len().div_ceil(100);
+        let mut marks = vec![false; gammas.len()];
+        for &i in order.iter().take(n_marked) {
+            marks[i] = true;
+        }
+        let below = gammas[order[n_marked - 1]];
+        let s = MeshStats::compute(&m.nodes, &[], &m.tetrahedra);
+        let title =
+            format!(
+            "{}  {} TETRAHEDRA  GAMMA MIN {:.3} MEAN {:.3}  CUT N=({:.2}, {:.2}, {:.2}) AT {:.4}",
+            file_name(&a.file).to_uppercase(),
+            m.tetrahedra.len(),
+            s.gamma.as_ref().map(|g| g.min).unwrap_or(0.0),
+            s.gamma.as_ref().map(|g| g.mean).unwrap_or(0.0),
+            normal[0], normal[1], normal[2], offset
+        );
+        let note = format!("RINGS: THE WORST 1% OF THE FACES SHOWN (GAMMA <= {below:.3})");
+        return view::picture_of(
+            &title,
+            &m.nodes,
+            &faces,
+            &colours,
+            &marks,
+            Some(("TETRAHEDRON GAMMA", &note)),
+            &[view::facing(normal)],
+            size,
+        )
+        .save_png(&a.output);
+    }
     let how = if a.color == "quality" {
         view::Colouring::Quality
     } else {

@@ -1296,3 +1296,46 @@ fn conversions_keep_tetrahedra_entities_and_physical_names() {
         original.tetrahedra.len()
     );
 }
+
+#[test]
+fn view_cut_draws_the_tetrahedra_on_one_side_of_a_plane() {
+    let dir = fixture_dir();
+    std::fs::write(
+        dir.path().join("v.geo"),
+        "Merge \"sphere.stl\";\nCompound Surface(100) = {1};\nSurface Loop(2) = {100};\nVolume(3) = {2};\n",
+    )
+    .unwrap();
+    assert!(run_cli(&["v.geo", "-3", "-o", "v.msh"], dir.path())
+        .status
+        .success());
+    for plane in ["z", "x=0.2", "1,1,0", "0,0,1,-0.3"] {
+        let out = run_cli(
+            &["view", "v.msh", "--cut", plane, "-o", "cut.png"],
+            dir.path(),
+        );
+        assert!(out.status.success(), "{plane}: {}", stderr(&out));
+        let png = std::fs::read(dir.path().join("cut.png")).unwrap();
+        assert!(png.starts_with(b"\x89PNG"), "{plane}");
+    }
+    for (plane, why) in [
+        ("w", "expected x, y, z"),
+        ("0,0,0", "expected x, y, z"),
+        ("z=-5", "no tetrahedron lies on the kept side"),
+    ] {
+        let out = run_cli(
+            &["view", "v.msh", "--cut", plane, "-o", "bad.png"],
+            dir.path(),
+        );
+        assert_eq!(out.status.code(), Some(1), "{plane}");
+        assert!(stderr(&out).contains(why), "{plane}: {}", stderr(&out));
+    }
+    let out = run_cli(
+        &["view", "sphere.stl", "--cut", "z", "-o", "bad.png"],
+        dir.path(),
+    );
+    assert!(
+        stderr(&out).contains("the file has none"),
+        "{}",
+        stderr(&out)
+    );
+}

@@ -2,6 +2,7 @@
 //! views of a mesh, as PNG, with no system fonts or GPU.
 
 pub mod canvas;
+pub mod cut;
 pub mod font;
 pub mod histogram;
 pub mod view;

@@ -332,15 +332,36 @@ pub fn picture(
     cameras: &[Camera],
     size: (usize, usize),
 ) -> Canvas {
+    let colours = triangle_colours(nodes, tris, entity, how);
+    let (marks, scale) = match how {
+        Colouring::Quality => {
+            let (marks, below) = worst_by_kappa(nodes, tris, 0.01);
+            let note = format!("RINGS: THE WORST 1% (KAPPA <= {below:.3})");
+            (marks, Some(("TRIANGLE KAPPA", note)))
+        }
+        Colouring::Entity => (vec![false; tris.len()], None),
+    };
+    let scale = scale.as_ref().map(|(l, n)| (*l, n.as_str()));
+    picture_of(title, nodes, tris, &colours, &marks, scale, cameras, size)
+}
+
+/// A picture of triangles in the colours given, the marked ones ringed;
+/// with `scale` = (label, note), a 0-to-1 quality colour bar under it.
+#[allow(clippy::too_many_arguments)]
+pub fn picture_of(
+    title: &str,
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    colours: &[Rgb],
+    marks: &[bool],
+    scale: Option<(&str, &str)>,
+    cameras: &[Camera],
+    size: (usize, usize),
+) -> Canvas {
     let (w, h) = size;
     let mut c = Canvas::new(w, h, WHITE);
-    let colours = triangle_colours(nodes, tris, entity, how);
-    let (marks, worst_below) = match how {
-        Colouring::Quality => worst_by_kappa(nodes, tris, 0.01),
-        Colouring::Entity => (vec![false; tris.len()], 0.0),
-    };
     let header = 40;
-    let footer = if how == Colouring::Quality { 70 } else { 10 };
+    let footer = if scale.is_some() { 70 } else { 10 };
     let (cols, rows) = if cameras.len() > 1 {
         (2, cameras.len().div_ceil(2))
     } else {
@@ -349,21 +370,13 @@ pub fn picture(
     let (cw, ch) = (w / cols, (h - header - footer) / rows);
     for (i, cam) in cameras.iter().enumerate() {
         let (cx, cy) = ((i % cols) * cw, header + (i / cols) * ch);
-        draw(
-            &mut c,
-            (cx, cy, cw, ch),
-            nodes,
-            tris,
-            &colours,
-            &marks,
-            *cam,
-        );
+        draw(&mut c, (cx, cy, cw, ch), nodes, tris, colours, marks, *cam);
         if cameras.len() > 1 {
             c.text(cx as i64 + 8, cy as i64 + 4, cam.name(), 2, [90, 90, 90]);
         }
     }
     c.text(12, 12, title, 2, BLACK);
-    if how == Colouring::Quality {
+    if let Some((label, note)) = scale {
         // colour bar from 0 to 1, ticks every 0.1, the 0.7 target marked
         let (bx, by, bw) = (w as i64 / 2 - 200, h as i64 - 62, 400);
         for i in 0..bw {
@@ -386,7 +399,6 @@ pub fn picture(
         }
         let target = bx + (bw - 1) * 7 / 10;
         c.line(target, by - 4, target, by + 14, BLACK);
-        let label = "TRIANGLE KAPPA";
         c.text(
             bx - 12 - Canvas::text_width(label, 2),
             by + 1,
@@ -394,16 +406,33 @@ pub fn picture(
             2,
             BLACK,
         );
-        let note = format!("RINGS: THE WORST 1% (KAPPA <= {worst_below:.3})");
         c.text(
-            w as i64 / 2 - Canvas::text_width(&note, 2) / 2,
+            w as i64 / 2 - Canvas::text_width(note, 2) / 2,
             by + 38,
-            &note,
+            note,
             2,
             MARK,
         );
     }
     c
+}
+
+/// A camera looking along `normal` at the plane across it.
+pub fn facing(normal: Point) -> Camera {
+    let n = unit(normal);
+    // up: the world axis least along the normal, made square to it
+    let axis = (0..3)
+        .min_by(|&a, &b| n[a].abs().total_cmp(&n[b].abs()))
+        .unwrap_or(2);
+    let mut up = [0.0; 3];
+    up[axis] = 1.0;
+    let along = dot(up, n);
+    let up = unit([0, 1, 2].map(|k| up[k] - along * n[k]));
+    Camera::Along {
+        eye: n,
+        up,
+        name: "CUT",
+    }
 }
 
 #[cfg(test)]
