@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""One case of the cohort workflow: mesh one input at one size with harmesh,
-then its statistics and quality histogram; the outcome (ok or failed, with
-harmesh's error) in status.json, written last. Exits 0 on a failed case, so
+"""One case of the cohort workflow: mesh one input at one size with harmesh
+(mesh.msh, the run's report.json), then its statistics (stats.json, as
+`harmesh stats --json`) and quality histogram (quality.png); the outcome
+(ok or failed, with harmesh's error) in status.json, written last. Exits 0 on a failed case, so
 the workflow goes on and the summary lists it."""
 
 import argparse
@@ -69,11 +70,15 @@ def main():
         if run.returncode != 0:
             raise RuntimeError(last_error(run.stderr) or f"exit code {run.returncode}")
         after = harmesh_json(a.harmesh, mesh)
+        with open(os.path.join(folder, "stats.json"), "w") as f:
+            json.dump(after, f, indent=1)
         png = os.path.join(folder, "quality.png")
         subprocess.run([a.harmesh, "stats", mesh, "--png", png], capture_output=True, check=True)
         q = lambda key, k: (after.get(key) or {}).get(k)
         status.update(
             status="ok",
+            stats=os.path.join(folder, "stats.json"),
+            report=report,
             mesh=mesh,
             png=png,
             triangles=after["triangles"],
