@@ -36,8 +36,9 @@ pub struct ViewArgs {
     /// The picture to write
     #[arg(short = 'o', value_name = "PNG")]
     pub output: PathBuf,
-    /// Colour: quality (triangle κ, red = bad), entity or chart (one colour per surface entity)
-    #[arg(long, default_value = "quality", value_parser = ["quality", "entity", "chart"])]
+    /// Colour: quality (triangle κ, red = bad), entity or chart (one colour per surface
+    /// entity), or group (one colour per physical surface group, with a legend)
+    #[arg(long, default_value = "quality", value_parser = ["quality", "entity", "chart", "group"])]
     pub color: String,
     /// Camera: iso, front, back, left, right, top, bottom, or all (four views)
     #[arg(long, default_value = "iso")]
@@ -328,6 +329,9 @@ pub fn run_view(a: &ViewArgs) -> Result<()> {
         )
         .save_png(&a.output);
     }
+    if a.color == "group" {
+        return group_picture(a, &m, &cameras, size);
+    }
     let how = if a.color == "quality" {
         view::Colouring::Quality
     } else {
@@ -351,4 +355,68 @@ pub fn run_view(a: &ViewArgs) -> Result<()> {
         size,
     )
     .save_png(&a.output)
+}
+
+/// `view --color group`: each triangle in the colour of its physical
+/// surface group (grey outside every group), and a legend of the groups'
+/// names, tags and triangle counts.
+fn group_picture(
+    a: &ViewArgs,
+    m: &crate::io::msh_read::ReadMesh,
+    cameras: &[view::Camera],
+    size: (usize, usize),
+) -> Result<()> {
+    use crate::render::canvas::{palette, BLACK};
+    let groups: Vec<&crate::model::PhysicalGroup> =
+        m.physicals.iter().filter(|g| g.dim == 2).collect();
+    if groups.is_empty() {
+        return Err(Error::input(
+            &a.file,
+            None,
+            "the file has no physical surface groups to colour",
+        )
+        .with_hint("--color entity colours by elementary entity"));
+    }
+    let group_of = |e: i32| {
+        groups
+            .iter()
+            .position(|g| g.entities.iter().any(|x| x.abs() == e))
+    };
+    let which: Vec<Option<usize>> = m.triangle_entity.iter().map(|&e| group_of(e)).collect();
+    let colours: Vec<_> = which
+        .iter()
+        .map(|g| g.map_or([190, 190, 190], palette))
+        .collect();
+    let title = format!(
+        "{}  {} TRIANGLES  {} PHYSICAL SURFACE GROUP(S)",
+        file_name(&a.file).to_uppercase(),
+        m.triangles.len(),
+        groups.len()
+    );
+    let marks = vec![false; m.triangles.len()];
+    let (w, h) = size;
+    let rows = groups.len().min(8) as i64;
+    let mut c = view::picture_of(
+        &title,
+        &m.nodes,
+        &m.triangles,
+        &colours,
+        &marks,
+        None,
+        cameras,
+        (w, h),
+    );
+    // the legend, over the bottom left corner
+    for (i, g) in groups.iter().take(8).enumerate() {
+        let y = h as i64 - 20 * (rows - i as i64) - 6;
+        c.fill_rect(12, y, 26, y + 14, palette(i));
+        let count = which.iter().filter(|x| **x == Some(i)).count();
+        let label = format!(
+            "{} (PHYSICAL SURFACE {}): {count} TRIANGLES",
+            g.name.as_deref().unwrap_or("UNNAMED").to_uppercase(),
+            g.tag
+        );
+        c.text(34, y, &label, 2, BLACK);
+    }
+    c.save_png(&a.output)
 }

@@ -1339,3 +1339,44 @@ fn view_cut_draws_the_tetrahedra_on_one_side_of_a_plane() {
         stderr(&out)
     );
 }
+
+#[test]
+fn view_colours_physical_groups_with_a_legend() {
+    let dir = fixture_dir();
+    std::fs::write(
+        dir.path().join("g.geo"),
+        "Merge \"sphere.stl\";\nCompound Surface(100) = {1};\nPhysical Surface(\"skin\") = {100};\n",
+    )
+    .unwrap();
+    assert!(run_cli(&["g.geo", "-2", "-o", "g.msh"], dir.path())
+        .status
+        .success());
+    let out = run_cli(
+        &[
+            "view", "g.msh", "--color", "group", "-o", "g.png", "--size", "400x300",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let png = std::fs::read(dir.path().join("g.png")).unwrap();
+    let decoder = png::Decoder::new(std::io::Cursor::new(png));
+    let mut reader = decoder.read_info().unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size()];
+    reader.next_frame(&mut pixels).unwrap();
+    // the legend's swatch, in the first group's colour, at the bottom left
+    let blue = harmesh::render::canvas::palette(0);
+    let at = |x: usize, y: usize| {
+        let i = 3 * (y * 400 + x);
+        [pixels[i], pixels[i + 1], pixels[i + 2]]
+    };
+    assert_eq!(at(18, 300 - 20), blue);
+    let out = run_cli(
+        &["view", "sphere.stl", "--color", "group", "-o", "n.png"],
+        dir.path(),
+    );
+    assert!(
+        stderr(&out).contains("no physical surface groups"),
+        "{}",
+        stderr(&out)
+    );
+}
