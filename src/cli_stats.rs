@@ -298,14 +298,7 @@ pub fn run_view(a: &ViewArgs) -> Result<()> {
             .iter()
             .map(|&g| crate::render::canvas::quality_colour(g))
             .collect();
-        let mut order: Vec<usize> = (0..gammas.len()).collect();
-        order.sort_by(|&x, &y| gammas[x].total_cmp(&gammas[y]));
-        let n_marked = gammas.len().div_ceil(100);
-        let mut marks = vec![false; gammas.len()];
-        for &i in order.iter().take(n_marked) {
-            marks[i] = true;
-        }
-        let below = gammas[order[n_marked - 1]];
+        let (marks, below) = view::worst_percent(&gammas, 1);
         let s = MeshStats::compute(&m.nodes, &[], &m.tetrahedra);
         let title =
             format!(

@@ -157,8 +157,7 @@ fn from_vtk(v: &vtk_read::VtkData) -> msh_read::ReadMesh {
         physicals: Vec::new(),
         near_duplicate_nodes: None,
     };
-    let names = v.physical_names();
-    let mut groups: std::collections::BTreeMap<(u8, i32), Vec<i32>> = Default::default();
+    let mut triples = Vec::new();
     for (i, (t, c)) in v.cells.iter().enumerate() {
         let e = entity.as_ref().map_or(1, |d| d[i] as i32);
         let dim = match (*t, c.len()) {
@@ -191,20 +190,9 @@ fn from_vtk(v: &vtk_read::VtkData) -> msh_read::ReadMesh {
             _ => continue,
         };
         if let Some(p) = physical.as_ref().map(|d| d[i] as i32).filter(|p| *p != 0) {
-            let list = groups.entry((dim, p)).or_default();
-            if !list.contains(&e) {
-                list.push(e);
-            }
+            triples.push((dim, p, e));
         }
     }
-    m.physicals = groups
-        .into_iter()
-        .map(|((dim, tag), entities)| crate::model::PhysicalGroup {
-            dim,
-            tag,
-            name: names.get(&(dim, tag)).cloned(),
-            entities,
-        })
-        .collect();
+    m.physicals = msh_read::physical_groups(triples, &v.physical_names());
     m
 }

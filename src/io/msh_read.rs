@@ -163,6 +163,30 @@ struct Raw {
     physical_of: std::collections::BTreeSet<(u8, i32, i32)>,
 }
 
+/// Physical groups from (dimension, physical tag, entity) triples, each
+/// entity once per group, ordered by dimension and tag, named from `names`.
+pub(crate) fn physical_groups(
+    triples: impl IntoIterator<Item = (u8, i32, i32)>,
+    names: &HashMap<(u8, i32), String>,
+) -> Vec<crate::model::PhysicalGroup> {
+    let mut groups: std::collections::BTreeMap<(u8, i32), Vec<i32>> = Default::default();
+    for (dim, physical, entity) in triples {
+        let list = groups.entry((dim, physical)).or_default();
+        if !list.contains(&entity) {
+            list.push(entity);
+        }
+    }
+    groups
+        .into_iter()
+        .map(|((dim, tag), entities)| crate::model::PhysicalGroup {
+            dim,
+            tag,
+            name: names.get(&(dim, tag)).cloned(),
+            entities,
+        })
+        .collect()
+}
+
 /// The dimension of an MSH element type harmesh reads.
 fn element_dim(etype: i64) -> Option<u8> {
     match etype {
@@ -414,22 +438,10 @@ pub fn parse_msh(text: &str) -> Result2<ReadMesh> {
         .into_iter()
         .map(|p| [p[0], p[1], p[2], p[3], p[4], p[5]])
         .collect();
-    let mut groups: std::collections::BTreeMap<(u8, i32), Vec<i32>> = Default::default();
-    for (dim, physical, entity) in raw.physical_of.iter().copied().chain(entity_physicals) {
-        let list = groups.entry((dim, physical)).or_default();
-        if !list.contains(&entity) {
-            list.push(entity);
-        }
-    }
-    let physicals = groups
-        .into_iter()
-        .map(|((dim, tag), entities)| crate::model::PhysicalGroup {
-            dim,
-            tag,
-            name: names.get(&(dim, tag)).cloned(),
-            entities,
-        })
-        .collect();
+    let physicals = physical_groups(
+        raw.physical_of.iter().copied().chain(entity_physicals),
+        &names,
+    );
     Ok(ReadMesh {
         nodes,
         lines: segments,

@@ -107,26 +107,19 @@ pub fn principal_views(points: &[Point]) -> Vec<Camera> {
     ]
 }
 
-/// The worst `fraction` of the triangles by κ (at least one), as marks.
-pub fn worst_by_kappa(nodes: &[Point], tris: &[[u32; 3]], fraction: f64) -> (Vec<bool>, f64) {
-    let k: Vec<f64> = tris
-        .iter()
-        .map(|t| {
-            kappa(
-                nodes[t[0] as usize],
-                nodes[t[1] as usize],
-                nodes[t[2] as usize],
-            )
-        })
-        .collect();
-    let mut order: Vec<usize> = (0..k.len()).collect();
-    order.sort_by(|&a, &b| k[a].total_cmp(&k[b]));
-    let n = ((fraction * k.len() as f64).ceil() as usize).clamp(1, k.len().max(1));
-    let mut marks = vec![false; k.len()];
+/// The worst `percent` % of `values` (at least one), as marks, and the
+/// largest value marked.
+pub fn worst_percent(values: &[f64], percent: usize) -> (Vec<bool>, f64) {
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+    let n = (values.len() * percent)
+        .div_ceil(100)
+        .clamp(1, values.len().max(1));
+    let mut marks = vec![false; values.len()];
     for &i in order.iter().take(n) {
         marks[i] = true;
     }
-    let below = order.get(n.saturating_sub(1)).map_or(0.0, |&i| k[i]);
+    let below = order.get(n.saturating_sub(1)).map_or(0.0, |&i| values[i]);
     (marks, below)
 }
 
@@ -332,14 +325,19 @@ pub fn picture(
     cameras: &[Camera],
     size: (usize, usize),
 ) -> Canvas {
-    let colours = triangle_colours(nodes, tris, entity, how);
-    let (marks, scale) = match how {
+    let (colours, marks, scale) = match how {
         Colouring::Quality => {
-            let (marks, below) = worst_by_kappa(nodes, tris, 0.01);
+            let k = crate::mesh::quality::triangle_kappas(nodes, tris);
+            let (marks, below) = worst_percent(&k, 1);
             let note = format!("RINGS: THE WORST 1% (KAPPA <= {below:.3})");
-            (marks, Some(("TRIANGLE KAPPA", note)))
+            let colours = k.iter().map(|&q| quality_colour(q)).collect();
+            (colours, marks, Some(("TRIANGLE KAPPA", note)))
         }
-        Colouring::Entity => (vec![false; tris.len()], None),
+        Colouring::Entity => (
+            triangle_colours(nodes, tris, entity, how),
+            vec![false; tris.len()],
+            None,
+        ),
     };
     let scale = scale.as_ref().map(|(l, n)| (*l, n.as_str()));
     picture_of(title, nodes, tris, &colours, &marks, scale, cameras, size)
@@ -484,7 +482,8 @@ mod tests {
             [1.5, 0.02, 0.0],
         ];
         let tris = [[0, 1, 2], [1, 3, 4]];
-        let (marks, below) = worst_by_kappa(&nodes, &tris, 0.01);
+        let (marks, below) =
+            worst_percent(&crate::mesh::quality::triangle_kappas(&nodes, &tris), 1);
         assert_eq!(marks, vec![false, true]);
         assert!(below < 0.1);
         let c = picture(
