@@ -73,11 +73,7 @@ pub const OPTIONS: &[(&str, &str, &str)] = &[
 pub fn num(model: &Model, tag: Tag, name: &str) -> f64 {
     match model.fields.get(&tag).and_then(|f| f.options.get(name)) {
         Some(FieldValue::Num(x)) => *x,
-        _ => OPTIONS
-            .iter()
-            .find(|o| o.0 == name)
-            .and_then(|o| o.1.parse().ok())
-            .unwrap_or_else(|| panic!("Centerline option {name} has no numeric default")),
+        _ => super::default_num(OPTIONS, name),
     }
 }
 

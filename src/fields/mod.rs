@@ -123,6 +123,16 @@ pub fn describe_all() -> String {
     s
 }
 
+/// The numeric default of option `name` among a field type's `options`
+/// (a name that has none is a bug of the tables, not of the script).
+pub(crate) fn default_num(options: &[FieldOption], name: &str) -> f64 {
+    options
+        .iter()
+        .find(|o| o.0 == name)
+        .and_then(|o| o.1.parse().ok())
+        .unwrap_or_else(|| panic!("field option {name} has no numeric default"))
+}
+
 /// The options of one field, with the defaults of its type.
 pub(crate) struct Options<'a> {
     pub tag: Tag,
@@ -135,12 +145,7 @@ impl<'a> Options<'a> {
         match self.values.get(name) {
             Some(FieldValue::Num(x)) => *x,
             Some(FieldValue::List(l)) if l.len() == 1 => l[0],
-            _ => self
-                .kind
-                .iter()
-                .find(|o| o.0 == name)
-                .and_then(|o| o.1.parse().ok())
-                .unwrap_or_else(|| panic!("field option {name} has no numeric default")),
+            _ => default_num(self.kind, name),
         }
     }
 
