@@ -56,21 +56,40 @@ struct WorkDir {
     keep: bool,
 }
 
+/// How many work directories this process has named.
+static WORK_DIRS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
 impl WorkDir {
+    /// A new directory `harmesh-tetgen-<pid>-<n>` in the temporary root. A
+    /// failed run keeps its directory (its error names the log there), and
+    /// process ids come round again, so a name that exists is skipped.
     fn new() -> Result<Self> {
-        use std::sync::atomic::{AtomicUsize, Ordering};
-        static COUNTER: AtomicUsize = AtomicUsize::new(0);
+        use std::sync::atomic::Ordering;
         let tmp = temp_root()?;
-        let path = tmp.join(format!(
-            "harmesh-tetgen-{}-{}",
-            std::process::id(),
-            COUNTER.fetch_add(1, Ordering::Relaxed)
-        ));
-        // create_dir, not create_dir_all: a missing TMPDIR is an error, not made
-        std::fs::create_dir(&path)
-            .map_err(|e| Error::other(format!("cannot create {}: {e}", path.display())))?;
-        crate::cleanup::register_dir(&path);
-        Ok(WorkDir { path, keep: false })
+        let mut tries = 0;
+        loop {
+            let path = tmp.join(format!(
+                "harmesh-tetgen-{}-{}",
+                std::process::id(),
+                WORK_DIRS.fetch_add(1, Ordering::Relaxed)
+            ));
+            // create_dir, not create_dir_all: a missing TMPDIR is an error, not made
+            match std::fs::create_dir(&path) {
+                Ok(()) => {
+                    crate::cleanup::register_dir(&path);
+                    return Ok(WorkDir { path, keep: false });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && tries < 10_000 => {
+                    tries += 1;
+                }
+                Err(e) => {
+                    return Err(Error::other(format!(
+                        "cannot create {}: {e}",
+                        path.display()
+                    )))
+                }
+            }
+        }
     }
 }
 
@@ -340,4 +359,31 @@ fn read_ele_file(path: &Path) -> Result<(Vec<[u32; 4]>, Vec<i64>)> {
         });
     }
     Ok((tets, region))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::Ordering;
+
+    #[test]
+    fn a_directory_left_by_an_earlier_process_of_the_same_id_is_skipped() {
+        let tmp = temp_root().unwrap();
+        let next = WORK_DIRS.load(Ordering::Relaxed);
+        // (only those this test made: another test may take a name first)
+        let left: Vec<PathBuf> = (next..next + 3)
+            .map(|n| tmp.join(format!("harmesh-tetgen-{}-{n}", std::process::id())))
+            .filter(|d| std::fs::create_dir(d).is_ok())
+            .collect();
+        let work = WorkDir::new().unwrap();
+        assert!(work.path.is_dir());
+        assert!(!left.contains(&work.path), "{}", work.path.display());
+        let made = work.path.clone();
+        drop(work);
+        assert!(!made.exists(), "the new directory is removed");
+        for d in &left {
+            assert!(d.is_dir(), "a directory it did not make is left alone");
+            std::fs::remove_dir(d).unwrap();
+        }
+    }
 }
