@@ -5,7 +5,7 @@ use serde_json::{json, Value};
 
 use super::quality::{self, QualityStats};
 use super::topology::{self, EdgeTopology};
-use crate::mesh::vec3::Point;
+use crate::mesh::vec3::{dist, Point};
 
 /// Lengths of the edges of a triangle mesh (each edge once).
 pub fn edge_lengths(nodes: &[Point], tris: &[[u32; 3]]) -> Vec<f64> {
@@ -17,6 +17,25 @@ pub fn edge_lengths(nodes: &[Point], tris: &[[u32; 3]]) -> Vec<f64> {
             ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
         })
         .collect()
+}
+
+/// The median edge length of at most 4,096 triangles spread evenly over
+/// `tris` (0 when there are none): a scale for grids and pictures that
+/// costs the same whatever the mesh size.
+pub fn median_edge(nodes: &[Point], tris: &[[u32; 3]]) -> f64 {
+    let step = tris.len().div_ceil(4096).max(1);
+    let mut lens: Vec<f64> = tris
+        .iter()
+        .step_by(step)
+        .flat_map(|t| {
+            [(0, 1), (1, 2), (2, 0)].map(|(a, b)| dist(nodes[t[a] as usize], nodes[t[b] as usize]))
+        })
+        .collect();
+    if lens.is_empty() {
+        return 0.0;
+    }
+    let mid = lens.len() / 2;
+    *lens.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
 #[derive(Debug, Clone)]

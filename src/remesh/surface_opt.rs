@@ -18,6 +18,7 @@ use crate::mesh::vec3::{cross, dist, dot, norm, sub};
 use crate::model::Point;
 use rayon::prelude::*;
 
+mod face_grid;
 mod far_insert;
 mod worst_repair;
 

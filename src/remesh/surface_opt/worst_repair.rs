@@ -38,11 +38,10 @@
 //! Input: the Hausdorff target at a point. Output: the mesh with the
 //! repairs; how many were made.
 //!
-//! Measured (`scripts/check-remesh`): squirrel.stl's κ min 0.293 → 0.696,
-//! the liver's 0.686 → 0.701, sp2tmp01_3's 0.688 → 0.755, the left
-//! atrium's 0.689 → 0.693, every other
-//! figure of every input as it was.
+//! The faces near an edit come from a [`FaceGrid`] of the mesh, updated
+//! after each edit, so a repair costs what its neighbourhood holds.
 
+use super::face_grid::FaceGrid;
 use super::{Optimiser, SHARP_WEDGE_COS};
 
 use crate::mesh::intersect::faces_cross;
@@ -150,6 +149,7 @@ impl Optimiser<'_> {
     /// `target` is the Hausdorff target at a point. Returns the repairs made.
     pub fn repair_worst_faces(&mut self, target: &dyn Fn(Point) -> f64) -> usize {
         let mut repaired = 0;
+        let mut grid = self.face_grid();
         for _ in 0..ROUNDS {
             let mut bad: Vec<(f64, u32)> = (0..self.mesh.tris.len() as u32)
                 .filter(|&f| self.mesh.alive[f as usize])
@@ -164,7 +164,7 @@ impl Optimiser<'_> {
             for (_, f) in bad {
                 if self.mesh.alive[f as usize]
                     && self.mesh.face_kappa(f) < REPAIR_BELOW
-                    && self.repair_face(f, target)
+                    && self.repair_face(f, target, &mut grid)
                 {
                     repaired += 1;
                     any = true;
@@ -176,6 +176,40 @@ impl Optimiser<'_> {
         }
         self.stats.worst_repaired += repaired;
         repaired
+    }
+
+    /// A grid of the live faces, cells twice the median edge long.
+    fn face_grid(&self) -> FaceGrid {
+        let live: Vec<u32> = (0..self.mesh.tris.len() as u32)
+            .filter(|&f| self.mesh.alive[f as usize])
+            .collect();
+        let tris: Vec<[u32; 3]> = live.iter().map(|&f| self.mesh.tris[f as usize]).collect();
+        let median = match crate::mesh::stats::median_edge(&self.mesh.points, &tris) {
+            m if m > 0.0 => m,
+            _ => 1.0,
+        };
+        let mut grid = FaceGrid::new(2.0 * median);
+        for f in live {
+            self.insert_face(&mut grid, f);
+        }
+        grid
+    }
+
+    fn insert_face(&self, grid: &mut FaceGrid, f: u32) {
+        let (lo, hi) = bounds(self.mesh.face_points(f));
+        grid.insert(f, lo, hi);
+    }
+
+    /// The live faces whose box meets (lo, hi), sorted.
+    fn faces_in_box(&self, grid: &FaceGrid, lo: Point, hi: Point) -> Vec<u32> {
+        grid.query(lo, hi)
+            .into_iter()
+            .filter(|&h| (h as usize) < self.mesh.tris.len() && self.mesh.alive[h as usize])
+            .filter(|&h| {
+                let (a, b) = bounds(self.mesh.face_points(h));
+                (0..3).all(|k| a[k] <= hi[k] && b[k] >= lo[k])
+            })
+            .collect()
     }
 
     /// The state at `nodes` (which must hold every node an edit changes
@@ -229,14 +263,14 @@ impl Optimiser<'_> {
 
     /// Try every candidate around bad face f; keep the best that passes the
     /// guards. Whether one did.
-    fn repair_face(&mut self, f: u32, target: &dyn Fn(Point) -> f64) -> bool {
+    fn repair_face(&mut self, f: u32, target: &dyn Fn(Point) -> f64, grid: &mut FaceGrid) -> bool {
         let corners = self.mesh.tris[f as usize];
         // the nodes an edit may change (`inner`), and those whose faces
         // it may change (`nodes`): every other face stays as it is
         let inner = self.ring_of(corners);
         let nodes = self.ring_of(inner.iter().copied());
         let old_faces = self.faces_at(nodes.iter().copied());
-        let before = self.measure(&old_faces, target);
+        let before = self.measure(&old_faces, target, grid);
         let old_tris: Vec<[Point; 3]> = old_faces
             .iter()
             .map(|&g| self.mesh.face_points(g))
@@ -246,8 +280,11 @@ impl Optimiser<'_> {
         // whatever the faces here do), and to the whole mesh; a sample the
         // rest keeps close stays close
         let reach = target(old_tris[0][0]);
-        let (rest_points, rest_tris) = self.faces_near(&old_tris, &old_faces, FAR * reach);
-        let rest = SurfaceProjector::new(&rest_points, &rest_tris, reach);
+        let (rest_points, rest_tris) = self.faces_near(&old_tris, &old_faces, FAR * reach, grid);
+        // (cells of about the faces' size: the faces are far larger than
+        // the target where the mesh is coarse)
+        let cell = crate::mesh::grid::cell_size(&rest_points, &rest_tris, reach);
+        let rest = SurfaceProjector::new(&rest_points, &rest_tris, cell);
         let samples: Vec<Sample> = self
             .input_samples_near(&old_tris, target)
             .into_iter()
@@ -277,14 +314,15 @@ impl Optimiser<'_> {
             }
             self.polish(&inner);
             let faces = self.faces_at(nodes.iter().copied());
-            let after = self.measure(&faces, target);
+            let after = self.measure(&faces, target, grid);
             let better = best.is_none_or(|(d, _)| after.deficit < d);
             if better && after.keeps(&before) {
                 let tris: Vec<[Point; 3]> =
                     faces.iter().map(|&g| self.mesh.face_points(g)).collect();
+                let spheres: Vec<(Point, f64)> = tris.iter().map(|t| bounding_sphere(*t)).collect();
                 let close = samples.iter().all(|s| {
-                    let now = nearest(s.point, &tris).min(s.outside);
-                    now <= MARGIN * s.target || now <= s.before
+                    let allowed = (MARGIN * s.target).max(s.before);
+                    s.outside <= allowed || any_within(s.point, &tris, &spheres, allowed)
                 });
                 if close {
                     best = Some((after.deficit, edit));
@@ -299,6 +337,9 @@ impl Optimiser<'_> {
         let made = self.apply(edit);
         debug_assert!(made);
         self.polish(&inner);
+        for g in self.faces_at(nodes.iter().copied()) {
+            self.insert_face(grid, g);
+        }
         true
     }
 
@@ -427,8 +468,17 @@ impl Optimiser<'_> {
         }
     }
 
-    /// The guards' figures over `faces` (live faces, as the mesh is now).
-    fn measure(&self, faces: &[u32], target: &dyn Fn(Point) -> f64) -> Measure {
+    /// The guards' figures over `faces` (live faces, as the mesh is now,
+    /// which go into `grid` as they are).
+    fn measure(
+        &self,
+        faces: &[u32],
+        target: &dyn Fn(Point) -> f64,
+        grid: &mut FaceGrid,
+    ) -> Measure {
+        for &g in faces {
+            self.insert_face(grid, g);
+        }
         let tris: Vec<[u32; 3]> = faces.iter().map(|&g| self.mesh.tris[g as usize]).collect();
         let kappa = min_kappa(&tris, |v| self.mesh.pos(v));
         let deficit = faces
@@ -449,13 +499,7 @@ impl Optimiser<'_> {
         }
         // crossings with any face that reaches into the faces' box
         let (lo, hi) = bounds(tris.iter().flatten().map(|&v| self.mesh.pos(v)));
-        let others: Vec<u32> = (0..self.mesh.tris.len() as u32)
-            .filter(|&h| self.mesh.alive[h as usize])
-            .filter(|&h| {
-                let (a, b) = bounds(self.mesh.face_points(h));
-                (0..3).all(|k| a[k] <= hi[k] && b[k] >= lo[k])
-            })
-            .collect();
+        let others = self.faces_in_box(grid, lo, hi);
         let boxes: Vec<(Point, Point)> = others
             .iter()
             .map(|&h| bounds(self.mesh.face_points(h)))
@@ -483,20 +527,10 @@ impl Optimiser<'_> {
         let mut turned = 0;
         let mut off_input = 0.0f64;
         for &g in faces {
-            let [a, b, c] = self.mesh.face_points(g);
-            let centroid = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
-            let normal = cross(sub(b, a), sub(c, a));
-            if self.projector.project(centroid, Some(normal)).distance > target(centroid) {
-                turned += 1;
-            }
-            let mut check = |q: Point| {
-                let t = target(q);
-                if !self.projector.within(q, MARGIN * t) {
-                    off_input = off_input.max(self.projector.project(q, None).distance / t);
-                }
-            };
-            check(centroid);
-            lattice(a, b, c, 0.25 * target(centroid), &mut check);
+            let corners = self.mesh.face_points(g);
+            let (away, off) = self.face_against_input(corners, target, grid);
+            turned += usize::from(away);
+            off_input = off_input.max(off);
         }
         Measure {
             kappa,
@@ -508,6 +542,39 @@ impl Optimiser<'_> {
         }
     }
 
+    /// Whether a face (its corners) lacks input facing its way within the
+    /// target of its centroid, and how far its sample points beyond
+    /// `MARGIN` × the target lie from the input (over the target; 0 when
+    /// none does). A face depends on its corners only, and most faces
+    /// around an edit are the same before and after it, so the answers are
+    /// kept in `grid` by corner positions.
+    fn face_against_input(
+        &self,
+        corners: [Point; 3],
+        target: &dyn Fn(Point) -> f64,
+        grid: &mut FaceGrid,
+    ) -> (bool, f64) {
+        let key = corners.map(|p| p.map(f64::to_bits));
+        if let Some(&known) = grid.memo.get(&key) {
+            return known;
+        }
+        let [a, b, c] = corners;
+        let centroid = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
+        let normal = cross(sub(b, a), sub(c, a));
+        let away = self.projector.project(centroid, Some(normal)).distance > target(centroid);
+        let mut off_input = 0.0f64;
+        let mut check = |q: Point| {
+            let t = target(q);
+            if !self.projector.within(q, MARGIN * t) {
+                off_input = off_input.max(self.projector.project(q, None).distance / t);
+            }
+        };
+        check(centroid);
+        lattice(a, b, c, 0.25 * target(centroid), &mut check);
+        grid.memo.insert(key, (away, off_input));
+        (away, off_input)
+    }
+
     /// The live faces, other than `region`, that reach within `reach` of
     /// the box around `tris`: their corners, three per face, and the faces.
     fn faces_near(
@@ -515,17 +582,15 @@ impl Optimiser<'_> {
         tris: &[[Point; 3]],
         region: &[u32],
         reach: f64,
+        grid: &FaceGrid,
     ) -> (Vec<Point>, Vec<[u32; 3]>) {
         let (lo, hi) = bounds(tris.iter().flatten().copied());
         let (lo, hi) = (lo.map(|x| x - reach), hi.map(|x| x + reach));
-        let points: Vec<Point> = (0..self.mesh.tris.len() as u32)
-            .filter(|&h| self.mesh.alive[h as usize] && region.binary_search(&h).is_err())
-            .map(|h| self.mesh.face_points(h))
-            .filter(|&t| {
-                let (a, b) = bounds(t);
-                (0..3).all(|k| a[k] <= hi[k] && b[k] >= lo[k])
-            })
-            .flatten()
+        let points: Vec<Point> = self
+            .faces_in_box(grid, lo, hi)
+            .into_iter()
+            .filter(|h| region.binary_search(h).is_err())
+            .flat_map(|h| self.mesh.face_points(h))
             .collect();
         let faces = (0..points.len() as u32 / 3)
             .map(|f| [3 * f, 3 * f + 1, 3 * f + 2])
@@ -576,6 +641,21 @@ fn nearest(p: Point, tris: &[[Point; 3]]) -> f64 {
     tris.iter()
         .map(|&[a, b, c]| dist(p, closest_on_triangle(p, a, b, c)))
         .fold(f64::INFINITY, f64::min)
+}
+
+/// A sphere around a triangle: its centroid and the farthest corner.
+fn bounding_sphere([a, b, c]: [Point; 3]) -> (Point, f64) {
+    let g = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
+    (g, dist(g, a).max(dist(g, b)).max(dist(g, c)))
+}
+
+/// Whether some triangle of `tris` (with their `spheres`) lies within `r`
+/// of p: the first one found ends the search, and a triangle whose sphere
+/// is farther needs no exact test.
+fn any_within(p: Point, tris: &[[Point; 3]], spheres: &[(Point, f64)], r: f64) -> bool {
+    tris.iter().zip(spheres).any(|(&[a, b, c], &(g, radius))| {
+        dist(p, g) - radius <= r && dist(p, closest_on_triangle(p, a, b, c)) <= r
+    })
 }
 
 /// The bounding box of some points.
