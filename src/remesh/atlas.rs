@@ -25,6 +25,10 @@ pub struct AtlasOptions {
     /// so bounded charts keep the atlas linear in the input size, and they
     /// give the threads more than one chart to share.
     pub max_chart_triangles: usize,
+    /// Parts with more boundary loops than this are split (1: every chart
+    /// is a disk). Charts with holes map well as a rule; a disk chart is
+    /// what `surface::initial_mesh` falls back to where one does not.
+    pub max_boundary_loops: usize,
 }
 
 impl Default for AtlasOptions {
@@ -33,6 +37,7 @@ impl Default for AtlasOptions {
             max_aspect_ratio: 4.0,
             max_charts: 100_000,
             max_chart_triangles: 100_000,
+            max_boundary_loops: usize::MAX,
         }
     }
 }
@@ -146,6 +151,10 @@ fn judge(local: &LocalMesh, opts: &AtlasOptions) -> (Verdict, f64, usize, f64) {
     let n = local.tris.len();
     if n > opts.max_chart_triangles {
         let parts = n.div_ceil(opts.max_chart_triangles.max(1)).max(2);
+        return (Verdict::Split(parts), genus, n_loops, f64::INFINITY);
+    }
+    if n_loops > opts.max_boundary_loops {
+        let parts = n_loops.div_ceil(opts.max_boundary_loops.max(1)).max(2);
         return (Verdict::Split(parts), genus, n_loops, f64::INFINITY);
     }
     let max_eta = opts.max_aspect_ratio;
@@ -411,6 +420,26 @@ mod tests {
         for c in &a.charts {
             assert!(c.triangles.len() <= 1000, "{}", c.triangles.len());
         }
+    }
+
+    #[test]
+    fn with_one_boundary_loop_at_most_every_chart_is_a_disk() {
+        // a tube has two loops: by default one chart may hold both
+        let s = shapes::open_cylinder(1.0, 2.0, 24, 8);
+        let opts = AtlasOptions {
+            max_boundary_loops: 1,
+            ..AtlasOptions::default()
+        };
+        let a = build_atlas(&s.nodes, &s.triangles, opts).unwrap();
+        check(&a, s.triangles.len());
+        assert!(a.charts.len() >= 2, "{} charts", a.charts.len());
+        assert!(a.charts.iter().all(|c| c.boundary_loops == 1));
+        let any = build_atlas(&s.nodes, &s.triangles, AtlasOptions::default()).unwrap();
+        assert!(
+            any.charts.iter().any(|c| c.boundary_loops == 2),
+            "the default keeps an annulus chart ({} charts)",
+            any.charts.len()
+        );
     }
 
     #[test]

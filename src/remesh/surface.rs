@@ -72,6 +72,9 @@ pub struct RemeshReport {
     /// Sharp edges were found everywhere (staircase noise) and ignored.
     pub features_ignored: bool,
     pub charts: usize,
+    /// How many times the surface was cut into charts again because its
+    /// charts did not mesh or stitch (see `initial_mesh`).
+    pub atlas_recuts: usize,
     pub model_edges: usize,
     pub line_points: usize,
     pub samples: usize,
@@ -317,8 +320,73 @@ fn record_stage_times(r: &RemeshReport) {
 /// Stages 1–5: atlas, lines, samples, one (u,v) triangulation per chart.
 /// When a chart's line chords cross in (u,v), the model edges of that chart
 /// are discretised more finely (×2, ×4, then every input node) and the
-/// charts are triangulated again.
+/// charts are triangulated again; when charts still do not mesh or stitch,
+/// the surface is cut into charts again ([`atlas_ladder`]), with a warning
+/// that says which chart failed, where, and why.
 pub fn initial_mesh(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    size: &dyn SizeField,
+    opts: &RemeshOptions,
+    projector: &SurfaceProjector,
+    report: &mut RemeshReport,
+) -> Result<InitialMesh, String> {
+    let mut first_error = None;
+    let ladder = atlas_ladder(opts.atlas);
+    for (k, atlas) in ladder.iter().enumerate() {
+        let o = RemeshOptions {
+            atlas: *atlas,
+            ..*opts
+        };
+        let mut r = report.clone();
+        match initial_mesh_with(nodes, tris, size, &o, projector, &mut r) {
+            Ok(m) => {
+                if let Some(e) = &first_error {
+                    crate::log::warn(&format!(
+                        "{e}: the surface was cut into {} instead",
+                        ATLAS_STEPS[k]
+                    ));
+                }
+                r.atlas_recuts = k;
+                *report = r;
+                return Ok(m);
+            }
+            Err(e) => {
+                crate::log::debug(&format!("surface cut into {}: {e}", ATLAS_STEPS[k]));
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    Err(format!(
+        "{} (and again with the surface cut into {} and into {})",
+        first_error.unwrap_or_default(),
+        ATLAS_STEPS[1],
+        ATLAS_STEPS[2]
+    ))
+}
+
+/// What each step of [`atlas_ladder`] cuts the surface into.
+const ATLAS_STEPS: [&str; 3] = ["charts", "disk charts", "smaller disk charts"];
+
+/// The atlases `initial_mesh` tries in turn, until the charts mesh and
+/// stitch: the one asked for; then every chart a disk (a hole that a
+/// chart's outer chords cut off is the common failure of charts with
+/// holes); then disks of an eighth of the triangles (a chart that folds
+/// in its map is smaller, and smaller charts fold less).
+fn atlas_ladder(first: AtlasOptions) -> [AtlasOptions; 3] {
+    let disks = AtlasOptions {
+        max_boundary_loops: 1,
+        ..first
+    };
+    let small = AtlasOptions {
+        max_chart_triangles: (first.max_chart_triangles / 8).max(64),
+        ..disks
+    };
+    [first, disks, small]
+}
+
+/// [`initial_mesh`] with one atlas.
+fn initial_mesh_with(
     nodes: &[Point],
     tris: &[[u32; 3]],
     size: &dyn SizeField,
@@ -495,8 +563,21 @@ pub fn initial_mesh(
         // Two small charts can meet at two separate corners and both choose
         // the chord between them as a diagonal: that edge then has four faces.
         // Flipping the diagonal inside one of the charts resolves it.
-        resolve_shared_diagonals(&mut out_tris, &tri_chart)
-            .map_err(|e| format!("charts overlap after stitching ({e}); try another mesh size"))?;
+        let point_of = |v: u32| {
+            let v = v as usize;
+            lines
+                .points
+                .get(v)
+                .copied()
+                .unwrap_or_else(|| samples[v - lines.points.len()].point)
+        };
+        resolve_shared_diagonals(&mut out_tris, &tri_chart).map_err(|(e, [a, b])| {
+            let (p, q) = (point_of(a), point_of(b));
+            format!(
+                "charts overlap after stitching: {e} between ({:.6}, {:.6}, {:.6}) and ({:.6}, {:.6}, {:.6})",
+                p[0], p[1], p[2], q[0], q[1], q[2]
+            )
+        })?;
         report.line_points = lines.points.len();
         report.unshared_corners = lines.unshared_corners.clone();
         report.initial_triangles = out_tris.len();
@@ -533,7 +614,10 @@ pub fn initial_mesh(
 
 /// See the call site: for every edge with four faces from two charts, flip
 /// it within the second chart.
-fn resolve_shared_diagonals(tris: &mut [[u32; 3]], tri_chart: &[usize]) -> Result<(), String> {
+fn resolve_shared_diagonals(
+    tris: &mut [[u32; 3]],
+    tri_chart: &[usize],
+) -> Result<(), (String, [u32; 2])> {
     use crate::mesh::topology::EdgeTopology;
     let topo = EdgeTopology::build(tris);
     let bad: Vec<usize> = topo.non_manifold_edges().collect();
@@ -555,7 +639,12 @@ fn resolve_shared_diagonals(tris: &mut [[u32; 3]], tri_chart: &[usize]) -> Resul
             .filter(|&t| tri_chart[t as usize] == last_chart)
             .collect();
         if faces.len() != 4 || pair.len() != 2 {
-            return Err(format!("edge with {} faces", faces.len()));
+            let mut charts: Vec<usize> = faces.iter().map(|&t| tri_chart[t as usize]).collect();
+            charts.dedup();
+            return Err((
+                format!("an edge of {} faces (charts {charts:?})", faces.len()),
+                [a, b],
+            ));
         }
         let apex = |t: u32| {
             tris[t as usize]
@@ -566,7 +655,7 @@ fn resolve_shared_diagonals(tris: &mut [[u32; 3]], tri_chart: &[usize]) -> Resul
         let (f1, f2) = (pair[0] as usize, pair[1] as usize);
         let (c, d) = (apex(f1 as u32), apex(f2 as u32));
         if existing.contains(&[c.min(d), c.max(d)]) {
-            return Err("the flipped diagonal exists too".into());
+            return Err(("an edge of 4 faces whose flip exists too".into(), [a, b]));
         }
         // f1 = (x, y, c) with x→y one direction of the edge; f2 runs y→x
         let t1 = tris[f1];
