@@ -445,6 +445,12 @@ fn report_json(
                 "nodes": s.nodes,
                 "crossing_faces": s.crossing_faces(),
                 "fidelity_passes": r.fidelity_passes,
+                "holes_filled": r.holes_filled.iter().map(|h| serde_json::json!({
+                    "centre": h.centre,
+                    "perimeter": h.perimeter,
+                    "depth": h.depth,
+                    "triangles": h.triangles,
+                })).collect::<Vec<_>>(),
                 "seconds_fidelity": r.seconds_fidelity,
                 "thickness_cap": r.thickness_cap.as_str(),
                 "seconds_thickness_trial": r.seconds_thickness_trial,

@@ -222,10 +222,16 @@ const OPTIONS: &[OptionDef] = &[
         "refuse a volume mesh estimated above this many tetrahedra before meshing (harmesh)",
     ),
     num(
-        "Mesh.RepairNonManifold",
-        0.0,
+        "Mesh.RemeshFillHoles",
+        -1.0,
         Used,
-        "repair non-manifold edges: surfaces touching along them are parted (nothing dropped); elsewhere the triangles that continue the surface least are dropped (harmesh)",
+        "fill the holes of a compound whose cap stays within the Hausdorff target of its loop: -1 when every boundary loop is such a hole (a closed surface with defects), 1 those holes whatever the other loops, 0 none (harmesh)",
+    ),
+    num(
+        "Mesh.RepairNonManifold",
+        1.0,
+        Used,
+        "repair non-manifold edges on Merge: surfaces touching along them are parted (nothing dropped); elsewhere the triangles that continue the surface least are dropped; 0 keeps them, and a compound over them is refused (harmesh)",
     ),
     num(
         "Geometry.Tolerance",

@@ -300,7 +300,7 @@ fn stats_json_on_a_torus() {
 }
 
 #[test]
-fn non_manifold_edge_fails_the_compound_unless_repair_is_asked() {
+fn non_manifold_edge_is_repaired_on_merge_unless_refused() {
     let dir = tempfile::tempdir().unwrap();
     // a closed tetrahedron surface plus a fin on one of its edges
     let text = "solid fin
@@ -344,7 +344,7 @@ endsolid fin
     std::fs::write(dir.path().join("fin.stl"), text).unwrap();
     std::fs::write(
         dir.path().join("a.geo"),
-        "Merge \"fin.stl\";\nCompound Surface(10) = {1};\n",
+        "Mesh.RepairNonManifold = 0;\nMerge \"fin.stl\";\nCompound Surface(10) = {1};\n",
     )
     .unwrap();
     let o = run_cli(&["a.geo", "-2", "-o", "a.msh"], dir.path());
@@ -354,20 +354,26 @@ endsolid fin
         err.contains("1 non-manifold edge(s)") && err.contains("(0.500000, 0.000000, 0.000000)"),
         "{err}"
     );
-    assert!(err.contains("Mesh.RepairNonManifold = 1"), "{err}");
+    assert!(err.contains("Mesh.RepairNonManifold = 0"), "{err}");
     assert!(!dir.path().join("a.msh").exists());
+    // by default: repaired on Merge, said in one line with the place
     std::fs::write(
         dir.path().join("b.geo"),
-        "Mesh.RepairNonManifold = 1;\nMerge \"fin.stl\";\nCompound Surface(10) = {1};\n",
+        "Merge \"fin.stl\";\nCompound Surface(10) = {1};\n",
     )
     .unwrap();
     let o = run_cli(&["b.geo", "-2", "-o", "b.msh"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
     assert!(
-        stderr(&o).contains("1 triangles dropped at non-manifold edges"),
-        "{}",
-        stderr(&o)
+        err.contains("1 triangles dropped at non-manifold edges"),
+        "{err}"
     );
+    assert!(
+        err.contains("1 non-manifold edges repaired (the first at (0.500000, 0.000000, 0.000000)"),
+        "{err}"
+    );
+    assert_eq!(err.matches("Warning").count(), 1, "{err}");
     // the repaired surface (three faces of the tetrahedron and the fin, which
     // continues the dropped face's neighbour best: one boundary loop) is
     // remeshed with the same topology
@@ -379,8 +385,8 @@ endsolid fin
 }
 
 /// Two boxes touching along an edge (one STL, four triangles on each edge
-/// of the shared line): refused as it is; with `Mesh.RepairNonManifold = 1`
-/// they are parted, nothing dropped, and remeshed as two closed boxes. As
+/// of the shared line): refused with `Mesh.RepairNonManifold = 0`; by
+/// default they are parted, nothing dropped, and remeshed as two closed boxes. As
 /// one Surface Loop they still touch, which TetGen cannot fill: the error
 /// says where and what to do, and no file is written.
 #[test]
@@ -396,7 +402,11 @@ fn boxes_touching_along_an_edge_are_parted_and_remeshed_closed() {
         .extend(b.triangles.iter().map(|t| t.map(|v| v + offset)));
     write_shape(&dir.path().join("boxes.stl"), &both);
     let script = "Merge \"boxes.stl\";\nCompound Surface(10) = {1};\n";
-    std::fs::write(dir.path().join("a.geo"), script).unwrap();
+    std::fs::write(
+        dir.path().join("a.geo"),
+        format!("Mesh.RepairNonManifold = 0;\n{script}"),
+    )
+    .unwrap();
     let o = run_cli(
         &["a.geo", "-3", "-clscale", "0.2", "-o", "a.msh"],
         dir.path(),
@@ -407,11 +417,7 @@ fn boxes_touching_along_an_edge_are_parted_and_remeshed_closed() {
         "{}",
         stderr(&o)
     );
-    std::fs::write(
-        dir.path().join("b.geo"),
-        format!("Mesh.RepairNonManifold = 1;\n{script}"),
-    )
-    .unwrap();
+    std::fs::write(dir.path().join("b.geo"), script).unwrap();
     let o = run_cli(
         &["b.geo", "-3", "-clscale", "0.2", "-o", "b.msh"],
         dir.path(),
@@ -1379,4 +1385,71 @@ fn view_colours_physical_groups_with_a_legend() {
         "{}",
         stderr(&out)
     );
+}
+
+/// Boundary loops and genus of a mesh read back.
+fn loops_and_genus(m: &harmesh::io::msh_read::ReadMesh) -> (usize, f64) {
+    let s = harmesh::mesh::stats::MeshStats::compute(&m.nodes, &m.triangles, &[]);
+    (s.boundary_loops, s.genus())
+}
+
+/// A closed sphere with one-triangle holes (a segmentation export's
+/// defect) is closed again by default, said in one warning; with
+/// `Mesh.RemeshFillHoles = 0` the holes stay. A tube's ends are openings,
+/// so by default its small hole stays too; `= 1` fills it, not the ends.
+#[test]
+fn small_holes_are_filled_by_default_on_a_closed_surface_and_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    // edges about 0.04: a one-triangle hole's cap lies within 0.012 of its
+    // loop, under the Hausdorff target (0.5 % of the diagonal, 0.017)
+    let mut sphere = harmesh::mesh::shapes::icosphere(1.0, 5);
+    let n = sphere.triangles.len();
+    let mut k = 0;
+    sphere.triangles.retain(|_| {
+        k += 1;
+        (k - 1) % (n / 6) != 0 || (k - 1) / (n / 6) >= 6
+    });
+    write_shape(&dir.path().join("holey.stl"), &sphere);
+    let script = |fill: &str| {
+        format!("{fill}Merge \"holey.stl\";\nMesh.MeshSizeMax = 0.25;\nCompound Surface{{1}};\n")
+    };
+    std::fs::write(dir.path().join("a.geo"), script("")).unwrap();
+    let o = run_cli(&["a.geo", "-2", "-o", "a.msh"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("6 small hole(s) of the input filled"),
+        "{}",
+        stderr(&o)
+    );
+    let m = parse_msh(&std::fs::read_to_string(dir.path().join("a.msh")).unwrap()).unwrap();
+    assert_eq!(loops_and_genus(&m), (0, 0.0));
+    let kmin = harmesh::mesh::quality::triangle_kappas(&m.nodes, &m.triangles)
+        .into_iter()
+        .fold(1.0, f64::min);
+    assert!(kmin >= 0.7, "kappa min {kmin}");
+
+    std::fs::write(
+        dir.path().join("b.geo"),
+        script("Mesh.RemeshFillHoles = 0;\n"),
+    )
+    .unwrap();
+    let o = run_cli(&["b.geo", "-2", "-o", "b.msh"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("hole(s) of the input filled"));
+    let m = parse_msh(&std::fs::read_to_string(dir.path().join("b.msh")).unwrap()).unwrap();
+    assert_eq!(loops_and_genus(&m).0, 6);
+
+    let mut tube = harmesh::mesh::shapes::open_cylinder(1.0, 4.0, 128, 64);
+    let half = tube.triangles.len() / 2;
+    tube.triangles.remove(half);
+    write_shape(&dir.path().join("tube.stl"), &tube);
+    for (fill, loops) in [("", 3), ("Mesh.RemeshFillHoles = 1;\n", 2)] {
+        let text =
+            format!("{fill}Merge \"tube.stl\";\nMesh.MeshSizeMax = 0.5;\nCompound Surface{{1}};\n");
+        std::fs::write(dir.path().join("t.geo"), text).unwrap();
+        let o = run_cli(&["t.geo", "-2", "-o", "t.msh"], dir.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let m = parse_msh(&std::fs::read_to_string(dir.path().join("t.msh")).unwrap()).unwrap();
+        assert_eq!(loops_and_genus(&m).0, loops, "{fill}");
+    }
 }

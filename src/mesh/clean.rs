@@ -37,6 +37,8 @@ pub struct CleanReport {
     pub non_manifold_edges: Vec<Point>,
     /// Non-manifold edges repaired (`Mesh.RepairNonManifold`).
     pub non_manifold_edges_repaired: usize,
+    /// The midpoint of the first of them.
+    pub first_repaired_at: Option<Point>,
     /// Of those, edges where two surfaces touched, parted by giving one of
     /// them its own copy of an end node (nothing dropped).
     pub non_manifold_edges_split: usize,
@@ -84,10 +86,12 @@ impl CleanReport {
             "non-manifold edges where two surfaces touched split",
         );
         add(self.small_components_dropped, "small components dropped");
-        add(
-            self.non_manifold_edges_repaired,
-            "non-manifold edges repaired",
-        );
+        if let Some(p) = self.first_repaired_at {
+            parts.push(format!(
+                "{} non-manifold edges repaired (the first at ({:.6}, {:.6}, {:.6}); Mesh.RepairNonManifold = 0 refuses them)",
+                self.non_manifold_edges_repaired, p[0], p[1], p[2]
+            ));
+        }
         if !self.non_manifold_edges.is_empty() {
             let p = self.non_manifold_edges[0];
             parts.push(format!(
@@ -104,8 +108,9 @@ impl CleanReport {
 
 #[derive(Debug, Clone, Copy)]
 pub struct CleanOptions {
-    /// Repair non-manifold edges: part surfaces that touch along them, else
-    /// keep the two triangles that best continue the surface.
+    /// Repair non-manifold edges (`Mesh.RepairNonManifold`, on by default):
+    /// part surfaces that touch along them, else keep the two triangles
+    /// that best continue the surface.
     pub repair_non_manifold: bool,
     /// Drop components with fewer triangles (0 keeps all).
     pub min_component_triangles: usize,
@@ -337,6 +342,7 @@ fn handle_non_manifold_edges(
         }
     }
     report.non_manifold_edges_repaired = report.non_manifold_edges.len();
+    report.first_repaired_at = report.non_manifold_edges.first().copied();
     report.non_manifold_edges_split = split;
     report.non_manifold_edges.clear();
     let fill = fill_holes_left_by(nodes, tris, &topo, &is_bad, &drop);

@@ -4,6 +4,7 @@
 pub mod cap;
 pub mod clean;
 pub mod grid;
+pub mod holes;
 pub mod intersect;
 pub mod nearest;
 pub mod obb;

@@ -62,6 +62,8 @@ pub struct CompoundReport {
     /// Remeshings after the first, with a smaller size where it missed the
     /// input (`fidelity_refine.rs`).
     pub fidelity_passes: usize,
+    /// Holes of the input filled before remeshing (`mesh::holes`).
+    pub holes_filled: Vec<crate::mesh::holes::FilledHole>,
     /// Wall time of those remeshings and their measurements; the stage
     /// times in `stages` are the kept mesh's only.
     pub seconds_fidelity: f64,
@@ -71,6 +73,37 @@ pub struct CompoundReport {
     /// kept (0 when it was kept or not tried).
     pub seconds_thickness_trial: f64,
     pub stages: RemeshReport,
+}
+
+/// Fill the compound's small holes (`Mesh.RemeshFillHoles`): those whose
+/// cap stays within the Hausdorff target of its loop, and with
+/// `all_or_none` only when every loop is such a hole. One warning says
+/// how many, how deep the deepest, and where the first is.
+fn fill_holes(
+    name: &str,
+    local: &mut atlas::LocalMesh,
+    all_or_none: bool,
+) -> Vec<crate::mesh::holes::FilledHole> {
+    // the Hausdorff target of the whole: half a percent of the diagonal
+    let reach = 0.5 * surface::fidelity_size(&local.points);
+    let filled = crate::timing::time("remesh: small holes", || {
+        crate::mesh::holes::fill_small_holes(&mut local.points, &mut local.tris, reach, all_or_none)
+    });
+    if let Some(first) = filled.first() {
+        let deepest = filled.iter().map(|h| h.depth).fold(0.0, f64::max);
+        let c = first.centre;
+        log::warn(&format!(
+            "{name}: {} small hole(s) of the input filled, each cap within {} of its loop (the Hausdorff target is {}); the first at ({:.6}, {:.6}, {:.6}), {} around (Mesh.RemeshFillHoles = 0 keeps them)",
+            filled.len(),
+            log::short(deepest),
+            log::short(reach),
+            c[0],
+            c[1],
+            c[2],
+            log::short(first.perimeter)
+        ));
+    }
+    filled
 }
 
 /// The output entities of a compound (tag, triangles) and its report.
@@ -98,10 +131,14 @@ pub fn remesh_compound(
                 p[1],
                 p[2]
             ))
-            .with_hint("add `Mesh.RepairNonManifold = 1;` before the Merge to part surfaces that touch there, or else keep, at each such edge, the two triangles that best continue the surface"));
+            .with_hint(if model.options.num("Mesh.RepairNonManifold") == 0.0 {
+                "`Mesh.RepairNonManifold = 0;` keeps them: without it, Merge parts surfaces that touch there, or else keeps, at each such edge, the two triangles that best continue the surface"
+            } else {
+                "set `Mesh.RepairNonManifold` before the Merge (it repairs on Merge), or mend the input there"
+            }));
         }
     }
-    let member_of: Vec<Tag> = compound
+    let mut member_of: Vec<Tag> = compound
         .members
         .iter()
         .flat_map(|t| std::iter::repeat_n(*t, model.surfaces[t].triangles.len()))
@@ -140,10 +177,30 @@ pub fn remesh_compound(
         .with_hint("make one compound per closed shell or per surface (e.g. Compound Surface{1}; Compound Surface{2};): the lines they share are meshed once, so their meshes meet node to node"));
     }
     let subset: Vec<u32> = (0..all.len() as u32).collect();
-    let local = crate::timing::time("remesh: local copy", || {
+    let mut local = crate::timing::time("remesh: local copy", || {
         atlas::extract(nodes, &all, &subset)
     });
     let boundary = shared.for_local(&local.nodes, nodes, &local.tris);
+    let holes_filled = match model.options.num("Mesh.RemeshFillHoles") {
+        fill if fill != 0.0 && boundary.is_none() => fill_holes(&name, &mut local, fill < 0.0),
+        _ => Vec::new(),
+    };
+    // a cap's triangles belong to the member of a triangle at its loop
+    if local.tris.len() > all.len() {
+        let mut member_at = vec![None; local.points.len()];
+        for (t, tri) in local.tris[..all.len()].iter().enumerate() {
+            for &v in tri {
+                member_at[v as usize].get_or_insert(member_of[t]);
+            }
+        }
+        for t in all.len()..local.tris.len() {
+            let m = local.tris[t]
+                .iter()
+                .find_map(|&v| member_at[v as usize])
+                .unwrap_or(compound.members[0]);
+            member_of.push(m);
+        }
+    }
     if let Some(b) = &boundary {
         log::info(&format!(
             "{}: {} boundary edge(s) take the points of lines shared with surfaces remeshed apart",
@@ -371,6 +428,7 @@ pub fn remesh_compound(
         kappa_min: kappas.iter().copied().fold(1.0, f64::min),
         kappa_mean: kappas.iter().sum::<f64>() / kappas.len().max(1) as f64,
         fidelity_passes,
+        holes_filled,
         seconds_fidelity,
         thickness_cap,
         seconds_thickness_trial,
