@@ -1,4 +1,4 @@
-//! Writes `examples/skull/phantom.stl`: a genus-2 closed surface about the size
+//! Writes `examples/phantom/phantom.stl`: a genus-2 closed surface about the size
 //! of the paper's skull (diagonal ~1.1), made by marching tetrahedra so that
 //! its triangles are as poor as those of a segmented CT scan.
 //!
@@ -21,7 +21,8 @@ fn main() {
         [2.7 * s, 1.7 * s, 0.7 * s],
         [45, 29, 13],
     );
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/skull/phantom.stl");
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/phantom/phantom.stl");
     std::fs::write(&path, harmesh::io::stl::to_bytes(&shape)).expect("write phantom.stl");
     println!("{}: {} triangles", path.display(), shape.triangles.len());
 }

@@ -12,7 +12,7 @@ use crate::geo::{EvalSettings, Evaluator};
 use crate::io::{self, Format};
 use crate::remesh::atlas::{build_atlas, AtlasOptions};
 use crate::remesh::harmonic::Weights;
-use crate::render::view;
+use crate::render::atlas::{self as atlas_picture, DiskMap};
 
 #[derive(Args, Debug)]
 pub struct AtlasArgs {
@@ -21,7 +21,7 @@ pub struct AtlasArgs {
     /// Write the input triangulation with one surface entity per chart (MSH 4.1)
     #[arg(short = 'o', value_name = "MSH")]
     pub output: Option<PathBuf>,
-    /// Draw the charts in distinct colours into this PNG
+    /// Draw the charts in distinct colours, and each chart's disk map, into this PNG
     #[arg(long, value_name = "PNG")]
     pub png: Option<PathBuf>,
     /// Write the (u, v) image of every chart as DIR/chart_N.msh (z = 0)
@@ -79,7 +79,7 @@ fn atlas(a: &AtlasArgs) -> Result<()> {
                 p[1],
                 p[2]
             ))
-            .with_hint("repair the STL, or remesh through a script with `Mesh.RepairNonManifold = 1;`"));
+            .with_hint("the repair on Merge left them: mend the STL there"));
         }
         let atlas = build_atlas(&model.nodes, &s.triangles, opts)
             .map_err(|m| Error::other(format!("{}: surface {}: {m}", a.file.display(), s.tag)))?;
@@ -164,16 +164,16 @@ fn atlas(a: &AtlasArgs) -> Result<()> {
                 .to_uppercase(),
             rows.len()
         );
-        view::picture(
-            &title,
-            &mesh.nodes,
-            &tris,
-            &entity,
-            view::Colouring::Entity,
-            &view::principal_views(&mesh.nodes),
-            (1200, 900),
-        )
-        .save_png(png)?;
+        let disks: Vec<DiskMap> = param
+            .iter()
+            .map(|(tag, tris, uv)| DiskMap {
+                tag: *tag,
+                tris,
+                uv,
+            })
+            .collect();
+        atlas_picture::picture(&title, &mesh.nodes, &tris, &entity, &disks, (1600, 900))
+            .save_png(png)?;
     }
     if a.json {
         let v = json!({

@@ -559,7 +559,7 @@ fn atlas_writes_charts_maps_json_and_a_picture() {
     assert_eq!(total, 480);
     let m = parse_msh(&std::fs::read_to_string(dir.path().join("charts.msh")).unwrap()).unwrap();
     assert_eq!(m.triangles.len(), 480);
-    assert_eq!(png_size(&dir.path().join("charts.png")), (1200, 900));
+    assert_eq!(png_size(&dir.path().join("charts.png")), (1600, 900));
     // a closed sphere needs two charts at least (a chart must have a boundary)
     let o = run_cli(&["atlas", "sphere.stl"], dir.path());
     assert!(o.status.success());
@@ -1385,6 +1385,57 @@ fn view_colours_physical_groups_with_a_legend() {
         "{}",
         stderr(&out)
     );
+}
+
+/// The README's first command, as written there, and what the README says
+/// it makes: about 19,900 triangles, κ min 0.82 / mean 0.98, genus 2.
+#[test]
+fn the_readme_first_command_makes_what_the_readme_says() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let line = readme
+        .lines()
+        .find(|l| l.contains("cargo run --release -- "))
+        .expect("a `cargo run --release --` line in the README");
+    let args: Vec<&str> = line
+        .split("cargo run --release -- ")
+        .nth(1)
+        .unwrap()
+        .split('#')
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .collect();
+    assert_eq!(args.first(), Some(&"examples/phantom/remesh.geo"), "{line}");
+    let out = tempfile::tempdir().unwrap();
+    let o_at = args
+        .iter()
+        .position(|&a| a == "-o")
+        .expect("-o in the line");
+    let named = std::path::Path::new(args[o_at + 1]);
+    let target = out.path().join(named.file_name().unwrap());
+    let mut args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+    args[o_at + 1] = target.display().to_string();
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = run_cli(&refs, root);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(named.file_name().unwrap(), "phantom.msh");
+    let m = parse_msh(&std::fs::read_to_string(&target).unwrap()).unwrap();
+    assert!(
+        (18_900..20_900).contains(&m.triangles.len()),
+        "{} triangles",
+        m.triangles.len()
+    );
+    let s = harmesh::mesh::stats::MeshStats::compute(&m.nodes, &m.triangles, &[]);
+    let k = s.kappa.as_ref().expect("kappa");
+    assert!(k.min >= 0.80 && k.mean >= 0.975, "kappa {k:?}");
+    assert_eq!(s.genus(), 2.0);
+    for said in ["19,900 triangles", "κ min 0.82", "mean 0.98", "genus 2"] {
+        assert!(
+            readme.replace('\n', " ").contains(said),
+            "the README no longer says {said}"
+        );
+    }
 }
 
 /// Boundary loops and genus of a mesh read back.

@@ -17,7 +17,7 @@ If (nsizes > #factors[])
   Exit;
 EndIf
 
-Merge "../skull/phantom.stl";
+Merge "../phantom/phantom.stl";
 Compound Surface(100) = {1};
 Physical Surface("bone") = {100};
 

@@ -1,7 +1,7 @@
 """Remesh an STL read with meshio and plot the triangle quality before and
 after (matplotlib, if installed).
 
-    python python/examples/remesh_stl.py examples/skull/phantom.stl 0.02
+    python python/examples/remesh_stl.py examples/phantom/phantom.stl 0.02
 """
 
 import sys
@@ -10,7 +10,7 @@ import numpy as np
 
 import harmesh
 
-path = sys.argv[1] if len(sys.argv) > 1 else "examples/skull/phantom.stl"
+path = sys.argv[1] if len(sys.argv) > 1 else "examples/phantom/phantom.stl"
 fraction = float(sys.argv[2]) if len(sys.argv) > 2 else 0.02
 try:
     import meshio

@@ -69,7 +69,7 @@ def test_remesh_makes_a_quality_sphere_of_the_same_topology():
 @pytest.mark.skipif(not CLI.exists(), reason="the harmesh binary is not built")
 @pytest.mark.parametrize(
     "stl, fraction",
-    [(ROOT / "examples/skull/phantom.stl", 0.02), (SHARED / "peer/gmsh/2.16/stl/skull.stl", 0.01)],
+    [(ROOT / "examples/phantom/phantom.stl", 0.02), (SHARED / "peer/gmsh/2.16/stl/skull.stl", 0.01)],
 )
 def test_the_same_mesh_bit_for_bit_as_the_command_line(tmp_path, stl, fraction):
     if not stl.exists():

@@ -1,10 +1,11 @@
 //! A small software renderer: orthographic camera fitted to the bounding box,
-//! z-buffer, flat two-sided shading, triangle edges where they are large enough
-//! to see, colour by element quality (κ, red = bad, the worst 1 % ringed) or
-//! by entity. `principal_views` looks along the shape's principal axes, so
+//! z-buffer, flat two-sided shading, one-pixel triangle edges when the
+//! triangles are large enough to see them, colour by element quality (κ,
+//! red = bad, the worst 1 % ringed) or by entity. `principal_views` looks along the shape's principal axes, so
 //! each view shows a different side of it, framed to fill the picture.
 
 use super::canvas::{lerp, quality_colour, Canvas, Rgb, BLACK, WHITE};
+use super::raster;
 use crate::mesh::quality::kappa;
 use crate::mesh::vec3::{cross, dot, sub};
 use crate::model::Point;
@@ -205,6 +206,8 @@ pub fn draw(
             d,
         )
     };
+    // edges on every triangle or on none, so that a view does not speckle
+    let show_edges = crate::mesh::stats::median_edge(nodes, tris) * scale > 7.0;
     let light = unit([
         back[0] + 0.3 * right[0] + 0.4 * up[0],
         back[1] + 0.3 * right[1] + 0.4 * up[1],
@@ -221,70 +224,38 @@ pub fn draw(
         let shade = 0.35 + 0.65 * (dot(n, light) / nl).abs();
         let base = colour.map(|c| (c as f64 * shade).round().min(255.0) as u8);
         let s = p.map(screen);
-        let area = (s[1].0 - s[0].0) * (s[2].1 - s[0].1) - (s[2].0 - s[0].0) * (s[1].1 - s[0].1);
+        let s2 = s.map(|q| (q.0, q.1));
+        let area = raster::signed_area(s2);
         if area.abs() < 1e-12 {
             continue;
         }
-        let edge_len =
-            |a: usize, b: usize| ((s[a].0 - s[b].0).powi(2) + (s[a].1 - s[b].1).powi(2)).sqrt();
-        let lens = [edge_len(1, 2), edge_len(2, 0), edge_len(0, 1)];
-        let show_edges = lens.iter().sum::<f64>() / 3.0 > 5.0;
-        let bx0 = s
-            .iter()
-            .map(|q| q.0)
-            .fold(f64::INFINITY, f64::min)
-            .floor()
-            .max(x0 as f64) as usize;
-        let bx1 = s
-            .iter()
-            .map(|q| q.0)
-            .fold(f64::NEG_INFINITY, f64::max)
-            .ceil()
-            .min((x0 + w - 1) as f64) as usize;
-        let by0 = s
-            .iter()
-            .map(|q| q.1)
-            .fold(f64::INFINITY, f64::min)
-            .floor()
-            .max(y0 as f64) as usize;
-        let by1 = s
-            .iter()
-            .map(|q| q.1)
-            .fold(f64::NEG_INFINITY, f64::max)
-            .ceil()
-            .min((y0 + h - 1) as f64) as usize;
-        if bx0 > bx1 || by0 > by1 {
-            continue;
-        }
-        for py in by0..=by1 {
-            for px in bx0..=bx1 {
-                let (fx, fy) = (px as f64 + 0.5, py as f64 + 0.5);
-                let l0 = ((s[1].0 - fx) * (s[2].1 - fy) - (s[2].0 - fx) * (s[1].1 - fy)) / area;
-                let l1 = ((s[2].0 - fx) * (s[0].1 - fy) - (s[0].0 - fx) * (s[2].1 - fy)) / area;
-                let l2 = 1.0 - l0 - l1;
-                if l0 < 0.0 || l1 < 0.0 || l2 < 0.0 {
-                    continue;
-                }
-                let d = l0 * s[0].2 + l1 * s[1].2 + l2 * s[2].2;
-                let k = (py - y0) * w + (px - x0);
+        let clip = (
+            x0 as i64,
+            y0 as i64,
+            (x0 + w) as i64 - 1,
+            (y0 + h) as i64 - 1,
+        );
+        raster::rasterise(
+            s2,
+            area,
+            raster::edge_lengths(s2),
+            clip,
+            |px, py, l, dist| {
+                let d = l[0] * s[0].2 + l[1] * s[1].2 + l[2] * s[2].2;
+                let k = (py as usize - y0) * w + (px as usize - x0);
                 if d <= depth[k] {
-                    continue;
+                    return;
                 }
                 depth[k] = d;
-                // distance in pixels to the nearest edge: λ_i · 2A / |edge_i|
-                let dist = [l0, l1, l2]
-                    .iter()
-                    .zip(&lens)
-                    .map(|(l, len)| l * area.abs() / len.max(1e-12))
-                    .fold(f64::INFINITY, f64::min);
-                let c = if show_edges && dist < 0.7 {
+                // half a pixel on each side of a shared edge: a one-pixel line
+                let c = if show_edges && dist <= 0.5 {
                     lerp(base, BLACK, 0.55)
                 } else {
                     base
                 };
-                canvas.set(px as i64, py as i64, c);
-            }
-        }
+                canvas.set(px, py, c);
+            },
+        );
     }
     // a ring around each marked triangle whose centre is in sight
     for (t, _) in tris.iter().zip(marks).filter(|(_, m)| **m) {
@@ -500,6 +471,70 @@ mod tests {
             .filter(|&(x, y)| c.get(x, y) == MARK && y < 300)
             .count();
         assert!(rings > 20, "{rings} ring pixels");
+    }
+
+    /// A flat n × n grid of unit squares, each cut into two triangles.
+    fn grid(n: u32) -> (Vec<Point>, Vec<[u32; 3]>) {
+        let nodes = (0..=n)
+            .flat_map(|j| (0..=n).map(move |i| [i as f64, j as f64, 0.0]))
+            .collect();
+        let v = |i: u32, j: u32| j * (n + 1) + i;
+        let tris = (0..n)
+            .flat_map(|j| {
+                (0..n).flat_map(move |i| {
+                    [
+                        [v(i, j), v(i + 1, j), v(i + 1, j + 1)],
+                        [v(i, j), v(i + 1, j + 1), v(i, j + 1)],
+                    ]
+                })
+            })
+            .collect();
+        (nodes, tris)
+    }
+
+    #[test]
+    fn edges_are_one_pixel_lines_on_large_triangles_and_absent_on_small_ones() {
+        let dark = |n: u32| {
+            let (nodes, tris) = grid(n);
+            let colours = vec![WHITE; tris.len()];
+            let mut c = Canvas::new(400, 400, BLACK);
+            draw(
+                &mut c,
+                (0, 0, 400, 400),
+                &nodes,
+                &tris,
+                &colours,
+                &vec![false; tris.len()],
+                Camera::Top,
+            );
+            // the shaded white most pixels have; edges darken it
+            let mut counts = std::collections::HashMap::new();
+            for p in &c.pixels {
+                *counts.entry(*p).or_insert(0) += 1;
+            }
+            let lit = counts
+                .into_iter()
+                .filter(|(p, _)| *p != BLACK)
+                .max_by_key(|(_, k)| *k)
+                .unwrap()
+                .0;
+            (0..400)
+                .flat_map(|y| (0..400).map(move |x| (x, y)))
+                .filter(|&(x, y)| {
+                    let p = c.get(x, y);
+                    p != BLACK && (p[0] as i32) + 40 < lit[0] as i32
+                })
+                .count()
+        };
+        // 4 × 4 squares of 94 px: 5 + 5 grid lines and 16 diagonals, each a
+        // line one or two pixels wide (376 px long), not a band
+        let coarse = dark(4);
+        assert!(
+            (10 * 376..20 * 376).contains(&coarse),
+            "{coarse} edge pixels"
+        );
+        // 100 × 100 squares of under 4 px: no lines at all rather than a smudge
+        assert_eq!(dark(100), 0);
     }
 
     #[test]
