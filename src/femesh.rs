@@ -91,8 +91,6 @@ pub struct FeMesh {
     pub physicals: Vec<PhysicalGroup>,
     /// Write every element, not only those in physical groups (`Mesh.SaveAll`).
     pub save_all: bool,
-    /// How each compound was remeshed (for `--report`; not written to meshes).
-    pub remesh_reports: Vec<crate::remesh::CompoundReport>,
 }
 
 impl FeMesh {

@@ -7,9 +7,6 @@
 
 pub mod cleanup;
 pub mod cli;
-pub mod cli_atlas;
-pub mod cli_centerlines;
-pub mod cli_stats;
 pub mod conformity;
 pub mod diag;
 pub mod femesh;
@@ -24,6 +21,7 @@ pub mod pipeline;
 pub mod preflight;
 pub mod remesh;
 pub mod render;
+pub mod threads;
 pub mod timing;
 pub mod vessel;
 pub mod volume;

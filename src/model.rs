@@ -159,7 +159,7 @@ pub struct Model {
     /// Prism layers to grow once the surfaces are meshed (`vessel::layers`).
     pub prism_layers: Vec<PrismLayers>,
     /// The centerlines read for each Centerline field (`FileName`).
-    pub centerlines: IndexMap<Tag, std::sync::Arc<crate::vessel::centerline::Centerlines>>,
+    pub centerlines: IndexMap<Tag, std::sync::Arc<crate::mesh::centerline::Centerlines>>,
     /// The size where no option or field gives one, before Mesh.MeshSizeMin/
     /// Max/Factor: Gmsh's 0.1 × the diagonal when `None`; a bare mesh file on
     /// the command line sets the size of about 50,000 triangles instead.

@@ -8,7 +8,16 @@ use crate::{conformity, remesh, volume};
 
 /// Mesh the model up to dimension `dim` (1, 2 or 3).
 pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
+    mesh_model_reported(model, dim).map(|(mesh, _)| mesh)
+}
+
+/// [`mesh_model`], with how each compound was remeshed (for `--report`).
+pub fn mesh_model_reported(
+    model: &Model,
+    dim: u8,
+) -> Result<(FeMesh, Vec<remesh::CompoundReport>)> {
     crate::preflight::check(model, dim)?;
+    let mut reports = Vec::new();
     let mut fe = FeMesh {
         nodes: model.nodes.clone(),
         physicals: model.physicals.clone(),
@@ -73,7 +82,7 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
                         &mut fe.nodes,
                         &shared,
                     )?;
-                    fe.remesh_reports.push(report);
+                    reports.push(report);
                     parts
                 }
                 Some((j, part_tags)) => {
@@ -85,7 +94,7 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
                             &mut fe.nodes,
                             &shared,
                         )?;
-                        fe.remesh_reports.push(report);
+                        reports.push(report);
                         by_member.extend(parts);
                     }
                     j.assemble(c, &by_member)
@@ -148,7 +157,7 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
             *p = p.map(|x| x * scale);
         }
     }
-    Ok(fe)
+    Ok((fe, reports))
 }
 
 /// Every `Plane Surface`: a cap over the line elements of its curve loop

@@ -195,7 +195,7 @@ fn remesh<'py>(
     )?;
     let size_given = size.is_some() || size_min.is_some() || size_max.is_some();
     let (p, t) = with_logging(py, move || {
-        harmesh::cli::with_threads(threads, || {
+        harmesh::threads::with_threads(threads, || {
             let mut ev = Evaluator::new(&s);
             ev.merge_arrays("<arrays>", &points, &triangles)?;
             ev.remesh_every_surface(size_given);
@@ -223,7 +223,7 @@ fn tetrahedralize<'py>(
     let triangles = indices_from::<3>(triangles, "triangles")?;
     let s = settings(None, None, None, None, None, threads)?;
     let (p, t) = with_logging(py, move || {
-        harmesh::cli::with_threads(threads, || {
+        harmesh::threads::with_threads(threads, || {
             let mut ev = Evaluator::new(&s);
             ev.merge_arrays("<arrays>", &points, &triangles)?;
             ev.add_volume_per_surface();
@@ -296,7 +296,7 @@ fn run<'py>(
     s.numbers = setnumber;
     s.strings = setstring;
     let fe = with_logging(py, move || {
-        harmesh::cli::with_threads(threads, || {
+        harmesh::threads::with_threads(threads, || {
             let mut ev = Evaluator::new(&s);
             if is_path {
                 ev.run_file(&PathBuf::from(&script))?;

@@ -3,8 +3,8 @@
 //! circumference gets about nbPoints edges whatever the vessel's calibre.
 
 use crate::diag::{Error, Result};
+use crate::mesh::centerline::CenterlineIndex;
 use crate::model::{FieldValue, Model, Point, Tag};
-use crate::vessel::centerline::CenterlineIndex;
 
 /// The options of the Centerline field, Gmsh 2.16's then harmesh's own,
 /// with their defaults and what they do.

@@ -3,7 +3,7 @@
 //! over `Thickness` outside the region (0: a step at its boundary).
 
 use super::{Field, FieldOption, Options};
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 pub const BOX: &[FieldOption] = &[
     ("VIn", "1e22", "the value inside the box"),

@@ -5,7 +5,7 @@
 
 use super::{Builder, Field, FieldOption, Options, MAX_LC};
 use crate::diag::{Error, Result};
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 pub const OPTIONS: &[FieldOption] = &[
     (

@@ -2,6 +2,7 @@
 //! destination directory and is renamed into place, so a failure never leaves a
 //! half-written file; inputs are only ever opened for reading.
 
+pub mod centerlines;
 pub mod msh;
 pub mod msh_read;
 pub mod paths;

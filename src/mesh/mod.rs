@@ -2,6 +2,7 @@
 //! a triangle grid, self-intersections.
 
 pub mod cap;
+pub mod centerline;
 pub mod clean;
 pub mod grid;
 pub mod holes;

@@ -22,8 +22,8 @@ use super::size::SizeField;
 use super::thickness::local_thickness;
 use crate::mesh::grid::cell_key;
 use crate::mesh::topology::EdgeTopology;
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{area_weighted_normals, dist, norm, sub};
-use crate::model::Point;
 
 pub struct AdaptedSize<'a> {
     base: &'a dyn SizeField,

@@ -12,7 +12,7 @@ use super::harmonic::{map_to_disk, DiskMap, Weights};
 use super::partition;
 use crate::mesh::obb::obb;
 use crate::mesh::topology::{boundary_loops, component_topology, components, EdgeTopology};
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 #[derive(Debug, Clone, Copy)]
 pub struct AtlasOptions {

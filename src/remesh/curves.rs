@@ -9,8 +9,8 @@
 //! triangles it bounds. Output: the boundary edges with both ends on the
 //! curve, oriented and ordered along it.
 
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{dist, dot, sub};
-use crate::model::Point;
 
 /// Where `p` lies on the polyline, as its arc length from the start, if it
 /// is within `tol` of it.

@@ -4,8 +4,8 @@
 //! without breaking the manifold (link condition, no duplicate edges).
 
 use crate::mesh::quality::kappa;
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dot, norm, sub};
-use crate::model::Point;
 
 #[derive(Clone)]
 pub struct EditMesh {

@@ -13,8 +13,8 @@
 
 use crate::mesh::quality::triangle_area;
 use crate::mesh::topology::{find_root, EdgeTopology};
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, dot, norm, sub};
-use crate::model::Point;
 
 /// Sharp edges whose length × δ covers more than this share of the area are
 /// not creases but noise at a finer scale than δ (the staircase of marching

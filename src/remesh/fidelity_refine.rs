@@ -30,13 +30,14 @@ use rayon::prelude::*;
 
 use super::adapted_size::AdaptedSize;
 use super::edit_mesh::normal_cos;
+use super::fidelity::hausdorff_target;
 use super::project::SurfaceProjector;
 use super::size::SizeField;
 use super::surface::Remeshed;
 use crate::diag::Result;
 use crate::mesh::grid::cell_size;
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, sub};
-use crate::model::Point;
 
 /// Where the input stands off by more than this fraction of the Hausdorff
 /// target, the size is lowered to bring it there, so that the judge's
@@ -58,18 +59,6 @@ pub(crate) const WEDGE_FLOOR_DEG: f64 = 10.0;
 /// At most this many lattice steps along an input triangle's edge (a huge
 /// triangle on a flat face need not be sampled finely).
 const MAX_LATTICE: usize = 16;
-
-/// The passes never aim closer than this × δ: at a size far above 1 % of
-/// the diagonal (Gmsh's default, 10 %), half a percent of the diagonal
-/// would be δ/20, and every curve would be meshed at δ/4 (the seed
-/// script's sphere: 1,368 triangles instead of 240).
-const CLOSEST_TARGET: f64 = 0.2;
-
-/// The distance the input may stand off the mesh where δ is `delta`: the
-/// issue's min(δ/2, half the fidelity size), not below `CLOSEST_TARGET` δ.
-pub(crate) fn hausdorff_target(delta: f64, fidelity_size: f64) -> f64 {
-    (0.5 * delta.min(fidelity_size)).max(CLOSEST_TARGET * delta)
-}
 
 /// Input nodes the remeshed surface misses, and the worst miss.
 #[derive(Debug, Clone, Default)]

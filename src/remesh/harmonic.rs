@@ -15,8 +15,8 @@
 
 use super::linsolve::{self, Kind};
 use crate::mesh::topology::{boundary_loops, EdgeTopology};
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, dot, norm, sub};
-use crate::model::Point;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Weights {

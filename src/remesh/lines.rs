@@ -11,7 +11,7 @@ use std::collections::{BTreeMap, HashMap};
 
 use super::size::SizeField;
 use crate::mesh::topology::EdgeTopology;
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 /// The charts on either side of a model edge (`None`: the surface boundary).
 pub type ChartPair = (u32, Option<u32>);

@@ -13,6 +13,7 @@ pub mod atlas;
 pub mod curves;
 pub mod edit_mesh;
 pub mod features;
+mod fidelity;
 pub mod fidelity_refine;
 pub mod harmonic;
 pub mod junctions;
@@ -85,7 +86,7 @@ fn fill_holes(
     all_or_none: bool,
 ) -> Vec<crate::mesh::holes::FilledHole> {
     // the Hausdorff target of the whole: half a percent of the diagonal
-    let reach = 0.5 * surface::fidelity_size(&local.points);
+    let reach = 0.5 * fidelity::fidelity_size(&local.points);
     let filled = crate::timing::time("remesh: small holes", || {
         crate::mesh::holes::fill_small_holes(&mut local.points, &mut local.tris, reach, all_or_none)
     });
@@ -276,7 +277,7 @@ pub fn remesh_compound(
         nodes: &local.points,
         tris: &local.tris,
         requested: size.as_ref(),
-        fidelity_size: surface::fidelity_size(&local.points),
+        fidelity_size: fidelity::fidelity_size(&local.points),
         passes: model.options.num("Mesh.RemeshFidelityPasses").max(0.0) as usize,
     };
     let say = |far: &fidelity_refine::FarInput| {

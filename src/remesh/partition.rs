@@ -4,7 +4,7 @@
 //! follow short paths. METIS's seed is fixed: the same input gives the same parts.
 
 use crate::mesh::topology::EdgeTopology;
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 /// METIS keeps its random state in globals: concurrent calls would make each
 /// other's results depend on timing, so calls are serialised (each is seeded).

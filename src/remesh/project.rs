@@ -11,8 +11,8 @@ use rustc_hash::FxHashMap;
 
 use crate::mesh::grid::{bin_triangles, cell_key};
 pub use crate::mesh::nearest::closest_on_triangle;
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dot, norm, sub};
-use crate::model::Point;
 
 pub struct SurfaceProjector<'a> {
     nodes: &'a [Point],

@@ -15,8 +15,8 @@ use super::project::SurfaceProjector;
 use super::size::SizeField;
 use crate::mesh::grid::cell_key;
 use crate::mesh::quality::triangle_area;
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{dist, dot};
-use crate::model::Point;
 
 /// An accepted interior point: its position, the input triangle it lies in and
 /// its barycentric coordinates there.

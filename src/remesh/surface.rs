@@ -25,8 +25,8 @@ use super::size::SizeField;
 use super::surface_opt::{OptStats, Optimiser, REPAIR_BELOW};
 use crate::mesh::grid::cell_size;
 use crate::mesh::planar::{has_topology, triangulate, ChartPoints, PlanarError};
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, dot, sub};
-use crate::model::Point;
 
 #[derive(Clone, Copy)]
 pub struct RemeshOptions<'a> {
@@ -125,16 +125,6 @@ pub struct Remeshed {
 /// Input nodes farther than this × δ from the optimised mesh are snapped to.
 const SNAP_FRACTION: f64 = 0.3;
 
-/// The mesh keeps to the input as it would at δ = this × the input's
-/// bounding-box diagonal where δ is larger ([`Optimiser::fidelity_size`]).
-const FIDELITY_DIAGONAL_FRACTION: f64 = 0.01;
-
-/// The size whose fidelity the mesh keeps where δ is larger: 1 % of the
-/// input's bounding-box diagonal (the Hausdorff target is half of it).
-pub fn fidelity_size(nodes: &[Point]) -> f64 {
-    FIDELITY_DIAGONAL_FRACTION * crate::mesh::weld::bbox_diagonal(nodes.iter())
-}
-
 /// Rounds of `Optimiser::untangle` (each relaxes the crossing faces' nodes,
 /// removes pocket tips and collapses their short edges).
 const UNTANGLE_ROUNDS: usize = 4;
@@ -176,7 +166,7 @@ pub fn remesh_surface(
         .map(|&[a, b]| [a.min(b), a.max(b)])
         .collect();
     let mut opt = Optimiser::new(mesh, &projector, size);
-    opt.fidelity_size = fidelity_size(nodes);
+    opt.fidelity_size = super::fidelity::fidelity_size(nodes);
     opt.requested = opts.requested;
     if opts.optimise {
         opt.run(opts.rounds);
@@ -193,7 +183,7 @@ pub fn remesh_surface(
             let requested = opts.requested.unwrap_or(size);
             let fidelity = opt.fidelity_size;
             opt.insert_far_input(nodes, tris, &|p| {
-                super::fidelity_refine::hausdorff_target(requested.size(p), fidelity)
+                super::fidelity::hausdorff_target(requested.size(p), fidelity)
             });
         }
         // the caller warns, for the mesh it keeps (a trial mesh may cross)
@@ -279,10 +269,10 @@ pub fn repair_worst(
     let mut mesh = EditMesh::new(m.points.clone(), m.tris.clone(), locked);
     mesh.fixed_edges = m.fixed_edges.iter().copied().collect();
     let mut opt = Optimiser::new(mesh, &projector, requested);
-    let fidelity = fidelity_size(nodes);
+    let fidelity = super::fidelity::fidelity_size(nodes);
     opt.fidelity_size = fidelity;
     opt.requested = Some(requested);
-    let target = |p| super::fidelity_refine::hausdorff_target(requested.size(p), fidelity);
+    let target = |p| super::fidelity::hausdorff_target(requested.size(p), fidelity);
     let repaired = opt.repair_worst_faces(&target);
     if repaired > 0 {
         let (points, tris_out, old) = opt.mesh.compact();

@@ -14,8 +14,8 @@ use super::project::SurfaceProjector;
 use super::size::SizeField;
 use crate::mesh::intersect::crossing_pairs;
 use crate::mesh::quality::gamma;
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, dot, norm, sub};
-use crate::model::Point;
 use rayon::prelude::*;
 
 mod face_grid;

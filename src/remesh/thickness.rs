@@ -27,8 +27,8 @@ use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
 use crate::mesh::grid::{bin_triangles, cell_key};
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{area_weighted_normals, cross, dot, norm, sub};
-use crate::model::Point;
 
 /// Hits on triangles whose normal makes cos > this with the node's normal
 /// are not the far face of a wall.

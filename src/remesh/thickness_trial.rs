@@ -42,7 +42,7 @@ use super::fidelity_refine::{sharp_wedges, Refined, WEDGE_FLOOR_DEG};
 use super::surface::Remeshed;
 use crate::diag::Result;
 use crate::mesh::topology::{component_topology, EdgeTopology};
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 /// What became of the thickness bound, for the report.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -7,7 +7,7 @@
 use super::canvas::{lerp, palette, Canvas, Rgb, BLACK, GREY, WHITE};
 use super::raster;
 use super::view::{self, Colouring};
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 /// One chart's map: its tag (the entity of its triangles in the 3-D
 /// picture), its triangles over its own vertices, and their disk positions.

@@ -7,8 +7,8 @@
 use super::canvas::{lerp, quality_colour, Canvas, Rgb, BLACK, WHITE};
 use super::raster;
 use crate::mesh::quality::kappa;
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dot, sub};
-use crate::model::Point;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Camera {

@@ -11,8 +11,8 @@
 //! nodes (appended to). Output: the surface with its ends extended.
 
 use crate::mesh::topology::{boundary_loops, EdgeTopology};
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{add, cross, dot, norm, scale, sub, unit};
-use crate::model::Point;
 
 /// Extend every open end of `tris` by `radii` × its radius. Returns the new
 /// triangles (the old ones first) and how many ends were extended.

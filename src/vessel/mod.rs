@@ -10,7 +10,6 @@
 //! - `skeleton`: centerlines computed from the surface when no file is given.
 //! - `extend`: flow extensions, straight tubes added at the open ends.
 
-pub mod centerline;
 pub mod extend;
 pub mod layers;
 pub mod setup;
@@ -19,17 +18,16 @@ pub mod skeleton;
 use std::sync::Arc;
 
 use crate::diag::{Error, Result};
+use crate::mesh::centerline::{CenterlineIndex, Centerlines};
 use crate::model::{Model, Tag};
-use centerline::CenterlineIndex;
 
 /// The centerline index of Centerline field `tag`, with the radius at every
 /// point (the file's, or measured on the model's surfaces).
 pub fn index_for(model: &Model, tag: Tag) -> Result<CenterlineIndex> {
-    let lines: Arc<centerline::Centerlines> =
-        model.centerlines.get(&tag).cloned().ok_or_else(|| {
-            Error::other(format!("Field[{tag}] (Centerline) has no centerlines"))
-                .with_hint(format!("set Field[{tag}].FileName = \"centerlines.vtk\";"))
-        })?;
+    let lines: Arc<Centerlines> = model.centerlines.get(&tag).cloned().ok_or_else(|| {
+        Error::other(format!("Field[{tag}] (Centerline) has no centerlines"))
+            .with_hint(format!("set Field[{tag}].FileName = \"centerlines.vtk\";"))
+    })?;
     let tris: Vec<[u32; 3]> = model
         .surfaces
         .values()

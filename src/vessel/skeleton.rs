@@ -20,10 +20,10 @@ use std::collections::{BinaryHeap, HashMap};
 
 use crate::diag::{Error, Result};
 use crate::mesh::topology::{boundary_loops, EdgeTopology};
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{add, cross, norm, scale, sub};
-use crate::model::Point;
 
-use super::centerline::Centerlines;
+use crate::mesh::centerline::Centerlines;
 
 /// Levels of the distance this many median edge lengths apart.
 const LEVEL_SPACING: f64 = 3.0;
@@ -300,7 +300,7 @@ pub fn centerlines(nodes: &[Point], tris: &[[u32; 3]]) -> Result<Centerlines> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::vessel::centerline::CenterlineIndex;
+    use crate::mesh::centerline::CenterlineIndex;
 
     #[test]
     fn the_centerline_of_a_straight_tube_is_its_axis() {

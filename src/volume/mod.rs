@@ -9,6 +9,7 @@
 pub mod flips;
 pub mod optimize;
 pub mod split;
+mod tet;
 pub mod tetgen;
 
 use std::collections::HashMap;

@@ -12,7 +12,7 @@
 //! (still positive), with the new nodes appended to `nodes`.
 
 use super::flips::{edge_ring, node_balls, quality, TET_EDGES};
-use super::optimize::ideal_apex;
+use super::tet::ideal_apex;
 use crate::mesh::vec3::Point;
 
 const MIN_GAIN: f64 = 1e-6;

@@ -89,7 +89,7 @@ impl Evaluator {
                 unreachable!()
             };
             let path = self.centerline_file(&value.span, name)?;
-            let lines = crate::vessel::centerline::Centerlines::read(&path)
+            let lines = crate::io::centerlines::read_centerlines(&path)
                 .map_err(|e| e.within_statement(sp))?;
             log::info(&format!(
                 "Field[{t}]: {} centerline points, {} segments, {:.4} long, from '{}'{}",

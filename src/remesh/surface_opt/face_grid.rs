@@ -14,7 +14,7 @@
 
 use rustc_hash::FxHashMap;
 
-use crate::model::Point;
+use crate::mesh::vec3::Point;
 
 /// A face whose box covers more cells than this goes to a list every
 /// query returns, rather than into every cell.

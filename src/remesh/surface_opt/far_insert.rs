@@ -47,8 +47,8 @@ use rustc_hash::FxHashMap;
 
 use crate::mesh::grid::{cell_key, cell_size};
 use crate::mesh::intersect::faces_cross;
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, sub};
-use crate::model::Point;
 use crate::remesh::edit_mesh::min_kappa;
 use crate::remesh::fidelity_refine::{lattice, TOLERANCE};
 use crate::remesh::project::SurfaceProjector;

@@ -46,8 +46,8 @@ use super::{Optimiser, SHARP_WEDGE_COS};
 
 use crate::mesh::intersect::faces_cross;
 use crate::mesh::nearest::closest_on_triangle;
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, dot, sub};
-use crate::model::Point;
 use crate::remesh::edit_mesh::{min_kappa, normal_cos};
 use crate::remesh::fidelity_refine::lattice;
 use crate::remesh::project::SurfaceProjector;

@@ -2,7 +2,7 @@
 //! the vessel radius at each point, and the nearest-point queries the
 //! Centerline size field and the wall layers ask of them.
 //!
-//! Read from the files VMTK and Gmsh write: legacy VTK (POLYDATA `LINES`, or
+//! Read (`io::centerlines`) from the files VMTK and Gmsh write: legacy VTK (POLYDATA `LINES`, or
 //! an UNSTRUCTURED_GRID of line cells, ASCII or binary) and MSH line
 //! elements. A point array whose name contains "Radius" (VMTK's
 //! `MaximumInscribedSphereRadius`) gives the radius; otherwise it is the
@@ -10,12 +10,10 @@
 //! root of the tree, where the inlet is, is the first point of the first line
 //! (VMTK's lines all start there).
 
-use std::path::Path;
-
 use crate::diag::{Error, Result};
 use crate::mesh::nearest::NearestTree;
+use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{norm, sub};
-use crate::model::Point;
 
 #[derive(Debug, Clone)]
 pub struct Centerlines {
@@ -55,85 +53,19 @@ impl Centerlines {
         })
     }
 
-    /// Read a centerline file (VTK or MSH, told apart by their content).
-    pub fn read(path: &Path) -> Result<Self> {
-        use crate::io::{msh_read, vtk_read};
-        let head = std::fs::read(path)
-            .map(|b| b.into_iter().take(64).collect::<Vec<u8>>())
-            .map_err(|e| {
-                Error::input(path, None, format!("cannot read the centerline file: {e}"))
-            })?;
-        let located = |e: Error| match e {
-            Error::Input { .. } => e,
-            other => Error::input(path, None, other.to_string()),
-        };
-        if vtk_read::looks_like_vtk(&head) {
-            let d = vtk_read::read_vtk(path)?;
-            let lines: Vec<Vec<u32>> = d
-                .cells
-                .iter()
-                .filter(|(t, _)| *t == vtk_read::cell::LINE || *t == vtk_read::cell::POLY_LINE)
-                .map(|(_, c)| c.clone())
-                .collect();
-            if lines.is_empty() {
-                return Err(Error::input(
-                    path,
-                    None,
-                    "no line cells: not a centerline file",
-                ));
-            }
-            let radius = d
-                .point_data
-                .iter()
-                .filter(|(name, (comps, v))| {
-                    name.to_ascii_lowercase().contains("radius")
-                        && *comps == 1
-                        && v.len() == d.points.len()
-                })
-                .min_by_key(|(name, _)| name.len())
-                .map(|(_, (_, v))| v.clone());
-            if let Some(r) = &radius {
-                if let Some(bad) = r.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
-                    return Err(Error::input(
-                        path,
-                        None,
-                        format!("a radius of {bad} in the radius array"),
-                    ));
-                }
-            }
-            return Self::from_lines(d.points, &lines, radius).map_err(located);
-        }
-        if msh_read::looks_like_msh(path) {
-            let m = msh_read::read_msh(path)?;
-            if m.lines.is_empty() {
-                return Err(Error::input(
-                    path,
-                    None,
-                    "no line elements: not a centerline file",
-                ));
-            }
-            let lines: Vec<Vec<u32>> = m.lines.iter().map(|l| l.to_vec()).collect();
-            return Self::from_lines(m.nodes, &lines, None).map_err(located);
-        }
-        Err(Error::input(
-            path,
-            None,
-            "not a centerline file harmesh reads (legacy VTK lines, or MSH line elements)",
-        ))
-    }
-
     /// The radius at every point: the file's, or the distance to the
     /// nearest point of the surface `tris` over `nodes`.
     pub fn radii(&self, nodes: &[Point], tris: &[[u32; 3]]) -> Vec<f64> {
         if let Some(r) = &self.file_radius {
             return r.clone();
         }
+        use crate::mesh::nearest::{NearestTree, Primitive};
         use rayon::prelude::*;
-        let cell = crate::mesh::grid::cell_size(nodes, tris, 0.0);
-        let surface = crate::remesh::project::SurfaceProjector::new(nodes, tris, cell);
+        let prims = tris.iter().map(|&t| Primitive::Triangle(t)).collect();
+        let surface = NearestTree::new(nodes.to_vec(), prims);
         self.points
             .par_iter()
-            .map(|&p| surface.project(p, None).distance)
+            .map(|&p| surface.nearest(p).map_or(f64::INFINITY, |h| h.distance))
             .collect()
     }
 

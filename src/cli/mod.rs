@@ -1,5 +1,11 @@
 //! The command line: Gmsh-compatible flags (`-2`, `-o`, `-setnumber`, `-clmax`, ...)
-//! for running scripts, plus subcommands for what Gmsh lacks.
+//! for running scripts, plus subcommands for what Gmsh lacks (`stats` and
+//! `view` in `stats.rs`, `atlas` in `atlas.rs`, `centerlines` in
+//! `centerlines.rs`).
+
+mod atlas;
+mod centerlines;
+mod stats;
 
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
@@ -9,6 +15,7 @@ use clap::{Args, Parser, Subcommand};
 use crate::diag::{Error, Result};
 use crate::geo::{EvalSettings, Evaluator};
 use crate::io::{self, Format};
+use crate::threads::{thread_count, with_threads};
 use crate::{log, pipeline};
 
 const AFTER_HELP: &str = "\
@@ -82,13 +89,13 @@ pub struct RunArgs {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Statistics of a mesh file (.stl, .msh): counts, topology, quality; --png draws histograms
-    Stats(crate::cli_stats::StatsArgs),
+    Stats(stats::StatsArgs),
     /// Draw a mesh into a PNG (shaded, coloured by quality or entity)
-    View(crate::cli_stats::ViewArgs),
+    View(stats::ViewArgs),
     /// Split an STL into disk-like charts with one-to-one maps onto the unit disk
-    Atlas(crate::cli_atlas::AtlasArgs),
+    Atlas(atlas::AtlasArgs),
     /// Compute the centerlines of a vessel surface with open ends (VTK polylines with radii)
-    Centerlines(crate::cli_centerlines::CenterlinesArgs),
+    Centerlines(centerlines::CenterlinesArgs),
 }
 
 /// Rewrite Gmsh's single-dash flags into the forms clap parses (arguments
@@ -151,10 +158,10 @@ pub fn run(args: Vec<OsString>) -> i32 {
         }
     };
     let result = match cli.command {
-        Some(Command::Stats(a)) => crate::cli_stats::run(&a),
-        Some(Command::View(a)) => crate::cli_stats::run_view(&a),
-        Some(Command::Atlas(a)) => crate::cli_atlas::run(&a),
-        Some(Command::Centerlines(a)) => crate::cli_centerlines::run(&a),
+        Some(Command::Stats(a)) => stats::run(&a),
+        Some(Command::View(a)) => stats::run_view(&a),
+        Some(Command::Atlas(a)) => atlas::run(&a),
+        Some(Command::Centerlines(a)) => centerlines::run(&a),
         None => run_script(&cli.run),
     };
     match result {
@@ -326,16 +333,16 @@ fn run_script(a: &RunArgs) -> Result<()> {
         None => output_format(&out, ev.model.options.num("Mesh.MshFileVersion"))?,
     };
     let threads = thread_count(a.threads, ev.model.options.num("General.NumThreads"));
-    let (mesh, threads) = with_threads(Some(threads), || {
+    let ((mesh, reports), threads) = with_threads(Some(threads), || {
         Ok((
-            pipeline::mesh_model(&ev.model, dim)?,
+            pipeline::mesh_model_reported(&ev.model, dim)?,
             rayon::current_num_threads(),
         ))
     })?;
     log::debug(&format!("meshed with {threads} thread(s)"));
     crate::timing::time("write", || io::write_mesh(&mesh, &out, format))?;
     if let Some(path) = &a.report {
-        let mut json = report_json(file, &out, &mesh, started.elapsed().as_secs_f64());
+        let mut json = report_json(file, &out, &mesh, &reports, started.elapsed().as_secs_f64());
         json["threads"] = threads.into();
         io::write_atomic(path, |w| {
             serde_json::to_writer_pretty(&mut *w, &json)?;
@@ -381,50 +388,16 @@ fn output_format(out: &Path, msh_version: f64) -> Result<Format> {
     })
 }
 
-/// Threads to use: `-nt` over `General.NumThreads`; 0 means all cores; never
-/// more than the machine has.
-pub fn thread_count(flag: Option<usize>, option: f64) -> usize {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let asked = flag.unwrap_or(if option.is_finite() && option >= 1.0 {
-        option as usize
-    } else {
-        0
-    });
-    if asked == 0 {
-        cores
-    } else {
-        asked.min(cores)
-    }
-}
-
-/// Run `f` on a thread pool of `threads` (capped at the machine's cores), or
-/// on the default pool when `threads` is `None`.
-pub fn with_threads<T: Send>(
-    threads: Option<usize>,
-    f: impl FnOnce() -> Result<T> + Send,
-) -> Result<T> {
-    let Some(n) = threads else { return f() };
-    let n = thread_count(Some(n), 0.0);
-    if n == rayon::current_num_threads() {
-        return f();
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(n)
-        .build()
-        .map_err(|e| Error::other(format!("cannot start {n} threads: {e}")))?;
-    pool.install(f)
-}
-
 /// The `--report` document.
 fn report_json(
     input: &Path,
     output: &Path,
     mesh: &crate::femesh::FeMesh,
+    reports: &[crate::remesh::CompoundReport],
     seconds: f64,
 ) -> serde_json::Value {
     use serde_json::json;
-    let compounds: Vec<serde_json::Value> = mesh
-        .remesh_reports
+    let compounds: Vec<serde_json::Value> = reports
         .iter()
         .map(|r| {
             let s = &r.stages;

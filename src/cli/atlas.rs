@@ -47,7 +47,7 @@ pub fn run(a: &AtlasArgs) -> Result<()> {
         outputs.push((p, "--png"));
     }
     io::check_outputs(&outputs, std::slice::from_ref(&a.file))?;
-    crate::cli::with_threads(Some(a.threads), || atlas(a))
+    crate::threads::with_threads(Some(a.threads), || atlas(a))
 }
 
 fn atlas(a: &AtlasArgs) -> Result<()> {
