@@ -113,6 +113,14 @@ enum Edit {
     Move(u32, Point),
 }
 
+/// How a try at one bad face ended.
+enum Attempt {
+    /// Repaired; the box of the faces it changed, before and after.
+    Made((Point, Point)),
+    /// No candidate passed the guards; the box of what the try depended on.
+    InVain((Point, Point)),
+}
+
 /// What the guards measure on the faces around a bad face.
 #[derive(Debug, Clone, Copy)]
 struct Measure {
@@ -150,6 +158,11 @@ impl Optimiser<'_> {
     pub fn repair_worst_faces(&mut self, target: &dyn Fn(Point) -> f64) -> usize {
         let mut repaired = 0;
         let mut grid = self.face_grid();
+        // the boxes of the repairs made, in order, and for each face tried
+        // in vain, how many repairs there were then and the box its try
+        // depended on: it is tried again only once a repair has met that box
+        let mut repairs: Vec<(Point, Point)> = Vec::new();
+        let mut in_vain: rustc_hash::FxHashMap<u32, (usize, (Point, Point))> = Default::default();
         for _ in 0..ROUNDS {
             let mut bad: Vec<(f64, u32)> = (0..self.mesh.tris.len() as u32)
                 .filter(|&f| self.mesh.alive[f as usize])
@@ -162,12 +175,24 @@ impl Optimiser<'_> {
             bad.sort_by(|x, y| x.0.total_cmp(&y.0));
             let mut any = false;
             for (_, f) in bad {
-                if self.mesh.alive[f as usize]
-                    && self.mesh.face_kappa(f) < REPAIR_BELOW
-                    && self.repair_face(f, target, &mut grid)
-                {
-                    repaired += 1;
-                    any = true;
+                if !self.mesh.alive[f as usize] || self.mesh.face_kappa(f) >= REPAIR_BELOW {
+                    continue;
+                }
+                if let Some(&(seen, (lo, hi))) = in_vain.get(&f) {
+                    if !repairs[seen..].iter().any(|b| boxes_meet(*b, (lo, hi))) {
+                        // (the same try from the same state fails the same way)
+                        continue;
+                    }
+                }
+                match self.repair_face(f, target, &mut grid) {
+                    Attempt::Made(changed) => {
+                        repairs.push(changed);
+                        repaired += 1;
+                        any = true;
+                    }
+                    Attempt::InVain(depends_on) => {
+                        in_vain.insert(f, (repairs.len(), depends_on));
+                    }
                 }
             }
             if !any {
@@ -262,15 +287,22 @@ impl Optimiser<'_> {
     }
 
     /// Try every candidate around bad face f; keep the best that passes the
-    /// guards. Whether one did.
-    fn repair_face(&mut self, f: u32, target: &dyn Fn(Point) -> f64, grid: &mut FaceGrid) -> bool {
+    /// guards.
+    fn repair_face(
+        &mut self,
+        f: u32,
+        target: &dyn Fn(Point) -> f64,
+        grid: &mut FaceGrid,
+    ) -> Attempt {
         let corners = self.mesh.tris[f as usize];
         // the nodes an edit may change (`inner`), and those whose faces
         // it may change (`nodes`): every other face stays as it is
         let inner = self.ring_of(corners);
         let nodes = self.ring_of(inner.iter().copied());
         let old_faces = self.faces_at(nodes.iter().copied());
-        let before = self.measure(&old_faces, target, grid);
+        let before = self
+            .measure(&old_faces, target, grid, None)
+            .expect("a measure with no bar to pass");
         let old_tris: Vec<[Point; 3]> = old_faces
             .iter()
             .map(|&g| self.mesh.face_points(g))
@@ -278,32 +310,9 @@ impl Optimiser<'_> {
         // each input sample's distance to the rest of the mesh, which no
         // edit here changes (up to FAR × the target: beyond, it is a miss
         // whatever the faces here do), and to the whole mesh; a sample the
-        // rest keeps close stays close
-        let reach = target(old_tris[0][0]);
-        let (rest_points, rest_tris) = self.faces_near(&old_tris, &old_faces, FAR * reach, grid);
-        // (cells of about the faces' size: the faces are far larger than
-        // the target where the mesh is coarse)
-        let cell = crate::mesh::grid::cell_size(&rest_points, &rest_tris, reach);
-        let rest = SurfaceProjector::new(&rest_points, &rest_tris, cell);
-        let samples: Vec<Sample> = self
-            .input_samples_near(&old_tris, target)
-            .into_iter()
-            .filter(|&(point, target)| !rest.within(point, MARGIN * target))
-            .map(|(point, target)| {
-                let outside = if rest_tris.is_empty() || !rest.within(point, FAR * target) {
-                    FAR * target
-                } else {
-                    rest.project(point, None).distance
-                };
-                let before = nearest(point, &old_tris).min(outside);
-                Sample {
-                    point,
-                    target,
-                    outside,
-                    before,
-                }
-            })
-            .collect();
+        // rest keeps close stays close. Gathered only once a candidate
+        // passes the other guards: most bad faces have none that does.
+        let mut samples: Option<Vec<Sample>> = None;
         let candidates = self.candidates(f);
         let saved = self.snapshot(&nodes);
         let mut best: Option<(f64, Edit)> = None;
@@ -313,10 +322,21 @@ impl Optimiser<'_> {
                 continue;
             }
             self.polish(&inner);
-            let faces = self.faces_at(nodes.iter().copied());
-            let after = self.measure(&faces, target, grid);
-            let better = best.is_none_or(|(d, _)| after.deficit < d);
-            if better && after.keeps(&before) {
+            let mut faces = self.faces_at(nodes.iter().copied());
+            let bar = best.map_or(f64::INFINITY, |(d, _)| d);
+            let after = self.measure(&faces, target, grid, Some((&before, bar)));
+            if let Some(after) = after.filter(|a| a.keeps(&before)) {
+                if samples.is_none() {
+                    // measured on the mesh before any edit, then the same
+                    // edit and polish again from the same state
+                    self.restore(&saved);
+                    samples = Some(self.input_samples_around(&old_tris, &old_faces, target, grid));
+                    let again = self.apply(edit);
+                    debug_assert!(again);
+                    self.polish(&inner);
+                    faces = self.faces_at(nodes.iter().copied());
+                }
+                let samples = samples.as_deref().unwrap_or_default();
                 let tris: Vec<[Point; 3]> =
                     faces.iter().map(|&g| self.mesh.face_points(g)).collect();
                 let spheres: Vec<(Point, f64)> = tris.iter().map(|t| bounding_sphere(*t)).collect();
@@ -330,17 +350,63 @@ impl Optimiser<'_> {
             }
             self.restore(&saved);
         }
+        let (lo, hi) = bounds(old_tris.iter().flatten().copied());
         // the edit and its polish again (the same steps from the same state)
         let Some((_, edit)) = best else {
-            return false;
+            // what the try read: the faces and input within FAR × the
+            // target of the region (twice that, for a target that varies)
+            let reach = 2.0 * FAR * target(old_tris[0][0]);
+            return Attempt::InVain((lo.map(|x| x - reach), hi.map(|x| x + reach)));
         };
         let made = self.apply(edit);
         debug_assert!(made);
         self.polish(&inner);
-        for g in self.faces_at(nodes.iter().copied()) {
+        let faces = self.faces_at(nodes.iter().copied());
+        for &g in &faces {
             self.insert_face(grid, g);
         }
-        true
+        let (a, b) = bounds(faces.iter().flat_map(|&g| self.mesh.face_points(g)));
+        Attempt::Made((
+            [0, 1, 2].map(|k| lo[k].min(a[k])),
+            [0, 1, 2].map(|k| hi[k].max(b[k])),
+        ))
+    }
+
+    /// The input's points near the faces `region` (with corners `old_tris`)
+    /// that the rest of the mesh
+    /// does not keep within `MARGIN` × the target, each with its distance
+    /// to the rest (up to FAR × the target) and to the whole mesh.
+    fn input_samples_around(
+        &self,
+        old_tris: &[[Point; 3]],
+        region: &[u32],
+        target: &dyn Fn(Point) -> f64,
+        grid: &FaceGrid,
+    ) -> Vec<Sample> {
+        let reach = target(old_tris[0][0]);
+        let (rest_points, rest_tris) = self.faces_near(old_tris, region, FAR * reach, grid);
+        // (cells of about the faces' size: the faces are far larger than
+        // the target where the mesh is coarse)
+        let cell = crate::mesh::grid::cell_size(&rest_points, &rest_tris, reach);
+        let rest = SurfaceProjector::new(&rest_points, &rest_tris, cell);
+        self.input_samples_near(old_tris, target)
+            .into_iter()
+            .filter(|&(point, target)| !rest.within(point, MARGIN * target))
+            .map(|(point, target)| {
+                let outside = if rest_tris.is_empty() || !rest.within(point, FAR * target) {
+                    FAR * target
+                } else {
+                    rest.project(point, None).distance
+                };
+                let before = nearest(point, old_tris).min(outside);
+                Sample {
+                    point,
+                    target,
+                    outside,
+                    before,
+                }
+            })
+            .collect()
     }
 
     /// `nodes` and their neighbours, sorted, each once.
@@ -470,21 +536,32 @@ impl Optimiser<'_> {
 
     /// The guards' figures over `faces` (live faces, as the mesh is now,
     /// which go into `grid` as they are).
+    /// With `bar` (the measure before the edit, and the smallest deficit
+    /// of a candidate kept so far), None as soon as a guard of
+    /// [`Measure::keeps`] fails or the deficit is not below that smallest
+    /// one: the costlier figures (crossings, then the faces against the
+    /// input) are measured only for a candidate the cheaper ones let pass.
     fn measure(
         &self,
         faces: &[u32],
         target: &dyn Fn(Point) -> f64,
         grid: &mut FaceGrid,
-    ) -> Measure {
+        bar: Option<(&Measure, f64)>,
+    ) -> Option<Measure> {
         for &g in faces {
             self.insert_face(grid, g);
         }
         let tris: Vec<[u32; 3]> = faces.iter().map(|&g| self.mesh.tris[g as usize]).collect();
         let kappa = min_kappa(&tris, |v| self.mesh.pos(v));
-        let deficit = faces
+        let deficit: f64 = faces
             .iter()
             .map(|&g| (REPAIR_BELOW - self.mesh.face_kappa(g)).max(0.0).powi(2))
             .sum();
+        if let Some((before, best)) = bar {
+            if kappa < before.kappa || deficit >= before.deficit - GAIN || deficit >= best {
+                return None;
+            }
+        }
         let mut sharpest = 1.0f64;
         for &g in faces {
             let t = self.mesh.tris[g as usize];
@@ -524,6 +601,11 @@ impl Optimiser<'_> {
                 }
             }
         }
+        if let Some((before, _)) = bar {
+            if crossings > before.crossings || sharpest < before.sharpest.min(SHARP_WEDGE_COS) {
+                return None;
+            }
+        }
         let mut turned = 0;
         let mut off_input = 0.0f64;
         for &g in faces {
@@ -532,14 +614,14 @@ impl Optimiser<'_> {
             turned += usize::from(away);
             off_input = off_input.max(off);
         }
-        Measure {
+        Some(Measure {
             kappa,
             deficit,
             sharpest,
             crossings,
             turned,
             off_input,
-        }
+        })
     }
 
     /// Whether a face (its corners) lacks input facing its way within the
@@ -656,6 +738,11 @@ fn any_within(p: Point, tris: &[[Point; 3]], spheres: &[(Point, f64)], r: f64) -
     tris.iter().zip(spheres).any(|(&[a, b, c], &(g, radius))| {
         dist(p, g) - radius <= r && dist(p, closest_on_triangle(p, a, b, c)) <= r
     })
+}
+
+/// Whether two boxes overlap.
+fn boxes_meet((a, b): (Point, Point), (lo, hi): (Point, Point)) -> bool {
+    (0..3).all(|k| a[k] <= hi[k] && b[k] >= lo[k])
 }
 
 /// The bounding box of some points.
