@@ -785,12 +785,18 @@ fn the_report_counts_fidelity_passes_and_agrees_with_the_mesh() {
         let o = run_cli(&["stats", "out.msh", "--json"], dir.path());
         let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
         let gamma_min = v["gamma"]["min"].as_f64().unwrap();
-        (c["fidelity_passes"].as_u64().unwrap(), gamma_min)
+        let passes = c["fidelity_passes"].as_u64().unwrap();
+        // the trial's mesh without the bound, the mesh with it, one per pass
+        let remeshes = c["remeshes"].as_u64().unwrap();
+        assert!(remeshes >= passes + 2, "{remeshes} meshes, {passes} passes");
+        (passes, gamma_min, remeshes)
     };
-    let (passes, gamma_min) = report("");
+    let (passes, gamma_min, _) = report("");
     assert!((1..=3).contains(&passes), "{passes}");
     assert!(gamma_min >= 0.25, "{gamma_min}");
-    assert_eq!(report("Mesh.RemeshFidelityPasses = 0;\n").0, 0);
+    let (passes, _, remeshes) = report("Mesh.RemeshFidelityPasses = 0;\n");
+    assert_eq!(passes, 0);
+    assert!(remeshes <= 3, "{remeshes} meshes");
 }
 
 /// Surfaces remeshed apart meet node to node where they share a boundary

@@ -418,6 +418,7 @@ fn report_json(
                 "nodes": s.nodes,
                 "crossing_faces": s.crossing_faces(),
                 "fidelity_passes": r.fidelity_passes,
+                "remeshes": r.remeshes,
                 "holes_filled": r.holes_filled.iter().map(|h| serde_json::json!({
                     "centre": h.centre,
                     "perimeter": h.perimeter,

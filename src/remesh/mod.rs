@@ -63,6 +63,9 @@ pub struct CompoundReport {
     /// Remeshings after the first, with a smaller size where it missed the
     /// input (`fidelity_refine.rs`).
     pub fidelity_passes: usize,
+    /// Meshes made of the compound, the kept one included: the thickness
+    /// trial's, the fidelity passes' and the fallback's.
+    pub remeshes: usize,
     /// Holes of the input filled before remeshing (`mesh::holes`).
     pub holes_filled: Vec<crate::mesh::holes::FilledHole>,
     /// Wall time of those remeshings and their measurements; the stage
@@ -262,7 +265,10 @@ pub fn remesh_compound(
     bar.enable_steady_tick(std::time::Duration::from_millis(120));
     let tag = name.clone();
     let progress = |stage: &str| bar.set_message(format!("{tag}: {stage}"));
+    // every mesh made of the compound, kept or not (the report's `remeshes`)
+    let remeshes = std::sync::atomic::AtomicUsize::new(0);
     let remesh = |field: &dyn size::SizeField| {
+        remeshes.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         surface::remesh_surface(&local.points, &local.tris, field, &opts, &progress)
             .map_err(|e| {
                 let err = Error::other(format!("{}: {e}", name));
@@ -405,7 +411,7 @@ pub fn remesh_compound(
         ));
     }
     log::info(&format!(
-        "{}: {} charts, {} triangles -> {} triangles ({} nodes); atlas {:.2} s, lines {:.2} s, points {:.2} s, planar {:.2} s, optimisation {:.2} s; {} input point(s) inserted; fidelity passes {} ({:.2} s)",
+        "{}: {} charts, {} triangles -> {} triangles ({} nodes); atlas {:.2} s, lines {:.2} s, points {:.2} s, planar {:.2} s, optimisation {:.2} s; {} input point(s) inserted; fidelity passes {} ({:.2} s); {} mesh(es) made",
         name,
         r.charts,
         all.len(),
@@ -418,7 +424,8 @@ pub fn remesh_compound(
         r.seconds_optimise,
         r.optimiser.inserted,
         fidelity_passes,
-        seconds_fidelity
+        seconds_fidelity,
+        remeshes.load(std::sync::atomic::Ordering::Relaxed)
     ));
     let kappas = crate::mesh::quality::triangle_kappas(&out.points, &out.tris);
     let report = CompoundReport {
@@ -429,6 +436,7 @@ pub fn remesh_compound(
         kappa_min: kappas.iter().copied().fold(1.0, f64::min),
         kappa_mean: kappas.iter().sum::<f64>() / kappas.len().max(1) as f64,
         fidelity_passes,
+        remeshes: remeshes.load(std::sync::atomic::Ordering::Relaxed),
         holes_filled,
         seconds_fidelity,
         thickness_cap,
