@@ -55,10 +55,7 @@ pub fn holes_to_fill(
         let small = (3..=MAX_HOLE_POINTS).contains(&rim.len());
         let cap = small
             .then(|| {
-                let perimeter: f64 = (0..rim.len())
-                    .map(|i| dist(rim[i], rim[(i + 1) % rim.len()]))
-                    .sum();
-                let spacing = perimeter / rim.len() as f64;
+                let spacing = perimeter(&rim) / rim.len() as f64;
                 mesh_cap(&rim, &|_| spacing).ok()
             })
             .flatten();
@@ -101,14 +98,19 @@ pub fn fill_small_holes(
         let rim: Vec<Point> = ring.iter().map(|&v| points[v as usize]).collect();
         filled.push(FilledHole {
             centre: centre.map(|x| x / n as f64),
-            perimeter: (0..rim.len())
-                .map(|i| dist(rim[i], rim[(i + 1) % rim.len()]))
-                .sum(),
+            perimeter: perimeter(&rim),
             depth,
             triangles: cap.triangles.len(),
         });
     }
     filled
+}
+
+/// The length of the closed loop `rim`.
+fn perimeter(rim: &[Point]) -> f64 {
+    (0..rim.len())
+        .map(|i| dist(rim[i], rim[(i + 1) % rim.len()]))
+        .sum()
 }
 
 /// The largest distance from the loop `rim` of the cap's nodes, edge
