@@ -149,22 +149,36 @@ pub fn clean(
     (tris, report)
 }
 
+/// Triangles with a repeated vertex, and every repeat of a triangle (the
+/// same three vertices, in any order) after its first, removed. The repeats
+/// are found by a parallel sort of the vertex triples.
 fn drop_degenerate_and_duplicates(tris: Vec<[u32; 3]>, report: &mut CleanReport) -> Vec<[u32; 3]> {
-    let mut seen: rustc_hash::FxHashSet<[u32; 3]> =
-        rustc_hash::FxHashSet::with_capacity_and_hasher(tris.len(), Default::default());
+    use rayon::prelude::*;
+    let mut keyed: Vec<([u32; 3], u32)> = tris
+        .par_iter()
+        .enumerate()
+        .map(|(t, tri)| {
+            let mut key = *tri;
+            key.sort_unstable();
+            (key, t as u32)
+        })
+        .collect();
+    keyed.par_sort_unstable();
+    let mut keep = vec![true; tris.len()];
+    for group in keyed.chunk_by(|a, b| a.0 == b.0) {
+        for &(_, t) in &group[1..] {
+            keep[t as usize] = false;
+        }
+    }
     let mut out = Vec::with_capacity(tris.len());
-    for t in tris {
-        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+    for (t, tri) in tris.into_iter().enumerate() {
+        if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
             report.degenerate_removed += 1;
-            continue;
-        }
-        let mut key = t;
-        key.sort_unstable();
-        if !seen.insert(key) {
+        } else if !keep[t] {
             report.duplicates_removed += 1;
-            continue;
+        } else {
+            out.push(tri);
         }
-        out.push(t);
     }
     out
 }

@@ -1,7 +1,12 @@
 //! Vertex welding of a triangle soup: corners closer than an absolute tolerance
-//! become one node. Deterministic (the first corner seen is the representative)
-//! and O(n) with a hash grid.
+//! become one node. Deterministic (the first corner seen is the representative).
+//!
+//! An STL repeats every vertex once per triangle around it, bit for bit, so
+//! the corners are first made unique by a parallel sort of their bits
+//! (O(n log n)); only the distinct points (a sixth of the corners on a
+//! closed surface) are then welded within the tolerance with a hash grid.
 
+use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
 use crate::mesh::vec3::Point;
@@ -59,31 +64,67 @@ pub fn soup_tolerance(corners: &[Point], relative: f64) -> f64 {
 /// Weld `corners` within distance `tol` (absolute). `tol == 0` merges only equal
 /// coordinates (with -0.0 equal to 0.0).
 pub fn weld(corners: &[Point], tol: f64) -> Welded {
-    let mut nodes: Vec<Point> = Vec::new();
-    let mut corner_to_node = Vec::with_capacity(corners.len());
+    let (distinct, corner_to_distinct) = distinct_points(corners);
     if tol <= 0.0 || !tol.is_finite() {
-        let mut exact: FxHashMap<[u64; 3], u32> =
-            FxHashMap::with_capacity_and_hasher(corners.len(), Default::default());
-        for p in corners {
-            let key = p.map(|x| (x + 0.0).to_bits()); // + 0.0 turns -0.0 into 0.0
-            let id = *exact.entry(key).or_insert_with(|| {
-                nodes.push(*p);
-                (nodes.len() - 1) as u32
-            });
-            corner_to_node.push(id);
-        }
         return Welded {
-            nodes,
-            corner_to_node,
+            nodes: distinct,
+            corner_to_node: corner_to_distinct,
         };
     }
-    // Cells much larger than the tolerance: a point needs to look into a
-    // neighbouring cell only along the axes where it lies within `tol` of a cell face.
+    let distinct_to_node = weld_within(&distinct, tol);
+    Welded {
+        nodes: distinct_to_node.nodes,
+        corner_to_node: corner_to_distinct
+            .iter()
+            .map(|&d| distinct_to_node.corner_to_node[d as usize])
+            .collect(),
+    }
+}
+
+/// The distinct points of `corners` (bit for bit, -0.0 as 0.0), in the order
+/// they first appear, and each corner's index among them.
+fn distinct_points(corners: &[Point]) -> (Vec<Point>, Vec<u32>) {
+    // + 0.0 turns -0.0 into 0.0
+    let mut keyed: Vec<([u64; 3], u32)> = corners
+        .par_iter()
+        .enumerate()
+        .map(|(c, p)| (p.map(|x| (x + 0.0).to_bits()), c as u32))
+        .collect();
+    keyed.par_sort_unstable();
+    // each corner's first equal corner
+    let mut first = vec![0u32; corners.len()];
+    for group in keyed.chunk_by(|a, b| a.0 == b.0) {
+        let head = group[0].1;
+        for &(_, c) in group {
+            first[c as usize] = head;
+        }
+    }
+    let mut points = Vec::new();
+    let mut index = vec![0u32; corners.len()];
+    for c in 0..corners.len() {
+        let f = first[c] as usize;
+        index[c] = if f == c {
+            points.push(corners[c].map(|x| x + 0.0));
+            (points.len() - 1) as u32
+        } else {
+            index[f]
+        };
+    }
+    (points, index)
+}
+
+/// Weld distinct points within `tol` (> 0): each point takes the first node
+/// within `tol`, in a hash grid of cells much larger than the tolerance (a
+/// point looks into a neighbouring cell only along the axes where it lies
+/// within `tol` of a cell face), or becomes a node.
+fn weld_within(points: &[Point], tol: f64) -> Welded {
+    let mut nodes: Vec<Point> = Vec::new();
+    let mut corner_to_node = Vec::with_capacity(points.len());
     let cell = 64.0 * tol;
     let tol2 = tol * tol;
     let mut grid: FxHashMap<[i64; 3], Vec<u32>> =
-        FxHashMap::with_capacity_and_hasher(corners.len(), Default::default());
-    for p in corners {
+        FxHashMap::with_capacity_and_hasher(points.len(), Default::default());
+    for p in points {
         let f = p.map(|x| x / cell);
         let key = f.map(|x| x.floor() as i64);
         let mut lo = [0i64; 3];
@@ -119,7 +160,7 @@ pub fn weld(corners: &[Point], tol: f64) -> Welded {
         let id = match found {
             Some(id) => id,
             None => {
-                nodes.push(p.map(|x| x + 0.0));
+                nodes.push(*p);
                 let id = (nodes.len() - 1) as u32;
                 grid.entry(key).or_default().push(id);
                 id
