@@ -414,6 +414,7 @@ fn report_json(
                 "samples": s.samples,
                 "unfold_samples": s.unfold_samples,
                 "initial_triangles": s.initial_triangles,
+                "coarse_triangles": s.coarse_triangles,
                 "triangles": s.triangles,
                 "nodes": s.nodes,
                 "crossing_faces": s.crossing_faces(),

@@ -4,6 +4,7 @@
 pub mod cap;
 pub mod centerline;
 pub mod clean;
+pub mod decimate;
 pub mod grid;
 pub mod holes;
 pub mod intersect;

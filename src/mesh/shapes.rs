@@ -270,6 +270,30 @@ pub fn open_cylinder(radius: f64, length: f64, n_around: usize, n_along: usize) 
     s
 }
 
+/// `s` as `Merge` leaves it: welded within Gmsh's default tolerance (1e-8
+/// of the diagonal) and cleaned (marching tetrahedra's near-coincident
+/// vertices merged, the faces they flatten removed).
+pub fn as_merged(s: &Shape) -> Shape {
+    let corners: Vec<Point> = s
+        .triangles
+        .iter()
+        .flat_map(|t| t.map(|v| s.nodes[v as usize]))
+        .collect();
+    let welded = super::weld::weld(&corners, super::weld::soup_tolerance(&corners, 1e-8));
+    let mut nodes = welded.nodes;
+    let tris: Vec<[u32; 3]> = welded
+        .corner_to_node
+        .chunks(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    let opts = super::clean::CleanOptions {
+        repair_non_manifold: false,
+        min_component_triangles: 0,
+    };
+    let (triangles, _) = super::clean::clean(&mut nodes, tris, opts);
+    Shape { nodes, triangles }
+}
+
 /// The zero level set of `f` (negative inside) on a regular grid of `n` cells per
 /// axis over the box [lo, hi], by marching tetrahedra (6 tetrahedra per cell).
 /// Vertices on a grid edge are shared, so the result is watertight where the

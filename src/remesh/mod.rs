@@ -10,6 +10,7 @@
 
 pub mod adapted_size;
 pub mod atlas;
+mod coarse;
 pub mod curves;
 pub mod edit_mesh;
 pub mod features;
@@ -411,9 +412,14 @@ pub fn remesh_compound(
         ));
     }
     log::info(&format!(
-        "{}: {} charts, {} triangles -> {} triangles ({} nodes); atlas {:.2} s, lines {:.2} s, points {:.2} s, planar {:.2} s, optimisation {:.2} s; {} input point(s) inserted; fidelity passes {} ({:.2} s); {} mesh(es) made",
+        "{}: {} charts{}, {} triangles -> {} triangles ({} nodes); atlas {:.2} s, lines {:.2} s, points {:.2} s, planar {:.2} s, optimisation {:.2} s; {} input point(s) inserted; fidelity passes {} ({:.2} s); {} mesh(es) made",
         name,
         r.charts,
+        if r.coarse_triangles > 0 {
+            format!(" (on a coarse copy of {} triangles)", r.coarse_triangles)
+        } else {
+            String::new()
+        },
         all.len(),
         r.triangles,
         r.nodes,

@@ -79,6 +79,9 @@ pub struct RemeshReport {
     pub line_points: usize,
     pub samples: usize,
     pub initial_triangles: usize,
+    /// Triangles of the coarse copy the atlas was built on (`coarse.rs`);
+    /// 0 when it was built on the input.
+    pub coarse_triangles: usize,
     pub triangles: usize,
     pub nodes: usize,
     /// Samples added where a (u,v) triangle came out reversed in 3-D.
@@ -154,7 +157,29 @@ pub fn remesh_surface(
         SurfaceProjector::new(nodes, tris, cell_size(nodes, tris, delta0 / 8.0))
     });
     progress("atlas, lines, points, (u,v) triangulations");
-    let initial = initial_mesh(nodes, tris, size, opts, &projector, &mut report)?;
+    let coarse = crate::timing::time("remesh: coarse copy", || {
+        super::coarse::for_atlas(nodes, tris, size, opts)
+    });
+    let initial = match &coarse {
+        Some(copy) => {
+            report.coarse_triangles = copy.tris.len();
+            let on_copy = SurfaceProjector::new(
+                &copy.points,
+                &copy.tris,
+                cell_size(&copy.points, &copy.tris, delta0 / 8.0),
+            );
+            initial_mesh(&copy.points, &copy.tris, size, opts, &on_copy, &mut report).or_else(
+                |e| {
+                    crate::log::debug(&format!(
+                        "the charts of the coarse copy did not mesh ({e}): charting the input"
+                    ));
+                    report.coarse_triangles = 0;
+                    initial_mesh(nodes, tris, size, opts, &projector, &mut report)
+                },
+            )?
+        }
+        None => initial_mesh(nodes, tris, size, opts, &projector, &mut report)?,
+    };
     progress("optimisation on the input surface");
 
     // optimisation on the input surface
@@ -1112,6 +1137,30 @@ mod tests {
             "kappa {} / {}",
             m.kmin,
             m.kmean
+        );
+    }
+
+    #[test]
+    fn a_fine_staircase_is_charted_on_a_coarse_copy_and_meshed_on_itself() {
+        // as Merge leaves it: marching tetrahedra's zero-area faces removed
+        let s = shapes::as_merged(&shapes::double_torus(24));
+        assert!(s.triangles.len() > 30_000, "{}", s.triangles.len());
+        let r = remesh(&s, 0.15);
+        let copy = r.report.coarse_triangles;
+        assert!(copy > 0 && copy * 2 < s.triangles.len(), "copy of {copy}");
+        let m = summary(&r.points, &r.tris);
+        assert_eq!((m.genus, m.loops, m.inconsistent), (2.0, 0, 0));
+        assert!(
+            m.kmin >= 0.65 && m.kmean >= 0.95,
+            "kappa {} / {}",
+            m.kmin,
+            m.kmean
+        );
+        assert_eq!(r.report.crossing_faces(), 0);
+        assert!(
+            off_surface(&s, &r.points) < 1e-9,
+            "{}",
+            off_surface(&s, &r.points)
         );
     }
 
