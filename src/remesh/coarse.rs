@@ -36,8 +36,10 @@ const COARSE_EDGE: f64 = 1.0;
 /// surface, a thin wall's two sides stay apart.
 const COARSE_ERROR: f64 = 0.25;
 
-/// A copy keeping more than this fraction of the triangles is not used.
-const WORTH: f64 = 0.7;
+/// A copy keeping more than this fraction of the triangles is not used:
+/// it saves little of the atlas's time, and a first mesh seeded on a copy
+/// needs more of the optimiser than one seeded on the input.
+const WORTH: f64 = 0.5;
 
 /// The coarse copy of `nodes`/`tris` to build the atlas on (module doc).
 pub(crate) fn for_atlas(
