@@ -424,8 +424,7 @@ pub fn decimate(
     let mut blocks = Vec::new();
     split_into_blocks(points, tris, (0..tris.len() as u32).collect(), &mut blocks);
     if blocks.len() <= 1 {
-        let mut source: Vec<u32> = (0..points.len() as u32).collect();
-        let mut d = collapse_cheapest(
+        let whole = collapse_cheapest(
             points.to_vec(),
             tris.to_vec(),
             locked,
@@ -434,8 +433,7 @@ pub fn decimate(
             max_error,
             params,
         );
-        compose(&mut d.source, &mut source);
-        return d.into_decimated(source);
+        return whole.into_decimated(|v| v);
     }
     // a point of faces of two blocks is locked in both
     let mut block_of = vec![u32::MAX; points.len()];
@@ -500,7 +498,7 @@ pub fn decimate(
         all_tris.extend(c.tris.iter().map(|t| t.map(|v| ids[v as usize])));
     }
     let all_locked: Vec<bool> = source.iter().map(|&g| locked[g as usize]).collect();
-    let mut d = collapse_cheapest(
+    let d = collapse_cheapest(
         all_points,
         all_tris,
         &all_locked,
@@ -509,16 +507,7 @@ pub fn decimate(
         max_error,
         params,
     );
-    compose(&mut d.source, &mut source);
-    d.into_decimated(source)
-}
-
-/// `inner[i] = outer[inner[i]]`, then `outer` takes the result.
-fn compose(inner: &mut [u32], outer: &mut Vec<u32>) {
-    for s in inner.iter_mut() {
-        *s = outer[*s as usize];
-    }
-    *outer = inner.to_vec();
+    d.into_decimated(|v| source[v as usize])
 }
 
 /// Each point's quadric: the area-weighted planes of its faces.
@@ -592,11 +581,13 @@ struct Coarse {
 }
 
 impl Coarse {
-    fn into_decimated(self, source: Vec<u32>) -> Decimated {
+    /// The result, with `input_point` naming the input point that a
+    /// point of the surface decimated here was.
+    fn into_decimated(self, input_point: impl Fn(u32) -> u32) -> Decimated {
         Decimated {
+            source: self.source.iter().map(|&v| input_point(v)).collect(),
             points: self.points,
             tris: self.tris,
-            source,
         }
     }
 }

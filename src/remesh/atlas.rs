@@ -360,27 +360,8 @@ mod tests {
     #[test]
     fn a_double_torus_splits_into_charts_that_all_pass() {
         // marching tetrahedra leave needles of 1e-16: weld and clean as Merge does
-        let raw = shapes::double_torus(12);
-        let corners: Vec<Point> = raw
-            .triangles
-            .iter()
-            .flat_map(|t| t.map(|i| raw.nodes[i as usize]))
-            .collect();
-        let w = crate::mesh::weld::weld(
-            &corners,
-            1e-8 * crate::mesh::weld::bbox_diagonal(corners.iter()),
-        );
-        let mut nodes = w.nodes;
-        let tris: Vec<[u32; 3]> = w
-            .corner_to_node
-            .chunks(3)
-            .map(|c| [c[0], c[1], c[2]])
-            .collect();
-        let opts = crate::mesh::clean::CleanOptions {
-            repair_non_manifold: false,
-            min_component_triangles: 0,
-        };
-        let (tris, _) = crate::mesh::clean::clean(&mut nodes, tris, opts);
+        let merged = shapes::as_merged(&shapes::double_torus(12));
+        let (nodes, tris) = (merged.nodes, merged.triangles);
         let a = build_atlas(&nodes, &tris, AtlasOptions::default()).unwrap();
         check(&a, tris.len());
         assert!(a.charts.len() <= 16, "{} charts", a.charts.len());
