@@ -195,7 +195,7 @@ const OPTIONS: &[OptionDef] = &[
         "Mesh.RemeshFidelityPasses",
         3.0,
         Used,
-        "at most this many remeshings of a compound with a smaller size (down to an eighth) where the input stands off the mesh by more than min(size/2, 0.5 % of the diagonal), but not below size/5; each pass costs about one remeshing; 0 disables (harmesh)",
+        "at most this many meshes of a compound after the first, each made where the one before failed: with a smaller size (down to an eighth) where the input stands off it by more than min(size/2, 0.5 % of the diagonal), but not below size/5, and the size bounded by the thickness of the thin walls where it crossed itself, lost the input's topology or folded to a knife edge; the best mesh is kept; each costs about one remeshing; 0 keeps the first (harmesh)",
     ),
     num(
         "Mesh.RemeshFeatureAngle",

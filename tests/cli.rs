@@ -643,15 +643,13 @@ fn a_surface_given_twice_is_meshed_once_and_solids_overlapping_in_a_face_are_ref
     assert!(!dir.path().join("two.msh").exists());
 }
 
-/// A 10 × 10 × 0.6 slab at the default size (0.1 × diagonal ≈ 1.4): its
-/// big faces are meshed at about the wall's thickness, unless
-/// `Mesh.RemeshThicknessFactor = 0` turns the bound off; the slab stays a
-/// closed genus-0 surface either way.
-/// A slab 0.6 thick at δ = 1.415 (0.42 δ): meshed without the thickness
-/// bound, its rims are bridged (sharp edges everywhere at this size keep no
-/// feature lines) and the mesh misses them by 5 × the Hausdorff target, so
-/// the bound applies and the big faces are meshed at the thickness; with
-/// the option off, at δ. The report says which.
+/// A slab 0.6 thick at the default size (0.1 × diagonal ≈ 1.415, so
+/// 0.42 δ): meshed without the thickness bound, its rims are bridged
+/// (sharp edges everywhere at this size keep no feature lines) and the mesh
+/// misses them by 5 × the Hausdorff target, so the next mesh bounds the
+/// size by the thickness and its big faces are meshed at it; with the
+/// option off, at δ. The report says which; the slab stays a closed
+/// genus-0 surface either way.
 #[test]
 fn a_thin_wall_is_meshed_at_its_thickness_when_the_mesh_needs_it() {
     let dir = tempfile::tempdir().unwrap();
@@ -673,22 +671,21 @@ fn a_thin_wall_is_meshed_at_its_thickness_when_the_mesh_needs_it() {
         assert_eq!(v["genus"], 0.0);
         assert_eq!(v["boundary_loops"], 0);
         let c = &r["compounds"][0];
-        let trial = c["seconds_thickness_trial"].as_f64().unwrap();
         (
             v["triangles"].as_f64().unwrap(),
             c["thickness_cap"].as_str().unwrap().to_string(),
-            trial,
+            c["remeshes"].as_u64().unwrap(),
         )
     };
-    // without the fidelity passes, which would refine the unbounded slab
-    // where its mesh cuts through the wall
-    let (bounded, cap, trial) = count("Mesh.RemeshFidelityPasses = 0;\n");
-    assert_eq!((cap.as_str(), trial > 0.0), ("applied", true));
-    let (unbounded, cap, trial) =
-        count("Mesh.RemeshFidelityPasses = 0;\nMesh.RemeshThicknessFactor = 0;\n");
-    assert_eq!((cap.as_str(), trial), ("no thin wall", 0.0));
+    // one correction: the bound (and smaller sizes at the rims it missed)
+    let (bounded, cap, meshes) = count("Mesh.RemeshFidelityPasses = 1;\n");
+    assert_eq!((cap.as_str(), meshes), ("applied", 2));
+    // no correction: the mesh at δ, judged and kept as it is
+    let (unbounded, cap, meshes) = count("Mesh.RemeshFidelityPasses = 0;\n");
+    assert_eq!((cap.as_str(), meshes), ("not needed", 1));
+    let (_, cap, _) = count("Mesh.RemeshFidelityPasses = 1;\nMesh.RemeshThicknessFactor = 0;\n");
+    assert_eq!(cap.as_str(), "no thin wall");
     // area 224: 224 / (√3/4 h²) ≈ 1,440 triangles at h = 0.6, 260 at 1.415
-    // (1,286 and 260 when written)
     assert!(bounded > 3.0 * unbounded, "{bounded} against {unbounded}");
 }
 
@@ -735,17 +732,16 @@ fn the_tooth_needs_no_thickness_bound_and_keeps_its_edges_at_delta() {
     assert!(within >= 0.9, "{within}");
 }
 
-/// `--report` counts the fidelity passes: the large intestine at δ = 1 %
-/// of its diagonal still misses its folds after the insertions (whatever
-/// grooved sphere we made, the insertions alone now follow the groove), so
-/// it is remeshed again with a smaller size there, unless
-/// `Mesh.RemeshFidelityPasses = 0`; the compound's figures agree with the
-/// mesh written. Its thin flap is missed by the mesh made without the
-/// thickness bound, so the bound applies, and the passes do not follow the
-/// flap to a knife edge: its tetrahedra keep γ ≥ 0.25 (0.33; without the
-/// bound, refined, a 15° wedge and γ 0.147 there).
+/// `--report` lists every mesh made and its verdict: the large intestine
+/// at δ = 1 % of its diagonal still misses its folds after the
+/// insertions, and its thin flap is missed by the mesh made without the
+/// thickness bound, so it is meshed again with the bound and smaller sizes
+/// there, unless `Mesh.RemeshFidelityPasses = 0`; the compound's figures
+/// agree with the mesh written. The corrections do not follow the flap to
+/// a knife edge: its tetrahedra keep γ ≥ 0.25 (0.33; without the bound,
+/// refined, a 15° wedge and γ 0.147 there).
 #[test]
-fn the_report_counts_fidelity_passes_and_agrees_with_the_mesh() {
+fn the_report_lists_every_mesh_and_agrees_with_the_mesh_kept() {
     let dir = tempfile::tempdir().unwrap();
     let stl = common::shared_dir().join("data/large_intestine_gca.stl");
     let report = |extra: &str| {
@@ -773,30 +769,36 @@ fn the_report_counts_fidelity_passes_and_agrees_with_the_mesh() {
         let r: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(dir.path().join("r.json")).unwrap())
                 .unwrap();
-        let c = &r["compounds"][0];
+        let c = r["compounds"][0].clone();
         assert_eq!(c["triangles"].as_u64().unwrap() as usize, m.triangles.len());
         let kmin = harmesh::mesh::quality::triangle_kappas(&m.nodes, &m.triangles)
             .into_iter()
             .fold(1.0, f64::min);
         assert!((c["kappa"]["min"].as_f64().unwrap() - kmin).abs() < 1e-9);
-        assert!(c["seconds_fidelity"].as_f64().unwrap() >= 0.0);
         assert!(c["optimiser"]["inserted"].is_u64());
-        assert_eq!(c["thickness_cap"], "applied");
         let o = run_cli(&["stats", "out.msh", "--json"], dir.path());
         let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
-        let gamma_min = v["gamma"]["min"].as_f64().unwrap();
-        let passes = c["fidelity_passes"].as_u64().unwrap();
-        // the trial's mesh without the bound, the mesh with it, one per pass
-        let remeshes = c["remeshes"].as_u64().unwrap();
-        assert!(remeshes >= passes + 2, "{remeshes} meshes, {passes} passes");
-        (passes, gamma_min, remeshes)
+        let meshes = c["meshes"].as_array().unwrap().clone();
+        assert_eq!(meshes.len() as u64, c["remeshes"].as_u64().unwrap());
+        for mesh in &meshes {
+            assert!(mesh["seconds"].as_f64().unwrap() > 0.0, "{mesh}");
+            assert!(mesh["topology_kept"].is_boolean(), "{mesh}");
+        }
+        (c, meshes, v["gamma"]["min"].as_f64().unwrap())
     };
-    let (passes, gamma_min, _) = report("");
-    assert!((1..=3).contains(&passes), "{passes}");
+    let (c, meshes, gamma_min) = report("");
+    assert!((2..=4).contains(&meshes.len()), "{} meshes", meshes.len());
+    // the first, without the bound, misses the input; the one kept does not
+    let first_miss = meshes[0]["worst_miss"].as_f64().unwrap();
+    assert!(first_miss > 1.0, "{first_miss}");
+    assert_eq!(meshes[0]["thickness_bound"], "not needed");
+    let kept = &meshes[c["kept_mesh"].as_u64().unwrap() as usize - 1];
+    assert!(kept["worst_miss"].as_f64().unwrap() <= 1.0, "{kept}");
+    assert_eq!(c["thickness_cap"], "applied");
+    assert_eq!(kept["thickness_bound"], "applied");
     assert!(gamma_min >= 0.25, "{gamma_min}");
-    let (passes, _, remeshes) = report("Mesh.RemeshFidelityPasses = 0;\n");
-    assert_eq!(passes, 0);
-    assert!(remeshes <= 3, "{remeshes} meshes");
+    let (c, meshes, _) = report("Mesh.RemeshFidelityPasses = 0;\n");
+    assert_eq!((meshes.len(), c["kept_mesh"].as_u64()), (1, Some(1)));
 }
 
 /// Surfaces remeshed apart meet node to node where they share a boundary

@@ -237,8 +237,8 @@ fn the_remeshed_implant_does_not_fold_and_meshes_in_3d() {
 
 /// Gmsh's `object.stl` (4.15 api) is a faceted sphere with a conical groove
 /// whose rims are sharp (> 60°) except near its two tips. The rims used to
-/// bound nothing: the remesh cut across them and the fidelity passes
-/// refined a third of the edges for it. Joined across the tips, the groove
+/// bound nothing: the remesh cut across them and the remesh loop refined a
+/// third of the edges for it. Joined across the tips, the groove
 /// is a patch of its own, and the first mesh already follows the input.
 #[test]
 fn object_stl_groove_with_fading_rims_is_a_patch_of_its_own() {
@@ -266,7 +266,7 @@ fn object_stl_groove_with_fading_rims_is_a_patch_of_its_own() {
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     let c = &r["compounds"][0];
     assert_eq!(c["patches"].as_u64(), Some(2), "{c}");
-    assert_eq!(c["fidelity_passes"].as_u64(), Some(0), "{c}");
+    assert_eq!(c["remeshes"].as_u64(), Some(1), "{c}");
     assert!(c["kappa"]["min"].as_f64().unwrap() >= 0.65, "{c}");
 }
 

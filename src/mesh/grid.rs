@@ -43,6 +43,39 @@ pub fn bin_triangles(
     grid
 }
 
+/// Points binned in cells of a fixed size, for "is any of them within r
+/// of p" queries.
+pub struct PointBins {
+    cell: f64,
+    bins: FxHashMap<[i32; 3], Vec<Point>>,
+}
+
+impl PointBins {
+    /// `points` in cells of size `cell` (> 0).
+    pub fn new(points: &[Point], cell: f64) -> Self {
+        let mut bins: FxHashMap<[i32; 3], Vec<Point>> = FxHashMap::default();
+        for &p in points {
+            bins.entry(cell_key(p, cell)).or_default().push(p);
+        }
+        PointBins { cell, bins }
+    }
+
+    /// Whether some point lies within `r` of `p`.
+    pub fn any_within(&self, p: Point, r: f64) -> bool {
+        let k = cell_key(p, self.cell);
+        let span = (r / self.cell).ceil() as i32;
+        (-span..=span).any(|i| {
+            (-span..=span).any(|j| {
+                (-span..=span).any(|l| {
+                    self.bins
+                        .get(&[k[0] + i, k[1] + j, k[2] + l])
+                        .is_some_and(|ps| ps.iter().any(|&q| norm(sub(p, q)) <= r))
+                })
+            })
+        })
+    }
+}
+
 /// A grid cell size over `tris`: twice the mean edge length (a few
 /// triangles per cell), but not below `floor`.
 pub fn cell_size(nodes: &[Point], tris: &[[u32; 3]], floor: f64) -> f64 {

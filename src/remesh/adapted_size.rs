@@ -20,11 +20,12 @@ use rustc_hash::FxHashMap;
 
 use super::size::SizeField;
 use super::thickness::local_thickness;
-use crate::mesh::grid::cell_key;
+use crate::mesh::grid::{cell_key, PointBins};
 use crate::mesh::topology::EdgeTopology;
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{area_weighted_normals, dist, norm, sub};
 
+#[derive(Clone)]
 pub struct AdaptedSize<'a> {
     base: &'a dyn SizeField,
     nodes: &'a [Point],
@@ -165,29 +166,16 @@ impl<'a> AdaptedSize<'a> {
     /// one of `points`: every node the thickness bound lowered that is
     /// connected, through such nodes, to one that near. For `shrink_at` of
     /// the field without the bound, so that it bounds only the walls where
-    /// the mesh without it failed (`thickness_trial.rs`).
+    /// the mesh without it failed (`control/`).
     pub fn thin_walls_near(&self, points: &[Point], reach: f64) -> Vec<(u32, f64)> {
-        let mut bins: FxHashMap<[i32; 3], Vec<Point>> = FxHashMap::default();
         let cell = reach * self.base.size(points.first().copied().unwrap_or([0.0; 3]));
         if points.is_empty() || cell <= 0.0 {
             return Vec::new();
         }
-        for &p in points {
-            bins.entry(cell_key(p, cell)).or_default().push(p);
-        }
+        let bins = PointBins::new(points, cell);
         let near = |v: usize| {
             let p = self.nodes[v];
-            let r = reach * self.base.size(p);
-            let k = cell_key(p, cell);
-            let span = (r / cell).ceil() as i32;
-            (-span..=span).any(|i| {
-                (-span..=span).any(|j| {
-                    (-span..=span).any(|l| {
-                        bins.get(&[k[0] + i, k[1] + j, k[2] + l])
-                            .is_some_and(|ps| ps.iter().any(|&q| dist(p, q) <= r))
-                    })
-                })
-            })
+            bins.any_within(p, reach * self.base.size(p))
         };
         let mut seen = vec![false; self.nodes.len()];
         let mut stack: Vec<usize> = (0..self.nodes.len())
@@ -209,6 +197,44 @@ impl<'a> AdaptedSize<'a> {
         }
         wall.sort_unstable_by_key(|&(v, _)| v);
         wall
+    }
+
+    /// This field's sizes on every thin wall: the nodes the thickness bound
+    /// lowered. For `shrink_at` of the field without the bound, which then
+    /// has the bound everywhere.
+    pub fn thin_walls(&self) -> Vec<(u32, f64)> {
+        (0..self.nodes.len())
+            .filter(|&v| self.thin[v])
+            .map(|v| (v as u32, self.h[v]))
+            .collect()
+    }
+
+    /// Of `wanted` (input node, size), those farther than `reach` × δ from
+    /// every node of `walls`: the misses a thickness bound on those walls
+    /// does not answer.
+    pub fn away_from(
+        &self,
+        wanted: &[(u32, f64)],
+        walls: &[(u32, f64)],
+        reach: f64,
+    ) -> Vec<(u32, f64)> {
+        let Some(&(first, _)) = walls.first() else {
+            return wanted.to_vec();
+        };
+        let cell = reach * self.base.size(self.nodes[first as usize]);
+        if cell <= 0.0 {
+            return wanted.to_vec();
+        }
+        let at: Vec<Point> = walls.iter().map(|&(v, _)| self.nodes[v as usize]).collect();
+        let bins = PointBins::new(&at, cell);
+        wanted
+            .iter()
+            .copied()
+            .filter(|&(v, _)| {
+                let p = self.nodes[v as usize];
+                !bins.any_within(p, reach * self.base.size(p))
+            })
+            .collect()
     }
 
     /// Whether some node's size can still go down.

@@ -11,14 +11,15 @@
 //! are asked for, has no edge longer than `COARSE_EDGE` δ and stands within
 //! `COARSE_ERROR` × the Hausdorff target of the input's planes.
 //!
-//! Input: one manifold surface, the size field, the remesh options. Output:
-//! the copy, or None where it is not worth making (a small input, or one
-//! that hardly coarsens) or not allowed (boundary points shared with a
-//! surface remeshed apart, which name the input's nodes).
+//! Input: one manifold surface, the size field it is meshed with, δ as
+//! asked (for the Hausdorff target) and the feature angle. Output: the
+//! copy, or None where it is not worth making (a small input, or one that
+//! hardly coarsens). A surface whose boundary takes points shared with a
+//! surface remeshed apart (which name the input's nodes) is charted on
+//! itself: the caller does not ask for a copy.
 
 use super::fidelity::{fidelity_size, hausdorff_target};
 use super::size::SizeField;
-use super::surface::RemeshOptions;
 use crate::mesh::decimate::{decimate, DecimateParams, Decimated};
 use crate::mesh::topology::EdgeTopology;
 use crate::mesh::vec3::{cross, dot, norm, sub, Point};
@@ -46,13 +47,13 @@ pub(crate) fn for_atlas(
     nodes: &[Point],
     tris: &[[u32; 3]],
     size: &dyn SizeField,
-    opts: &RemeshOptions,
+    requested: &dyn SizeField,
+    feature_angle: Option<f64>,
 ) -> Option<Decimated> {
-    if tris.len() < MIN_TRIANGLES || opts.boundary.is_some() {
+    if tris.len() < MIN_TRIANGLES {
         return None;
     }
-    let locked = locked_points(nodes, tris, opts.feature_angle);
-    let requested = opts.requested.unwrap_or(size);
+    let locked = locked_points(nodes, tris, feature_angle);
     let fidelity = fidelity_size(nodes);
     let copy = decimate(
         nodes,
@@ -104,17 +105,19 @@ mod tests {
     #[test]
     fn a_fine_input_gets_a_copy_and_a_coarse_one_does_not() {
         let fine = icosphere(1.0, 6); // 81,920 triangles, edges ≈ 0.017
-        let opts = RemeshOptions::default();
-        let copy = for_atlas(&fine.nodes, &fine.triangles, &Uniform(0.2), &opts).unwrap();
+        let copy = |nodes: &[Point], tris: &[[u32; 3]], delta: f64| {
+            for_atlas(nodes, tris, &Uniform(delta), &Uniform(delta), None)
+        };
+        let copy_fine = copy(&fine.nodes, &fine.triangles, 0.2).unwrap();
         assert!(
-            copy.tris.len() * 5 < fine.triangles.len(),
+            copy_fine.tris.len() * 5 < fine.triangles.len(),
             "{}",
-            copy.tris.len()
+            copy_fine.tris.len()
         );
         // at a size near the input's own edges nothing is worth copying
-        assert!(for_atlas(&fine.nodes, &fine.triangles, &Uniform(0.02), &opts).is_none());
+        assert!(copy(&fine.nodes, &fine.triangles, 0.02).is_none());
         let small = icosphere(1.0, 4);
-        assert!(for_atlas(&small.nodes, &small.triangles, &Uniform(0.2), &opts).is_none());
+        assert!(copy(&small.nodes, &small.triangles, 0.2).is_none());
     }
 
     #[test]
@@ -131,13 +134,7 @@ mod tests {
         let s = crate::mesh::shapes::implicit(slab, [-1.1; 3], [1.1, 1.1, 0.6], [88, 88, 34]);
         let s = crate::mesh::shapes::as_merged(&s);
         assert!(s.triangles.len() > MIN_TRIANGLES);
-        let copy = for_atlas(
-            &s.nodes,
-            &s.triangles,
-            &Uniform(2.0),
-            &RemeshOptions::default(),
-        )
-        .unwrap();
+        let copy = for_atlas(&s.nodes, &s.triangles, &Uniform(2.0), &Uniform(2.0), None).unwrap();
         assert!(
             copy.tris.len() * 3 < s.triangles.len(),
             "{} of {}",
@@ -161,11 +158,9 @@ mod tests {
     #[test]
     fn feature_edges_are_kept_when_feature_lines_are_asked_for() {
         let (cube, _) = box_surface([0.0; 3], [1.0; 3], 60); // 43,200 triangles
-        let opts = RemeshOptions {
-            feature_angle: Some(40f64.to_radians()),
-            ..RemeshOptions::default()
-        };
-        let copy = for_atlas(&cube.nodes, &cube.triangles, &Uniform(0.3), &opts).unwrap();
+        let delta = Uniform(0.3);
+        let feature_angle = Some(40f64.to_radians());
+        let copy = for_atlas(&cube.nodes, &cube.triangles, &delta, &delta, feature_angle).unwrap();
         let on_edge = |p: &Point| p.iter().filter(|&&x| x == 0.0 || x == 1.0).count() >= 2;
         let before = cube.nodes.iter().filter(|p| on_edge(p)).count();
         let after = copy.points.iter().filter(|p| on_edge(p)).count();

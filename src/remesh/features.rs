@@ -158,9 +158,8 @@ const MAX_GAP: f64 = 0.5;
 
 /// Creases that fade out: a sharp chain whose two sides are one patch (a
 /// groove cut into a sphere, sharp along its rims but not at its tips)
-/// bounds nothing, so the remesh would cut across it (object.stl: 0.6 % of
-/// the diagonal off, and fidelity passes that refined a third of its
-/// edges). Each end of such a chain (at least `MIN_CREASE` δ long) is
+/// bounds nothing, so the remesh would cut across it, miss the input there,
+/// and the remesh loop would refine every edge near it. Each end of such a chain (at least `MIN_CREASE` δ long) is
 /// joined, by the shortest path along input edges (at most `MAX_GAP` × the
 /// chain's length; flat edges count double, so the path follows what is
 /// left of the crease; its first step not back along the chain), to the

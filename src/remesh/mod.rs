@@ -1,21 +1,21 @@
 //! Compound-surface remeshing (the paper's method): atlas of disk-like charts,
 //! harmonic maps, conforming line meshes, parametric meshing, mapping back,
 //! optimisation (`surface.rs` runs them in order). This file takes one
-//! compound of the model: it checks that its surfaces make a manifold, sets
-//! the size field (δ, refined by curvature and, where needed, wall
-//! thickness: `thickness_trial.rs`), remeshes, refines where the mesh misses
-//! the input (`fidelity_refine.rs`), repairs the worst faces of the mesh it
-//! keeps (`surface::repair_worst`), and hands the triangles back per output
-//! entity with a report.
+//! compound of the model: it checks that its surfaces make a manifold,
+//! fills its small holes, sets the size field (δ, refined by curvature),
+//! remeshes until the mesh is judged good or the budget ends (`control/`:
+//! the thickness bound and smaller sizes where a mesh fails), repairs the
+//! worst faces of the mesh it keeps (`surface::repair_worst`), and hands the
+//! triangles back per output entity with a report.
 
 pub mod adapted_size;
 pub mod atlas;
 mod coarse;
+mod control;
 pub mod curves;
 pub mod edit_mesh;
 pub mod features;
 mod fidelity;
-pub mod fidelity_refine;
 pub mod harmonic;
 pub mod junctions;
 pub mod lines;
@@ -28,11 +28,10 @@ pub mod size;
 pub mod surface;
 pub mod surface_opt;
 pub mod thickness;
-pub mod thickness_trial;
 
 use atlas::AtlasOptions;
-use surface::{RemeshOptions, RemeshReport};
-use thickness_trial::ThicknessCap;
+pub use control::{Attempt, ThicknessBound};
+use surface::{RemeshOptions, Remeshed};
 
 use crate::diag::{Error, Result};
 use crate::log;
@@ -61,23 +60,27 @@ pub struct CompoundReport {
     pub size: Option<f64>,
     pub kappa_min: f64,
     pub kappa_mean: f64,
-    /// Remeshings after the first, with a smaller size where it missed the
-    /// input (`fidelity_refine.rs`).
-    pub fidelity_passes: usize,
-    /// Meshes made of the compound, the kept one included: the thickness
-    /// trial's, the fidelity passes' and the fallback's.
-    pub remeshes: usize,
+    /// Every mesh made of the compound, in order, with its verdict
+    /// (`control/`).
+    pub attempts: Vec<Attempt>,
+    /// Which of them was kept.
+    pub kept: usize,
     /// Holes of the input filled before remeshing (`mesh::holes`).
     pub holes_filled: Vec<crate::mesh::holes::FilledHole>,
-    /// Wall time of those remeshings and their measurements; the stage
-    /// times in `stages` are the kept mesh's only.
-    pub seconds_fidelity: f64,
-    /// Whether the size was bounded by the wall thickness.
-    pub thickness_cap: ThicknessCap,
-    /// Wall time of the mesh made without the thickness bound and not
-    /// kept (0 when it was kept or not tried).
-    pub seconds_thickness_trial: f64,
-    pub stages: RemeshReport,
+    /// The stage times of the kept mesh.
+    pub stages: surface::RemeshReport,
+}
+
+impl CompoundReport {
+    /// Meshes made of the compound, the kept one included.
+    pub fn remeshes(&self) -> usize {
+        self.attempts.len()
+    }
+
+    /// Where the kept mesh's size was bounded by the wall thickness.
+    pub fn thickness_bound(&self) -> ThicknessBound {
+        self.attempts[self.kept].bound
+    }
 }
 
 /// Fill the compound's small holes (`Mesh.RemeshFillHoles`): those whose
@@ -125,62 +128,12 @@ pub fn remesh_compound(
     shared: &shared_lines::SharedLines,
 ) -> Result<CompoundMesh> {
     let name = compound.name();
-    for m in &compound.members {
-        let nm = &model.surfaces[m].clean_report.non_manifold_edges;
-        if let Some(p) = nm.first() {
-            return Err(Error::other(format!(
-                "{}: Surface {m} has {} non-manifold edge(s) (shared by more than two triangles), the first at ({:.6}, {:.6}, {:.6}); a compound surface must be a manifold",
-                name,
-                nm.len(),
-                p[0],
-                p[1],
-                p[2]
-            ))
-            .with_hint(if model.options.num("Mesh.RepairNonManifold") == 0.0 {
-                "`Mesh.RepairNonManifold = 0;` keeps them: without it, Merge parts surfaces that touch there, or else keeps, at each such edge, the two triangles that best continue the surface"
-            } else {
-                "set `Mesh.RepairNonManifold` before the Merge (it repairs on Merge), or mend the input there"
-            }));
-        }
-    }
-    let mut member_of: Vec<Tag> = compound
-        .members
-        .iter()
-        .flat_map(|t| std::iter::repeat_n(*t, model.surfaces[t].triangles.len()))
-        .collect();
+    check_manifold(model, compound, nodes)?;
     let all: Vec<[u32; 3]> = compound
         .members
         .iter()
         .flat_map(|t| model.surfaces[t].triangles.iter().copied())
         .collect();
-    // members that are manifold each can still meet at edges of three or
-    // more triangles (solids that share a face)
-    let topo = crate::timing::time("remesh: manifold check", || {
-        crate::mesh::topology::EdgeTopology::build(&all)
-    });
-    if let Some(e) = topo.non_manifold_edges().next() {
-        if let Some((a, b, n)) = same_triangles(model, &compound.members) {
-            return Err(Error::other(format!(
-                "{}: surfaces {a} and {b} are the same {n} triangles (one wall given twice)",
-                name
-            ))
-            .with_hint(format!("leave one of them out (e.g. Surface {b}): the volumes on both sides can share the other, as Surface Loop(1) = {{..., {a}}}; Surface Loop(2) = {{-{a}, ...}};")));
-        }
-        let [p, q] = topo.edges[e].map(|v| nodes[v as usize]);
-        return Err(Error::other(format!(
-            "{}: its surfaces {:?} meet at {} edge(s) shared by more than two triangles (the first from ({:.6}, {:.6}, {:.6}) to ({:.6}, {:.6}, {:.6})): together they are not a manifold",
-            name,
-            compound.members,
-            topo.non_manifold_edges().count(),
-            p[0],
-            p[1],
-            p[2],
-            q[0],
-            q[1],
-            q[2]
-        ))
-        .with_hint("make one compound per closed shell or per surface (e.g. Compound Surface{1}; Compound Surface{2};): the lines they share are meshed once, so their meshes meet node to node"));
-    }
     let subset: Vec<u32> = (0..all.len() as u32).collect();
     let mut local = crate::timing::time("remesh: local copy", || {
         atlas::extract(nodes, &all, &subset)
@@ -190,22 +143,7 @@ pub fn remesh_compound(
         fill if fill != 0.0 && boundary.is_none() => fill_holes(&name, &mut local, fill < 0.0),
         _ => Vec::new(),
     };
-    // a cap's triangles belong to the member of a triangle at its loop
-    if local.tris.len() > all.len() {
-        let mut member_at = vec![None; local.points.len()];
-        for (t, tri) in local.tris[..all.len()].iter().enumerate() {
-            for &v in tri {
-                member_at[v as usize].get_or_insert(member_of[t]);
-            }
-        }
-        for t in all.len()..local.tris.len() {
-            let m = local.tris[t]
-                .iter()
-                .find_map(|&v| member_at[v as usize])
-                .unwrap_or(compound.members[0]);
-            member_of.push(m);
-        }
-    }
+    let member_of = members_of_local(model, compound, &local, all.len());
     if let Some(b) = &boundary {
         log::info(&format!(
             "{}: {} boundary edge(s) take the points of lines shared with surfaces remeshed apart",
@@ -225,7 +163,8 @@ pub fn remesh_compound(
             .map(|d| format!("{d:.6}"))
             .unwrap_or_else(|| "from the background field".into())
     ));
-    let mut opts = RemeshOptions {
+    let sizes = size_fields(model, &name, &local, size.as_ref());
+    let opts = RemeshOptions {
         atlas: AtlasOptions {
             max_aspect_ratio: model.options.num("Mesh.RemeshMaxAspectRatio"),
             ..AtlasOptions::default()
@@ -235,41 +174,15 @@ pub fn remesh_compound(
         feature_angle: feature_angle(model),
         boundary: boundary.as_ref(),
         requested: Some(size.as_ref()),
+        // as the loop's corrections: not where the size may not go down
+        fidelity_insert: matches!(&sizes, control::Sizes::Adapted { field, .. } if field.can_shrink()),
         ..RemeshOptions::default()
     };
-    let chordal = model.options.num("Mesh.RemeshChordalError");
-    let thickness = model.options.num("Mesh.RemeshThicknessFactor");
-    let limits = size::SizeLimits::from_model(model);
-    let adapted_with = |thickness: f64| {
-        adapted_size::AdaptedSize::new(
-            &local.points,
-            &local.tris,
-            size.as_ref(),
-            chordal,
-            thickness,
-            limits.min * limits.factor,
-        )
-    };
-    let mut adapted = (chordal > 0.0 || thickness > 0.0).then(|| {
-        let adapted = adapted_with(thickness);
-        log::info(&format!(
-            "{}: curvature and thickness refine the size down to {:.6} (chordal error {chordal} x size, thickness factor {thickness})",
-            name,
-            adapted.min()
-        ));
-        adapted
-    });
-    // as the fidelity passes: not where the size may not go down
-    opts.fidelity_insert = adapted.as_ref().is_some_and(|a| a.can_shrink());
     // a spinner on stderr, drawn only when stderr is a terminal
     let bar = indicatif::ProgressBar::new_spinner();
     bar.enable_steady_tick(std::time::Duration::from_millis(120));
-    let tag = name.clone();
-    let progress = |stage: &str| bar.set_message(format!("{tag}: {stage}"));
-    // every mesh made of the compound, kept or not (the report's `remeshes`)
-    let remeshes = std::sync::atomic::AtomicUsize::new(0);
+    let progress = |stage: &str| bar.set_message(format!("{name}: {stage}"));
     let remesh = |field: &dyn size::SizeField| {
-        remeshes.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         surface::remesh_surface(&local.points, &local.tris, field, &opts, &progress)
             .map_err(|e| {
                 let err = Error::other(format!("{}: {e}", name));
@@ -280,93 +193,20 @@ pub fn remesh_compound(
                 }
             })
     };
-    let input = fidelity_refine::Input {
+    let input = control::verdict::Input {
         nodes: &local.points,
         tris: &local.tris,
         requested: size.as_ref(),
         fidelity_size: fidelity::fidelity_size(&local.points),
-        passes: model.options.num("Mesh.RemeshFidelityPasses").max(0.0) as usize,
+        signature: control::verdict::signature(&local.tris),
     };
-    let say = |far: &fidelity_refine::FarInput| {
-        progress("a smaller size where the mesh misses the input");
-        log::info(&format!(
-            "{}: the input stands off the remeshed surface by up to {:.2} x the Hausdorff target: remeshing with a smaller size at {} point(s)",
-            name,
-            far.worst,
-            far.wanted.len(),
-        ));
+    let corrections = model.options.num("Mesh.RemeshFidelityPasses").max(0.0) as usize;
+    let say = |m: &str| {
+        progress(m);
+        log::info(&format!("{name}: {m}"));
     };
-    // smaller sizes where the mesh misses the input (`fidelity_refine.rs`);
-    // (what was kept, seconds of the passes)
-    let refined_from =
-        |field: &mut adapted_size::AdaptedSize, first, input: &fidelity_refine::Input| {
-            let clock = std::time::Instant::now();
-            let r = fidelity_refine::refine(input, field, first, &remesh, &say)?;
-            Ok::<_, Error>((r, clock.elapsed().as_secs_f64()))
-        };
-    let mut seconds_thickness_trial = 0.0;
-    let mut thickness_cap = ThicknessCap::NoThinWall;
-    let mut kept = None;
-    let mut plain_first = None;
-    if let Some(capped) = adapted.as_ref().filter(|a| a.thickness_capped() > 0) {
-        // the cap is a repair: first the size without it, which the mesh
-        // then honours on thin walls too; the cap, on the walls where that
-        // mesh fails or everywhere, only if it loses a tunnel or a loop,
-        // crosses itself, misses the input as it is (before any fidelity
-        // pass) or folds to a knife edge (`thickness_trial.rs`)
-        let mut plain = adapted_with(0.0);
-        let measured_only = fidelity_refine::Input { passes: 0, ..input };
-        let trial = |field: &mut adapted_size::AdaptedSize| {
-            let first = remesh(&*field)?;
-            thickness_trial::judge(&local.points, &local.tris, first, |first| {
-                refined_from(field, first, &measured_only)
-            })
-        };
-        let say = |m: &str| log::info(&format!("{}: {m}", name));
-        let d = thickness_trial::decide(&mut plain, capped, trial, &say, &progress)?;
-        (kept, thickness_cap, seconds_thickness_trial) = (d.kept, d.cap, d.seconds_lost);
-        plain_first = d.plain;
-    }
-    let (kept, seconds_fidelity) = match (kept, adapted.as_mut()) {
-        (Some(k), _) => k,
-        (None, Some(adapted)) => {
-            let first = remesh(adapted)?;
-            let bounded = refined_from(adapted, first, &input)?;
-            let crossing = bounded.0.mesh.report.crossing_faces();
-            match plain_first {
-                Some(first) if crossing > 0 => {
-                    // the bound made a mesh that crosses itself where the mesh
-                    // without it did not: that one (the trial's), refined, is
-                    // the better (a scanned squirrel's claw, bounded to slivers
-                    // 0.001 long); kept if it crosses at fewer faces
-                    let mut plain = adapted_with(0.0);
-                    let unbounded = refined_from(&mut plain, *first, &input)?;
-                    let now = unbounded.0.mesh.report.crossing_faces();
-                    log::info(&format!(
-                    "{name}: with the thickness bound the mesh crosses itself at {crossing} face(s), without it (refined) at {now}: {}",
-                    if now < crossing { "the bound is not applied" } else { "the bound is applied" }
-                ));
-                    if now < crossing {
-                        thickness_cap = ThicknessCap::Withdrawn;
-                        (unbounded.0, bounded.1 + unbounded.1)
-                    } else {
-                        (bounded.0, bounded.1 + unbounded.1)
-                    }
-                }
-                _ => bounded,
-            }
-        }
-        (None, None) => (
-            fidelity_refine::Refined {
-                mesh: remesh(size.as_ref())?,
-                passes: 0,
-                worst: None,
-                missed: Vec::new(),
-            },
-            0.0,
-        ),
-    };
-    let (mut out, fidelity_passes) = (kept.mesh, kept.passes);
+    let outcome = control::remesh_until_good(&input, sizes, corrections, &remesh, &say)?;
+    let mut out = outcome.mesh;
     if opts.optimise {
         progress("a last repair of the worst faces");
         let repaired = surface::repair_worst(&local.points, &local.tris, size.as_ref(), &mut out);
@@ -384,6 +224,157 @@ pub fn remesh_compound(
             name
         )));
     }
+    log_result(&name, all.len(), &out, outcome.attempts.len());
+    let kappas = crate::mesh::quality::triangle_kappas(&out.points, &out.tris);
+    let report = CompoundReport {
+        tag: compound.part_of.unwrap_or(compound.tag),
+        part: compound.part_of.map(|_| compound.members.clone()),
+        input_triangles: all.len(),
+        size: size.uniform(),
+        kappa_min: kappas.iter().copied().fold(1.0, f64::min),
+        kappa_mean: kappas.iter().sum::<f64>() / kappas.len().max(1) as f64,
+        attempts: outcome.attempts,
+        kept: outcome.kept,
+        holes_filled,
+        stages: out.report.clone(),
+    };
+    let parts = into_entities(compound, &out, &member_of, nodes, shared);
+    Ok((parts, report))
+}
+
+/// Refuse a compound whose surfaces are not one manifold: a member with
+/// edges of three or more triangles that Merge kept, or members that meet
+/// at such edges (solids sharing a face), with the place and what to do.
+fn check_manifold(model: &Model, compound: &Compound, nodes: &[Point]) -> Result<()> {
+    let name = compound.name();
+    for m in &compound.members {
+        let nm = &model.surfaces[m].clean_report.non_manifold_edges;
+        if let Some(p) = nm.first() {
+            return Err(Error::other(format!(
+                "{}: Surface {m} has {} non-manifold edge(s) (shared by more than two triangles), the first at ({:.6}, {:.6}, {:.6}); a compound surface must be a manifold",
+                name,
+                nm.len(),
+                p[0],
+                p[1],
+                p[2]
+            ))
+            .with_hint(if model.options.num("Mesh.RepairNonManifold") == 0.0 {
+                "`Mesh.RepairNonManifold = 0;` keeps them: without it, Merge parts surfaces that touch there, or else keeps, at each such edge, the two triangles that best continue the surface"
+            } else {
+                "set `Mesh.RepairNonManifold` before the Merge (it repairs on Merge), or mend the input there"
+            }));
+        }
+    }
+    let all: Vec<[u32; 3]> = compound
+        .members
+        .iter()
+        .flat_map(|t| model.surfaces[t].triangles.iter().copied())
+        .collect();
+    // members that are manifold each can still meet at edges of three or
+    // more triangles (solids that share a face)
+    let topo = crate::timing::time("remesh: manifold check", || {
+        crate::mesh::topology::EdgeTopology::build(&all)
+    });
+    let Some(e) = topo.non_manifold_edges().next() else {
+        return Ok(());
+    };
+    if let Some((a, b, n)) = same_triangles(model, &compound.members) {
+        return Err(Error::other(format!(
+            "{}: surfaces {a} and {b} are the same {n} triangles (one wall given twice)",
+            name
+        ))
+        .with_hint(format!("leave one of them out (e.g. Surface {b}): the volumes on both sides can share the other, as Surface Loop(1) = {{..., {a}}}; Surface Loop(2) = {{-{a}, ...}};")));
+    }
+    let [p, q] = topo.edges[e].map(|v| nodes[v as usize]);
+    Err(Error::other(format!(
+        "{}: its surfaces {:?} meet at {} edge(s) shared by more than two triangles (the first from ({:.6}, {:.6}, {:.6}) to ({:.6}, {:.6}, {:.6})): together they are not a manifold",
+        name,
+        compound.members,
+        topo.non_manifold_edges().count(),
+        p[0],
+        p[1],
+        p[2],
+        q[0],
+        q[1],
+        q[2]
+    ))
+    .with_hint("make one compound per closed shell or per surface (e.g. Compound Surface{1}; Compound Surface{2};): the lines they share are meshed once, so their meshes meet node to node"))
+}
+
+/// The member surface of each triangle of the local copy: the members'
+/// own triangles (the first `own` of them) in order, and a filled hole's
+/// cap triangles the member of a triangle at its loop.
+fn members_of_local(
+    model: &Model,
+    compound: &Compound,
+    local: &atlas::LocalMesh,
+    own: usize,
+) -> Vec<Tag> {
+    let mut member_of: Vec<Tag> = compound
+        .members
+        .iter()
+        .flat_map(|t| std::iter::repeat_n(*t, model.surfaces[t].triangles.len()))
+        .collect();
+    if local.tris.len() > own {
+        let mut member_at = vec![None; local.points.len()];
+        for (t, tri) in local.tris[..own].iter().enumerate() {
+            for &v in tri {
+                member_at[v as usize].get_or_insert(member_of[t]);
+            }
+        }
+        for t in own..local.tris.len() {
+            let m = local.tris[t]
+                .iter()
+                .find_map(|&v| member_at[v as usize])
+                .unwrap_or(compound.members[0]);
+            member_of.push(m);
+        }
+    }
+    member_of
+}
+
+/// The size fields of the loop: δ lowered by curvature
+/// (`Mesh.RemeshChordalError`) and the same with the thickness bound
+/// (`Mesh.RemeshThicknessFactor`); δ as it is when both are off.
+fn size_fields<'a>(
+    model: &Model,
+    name: &str,
+    local: &'a atlas::LocalMesh,
+    size: &'a dyn size::SizeField,
+) -> control::Sizes<'a> {
+    let chordal = model.options.num("Mesh.RemeshChordalError");
+    let thickness = model.options.num("Mesh.RemeshThicknessFactor");
+    if chordal <= 0.0 && thickness <= 0.0 {
+        return control::Sizes::Fixed(size);
+    }
+    let limits = size::SizeLimits::from_model(model);
+    let adapted_with = |thickness: f64| {
+        adapted_size::AdaptedSize::new(
+            &local.points,
+            &local.tris,
+            size,
+            chordal,
+            thickness,
+            limits.min * limits.factor,
+        )
+    };
+    let bounded = (thickness > 0.0).then(|| Box::new(adapted_with(thickness)));
+    let field = Box::new(adapted_with(0.0));
+    log::info(&format!(
+        "{}: curvature and thickness refine the size down to {:.6} (chordal error {chordal} x size, thickness factor {thickness}){}",
+        name,
+        bounded.as_ref().map_or(field.min(), |b| b.min()),
+        match bounded.as_ref().map(|b| b.thickness_capped()) {
+            Some(n) if n > 0 => format!("; {n} input node(s) lie on walls thinner than the size, meshed at the size first"),
+            _ => String::new(),
+        }
+    ));
+    control::Sizes::Adapted { field, bounded }
+}
+
+/// The warnings a kept mesh calls for (faces that cross, chart corners with
+/// no shared point), and the one line that sums it up.
+fn log_result(name: &str, input_triangles: usize, out: &Remeshed, meshes: usize) {
     let r = &out.report;
     if let Some(p) = r.crossing_at.first() {
         log::warn(&format!(
@@ -412,7 +403,7 @@ pub fn remesh_compound(
         ));
     }
     log::info(&format!(
-        "{}: {} charts{}, {} triangles -> {} triangles ({} nodes); atlas {:.2} s, lines {:.2} s, points {:.2} s, planar {:.2} s, optimisation {:.2} s; {} input point(s) inserted; fidelity passes {} ({:.2} s); {} mesh(es) made",
+        "{}: {} charts{}, {} triangles -> {} triangles ({} nodes); atlas {:.2} s, lines {:.2} s, points {:.2} s, planar {:.2} s, optimisation {:.2} s; {} input point(s) inserted; {} mesh(es) made",
         name,
         r.charts,
         if r.coarse_triangles > 0 {
@@ -420,7 +411,7 @@ pub fn remesh_compound(
         } else {
             String::new()
         },
-        all.len(),
+        input_triangles,
         r.triangles,
         r.nodes,
         r.seconds_atlas,
@@ -429,27 +420,20 @@ pub fn remesh_compound(
         r.seconds_planar,
         r.seconds_optimise,
         r.optimiser.inserted,
-        fidelity_passes,
-        seconds_fidelity,
-        remeshes.load(std::sync::atomic::Ordering::Relaxed)
+        meshes
     ));
-    let kappas = crate::mesh::quality::triangle_kappas(&out.points, &out.tris);
-    let report = CompoundReport {
-        tag: compound.part_of.unwrap_or(compound.tag),
-        part: compound.part_of.map(|_| compound.members.clone()),
-        input_triangles: all.len(),
-        size: size.uniform(),
-        kappa_min: kappas.iter().copied().fold(1.0, f64::min),
-        kappa_mean: kappas.iter().sum::<f64>() / kappas.len().max(1) as f64,
-        fidelity_passes,
-        remeshes: remeshes.load(std::sync::atomic::Ordering::Relaxed),
-        holes_filled,
-        seconds_fidelity,
-        thickness_cap,
-        seconds_thickness_trial,
-        stages: out.report.clone(),
-    };
-    // points of shared lines are the nodes both sides use; the rest are new
+}
+
+/// The mesh's triangles as the compound's output entities, on the node
+/// pool: points of shared lines are the nodes both sides use, the rest are
+/// appended; in place, each triangle goes to the member its origin is on.
+fn into_entities(
+    compound: &Compound,
+    out: &Remeshed,
+    member_of: &[Tag],
+    nodes: &mut Vec<Point>,
+    shared: &shared_lines::SharedLines,
+) -> Vec<(Tag, Vec<[u32; 3]>)> {
     let id: Vec<u32> = out
         .points
         .iter()
@@ -461,7 +445,7 @@ pub fn remesh_compound(
         })
         .collect();
     let shifted = out.tris.iter().map(|t| t.map(|v| id[v as usize]));
-    let parts = match compound.style {
+    match compound.style {
         CompoundStyle::NewEntity => vec![(compound.tag, shifted.collect())],
         CompoundStyle::InPlace => {
             let mut parts: Vec<(Tag, Vec<[u32; 3]>)> =
@@ -477,8 +461,7 @@ pub fn remesh_compound(
             }
             parts
         }
-    };
-    Ok((parts, report))
+    }
 }
 
 /// Two members made of the same triangles (whatever their corner order and

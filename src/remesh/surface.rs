@@ -89,7 +89,7 @@ pub struct RemeshReport {
     /// Centroids of the faces of the result that still cross another (none
     /// unless the input is thinner than the mesh size somewhere and
     /// `untangle` could not help): where a thin wall needs the thickness
-    /// bound (`thickness_trial.rs`).
+    /// bound (`control/`).
     pub crossing_at: Vec<Point>,
     /// Chart corners on a shared line with no point of it near them to take
     /// (`shared_corners`): there the two sides' meshes do not conform.
@@ -158,7 +158,11 @@ pub fn remesh_surface(
     });
     progress("atlas, lines, points, (u,v) triangulations");
     let coarse = crate::timing::time("remesh: coarse copy", || {
-        super::coarse::for_atlas(nodes, tris, size, opts)
+        let requested = opts.requested.unwrap_or(size);
+        opts.boundary
+            .is_none()
+            .then(|| super::coarse::for_atlas(nodes, tris, size, requested, opts.feature_angle))
+            .flatten()
     });
     let initial = match &coarse {
         Some(copy) => {
@@ -269,8 +273,8 @@ fn constraints_after_compact(mesh: &EditMesh, old: &[u32]) -> (Vec<bool>, Vec<[u
     (locked, fixed)
 }
 
-/// The last step, on the mesh that is kept (after the thickness trial and
-/// the fidelity passes, whose choices it must not change): the faces under
+/// The last step, on the mesh that is kept (after the remesh loop, whose
+/// choice it must not change): the faces under
 /// κ 0.7 get the guarded repair of `surface_opt/worst_repair.rs`; not on a
 /// mesh that crosses itself (it fails the volume anyway). `nodes`/`tris`:
 /// the input; `requested`: δ as asked. Returns how many faces were repaired.

@@ -3,8 +3,8 @@
 //!
 //! Why: `snap_to_far_input` moves a nearby node onto a far input node, which
 //! its star allows only while the miss is small (κ ≥ 0.7 after the move);
-//! the fidelity passes (`fidelity_refine.rs`) remesh from scratch with a
-//! smaller size, which moves every node and can miss elsewhere. What is left
+//! the remesh loop (`control/`) meshes again from scratch with a smaller
+//! size, which moves every node and can miss elsewhere. What is left
 //! are spikes and pits of the input narrower than δ: a voxel column of a
 //! marching-cubes liver standing 0.65 δ above its neighbours, the bottom of
 //! a crevice between two folds of an intestine. An insertion changes only
@@ -50,7 +50,7 @@ use crate::mesh::intersect::faces_cross;
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, sub};
 use crate::remesh::edit_mesh::min_kappa;
-use crate::remesh::fidelity_refine::{lattice, TOLERANCE};
+use crate::remesh::fidelity::{lattice, TOLERANCE};
 use crate::remesh::project::SurfaceProjector;
 
 /// The new faces of an insertion keep at least this κ (the target is

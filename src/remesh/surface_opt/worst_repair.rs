@@ -1,6 +1,6 @@
 //! The last quality step: a guarded repair of the faces that are still
-//! below `REPAIR_BELOW` in the mesh a compound keeps (after the thickness
-//! trial and the fidelity passes: `surface::repair_worst`).
+//! below `REPAIR_BELOW` in the mesh a compound keeps (after the remesh
+//! loop: `surface::repair_worst`).
 //!
 //! Why: the moves before this one never touch feature-line nodes, and keep
 //! tethered nodes (`snap_to_far_input`, `insert_far_input`) near their
@@ -49,7 +49,7 @@ use crate::mesh::nearest::closest_on_triangle;
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, dot, sub};
 use crate::remesh::edit_mesh::{min_kappa, normal_cos};
-use crate::remesh::fidelity_refine::lattice;
+use crate::remesh::fidelity::lattice;
 use crate::remesh::project::SurfaceProjector;
 
 /// Faces below this κ get the repair: the κ min target is 0.65,
