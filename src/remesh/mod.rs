@@ -360,8 +360,13 @@ fn size_fields<'a>(
             limits.min * limits.factor,
         )
     };
-    let bounded = (thickness > 0.0).then(|| Box::new(adapted_with(thickness)));
-    let field = Box::new(adapted_with(0.0));
+    // with no wall thinner than the size, the bounded field is the field
+    let (field, bounded) = match (thickness > 0.0).then(|| adapted_with(thickness)) {
+        Some(b) if b.thickness_capped() > 0 => (adapted_with(0.0), Some(Box::new(b))),
+        Some(b) => (b, None),
+        None => (adapted_with(0.0), None),
+    };
+    let field = Box::new(field);
     log::info(&format!(
         "{}: curvature and thickness refine the size down to {:.6} (chordal error {chordal} x size, thickness factor {thickness}){}",
         name,

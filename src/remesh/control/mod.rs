@@ -73,8 +73,9 @@ pub(crate) enum Sizes<'a> {
     /// δ as it is: one mesh, nothing to lower.
     Fixed(&'a dyn SizeField),
     Adapted {
-        /// δ lowered by curvature: the first mesh's field, lowered further
-        /// by each correction.
+        /// δ lowered by curvature (and, where no wall is thinner than δ,
+        /// by the thickness bound, which then changes no size by more than
+        /// 5 %): the first mesh's field, lowered further by each correction.
         field: Box<AdaptedSize<'a>>,
         /// The same with the thickness bound, where a wall is thinner than δ.
         bounded: Option<Box<AdaptedSize<'a>>>,
