@@ -60,26 +60,7 @@ pub fn map_to_disk(
     tris: &[[u32; 3]],
     weights: Weights,
 ) -> Result<DiskMap, String> {
-    // a node no triangle uses would be a zero row of the Laplacian: say so
-    // here rather than as a failed Cholesky factorisation
-    let mut used = vec![false; nodes.len()];
-    for t in tris {
-        for &v in t {
-            if v as usize >= nodes.len() {
-                return Err(format!(
-                    "a triangle refers to node {v}, but the chart has {} nodes",
-                    nodes.len()
-                ));
-            }
-            used[v as usize] = true;
-        }
-    }
-    if let Some(v) = used.iter().position(|&u| !u) {
-        return Err(format!(
-            "node {v} of the chart is in no triangle (the map needs every node in one); {} unused",
-            used.iter().filter(|&&u| !u).count()
-        ));
-    }
+    check_every_node_used(nodes.len(), tris)?;
     let topo = EdgeTopology::build(tris);
     let loops = boundary_loops(tris, &topo);
     if loops.is_empty() {
@@ -91,42 +72,9 @@ pub fn map_to_disk(
         })
         .unwrap();
 
-    // close the other loops with fans around a centre node
-    let mut all_nodes = nodes.to_vec();
-    let mut all_tris = tris.to_vec();
-    for (li, lp) in loops.iter().enumerate() {
-        if li == outer {
-            continue;
-        }
-        let c = lp.iter().fold([0.0; 3], |acc, &i| {
-            let p = nodes[i as usize];
-            [acc[0] + p[0], acc[1] + p[1], acc[2] + p[2]]
-        });
-        let n = lp.len() as f64;
-        all_nodes.push(c.map(|x| x / n));
-        let centre = (all_nodes.len() - 1) as u32;
-        for k in 0..lp.len() {
-            let (a, b) = (lp[k], lp[(k + 1) % lp.len()]);
-            all_tris.push([b, a, centre]);
-        }
-    }
-
-    // boundary values by arc length on the outer loop
-    let lp = &loops[outer];
-    let mut cum = vec![0.0; lp.len()];
-    for k in 1..lp.len() {
-        cum[k] = cum[k - 1] + dist(nodes[lp[k - 1] as usize], nodes[lp[k] as usize]);
-    }
-    let total = cum[lp.len() - 1] + dist(nodes[lp[lp.len() - 1] as usize], nodes[lp[0] as usize]);
-    if total <= 0.0 {
-        return Err("the boundary loop has zero length".into());
-    }
+    let (all_nodes, all_tris) = close_inner_loops(nodes, tris, &loops, outer);
     let nn = all_nodes.len();
-    let mut fixed: Vec<Option<[f64; 2]>> = vec![None; nn];
-    for (k, &v) in lp.iter().enumerate() {
-        let t = 2.0 * std::f64::consts::PI * cum[k] / total;
-        fixed[v as usize] = Some([t.cos(), t.sin()]);
-    }
+    let fixed = on_the_circle(nodes, &loops[outer], nn)?;
 
     // unknowns: the free nodes
     let mut index = vec![usize::MAX; nn];
@@ -251,6 +199,79 @@ pub fn map_to_disk(
         min_area,
         outer_loop: outer,
     })
+}
+
+/// Every node of the chart in a triangle, and every triangle's node in the
+/// chart: a node no triangle uses would be a zero row of the Laplacian, so
+/// it is named here rather than as a failed Cholesky factorisation.
+fn check_every_node_used(n: usize, tris: &[[u32; 3]]) -> Result<(), String> {
+    let mut used = vec![false; n];
+    for t in tris {
+        for &v in t {
+            if v as usize >= n {
+                return Err(format!(
+                    "a triangle refers to node {v}, but the chart has {n} nodes"
+                ));
+            }
+            used[v as usize] = true;
+        }
+    }
+    match used.iter().position(|&u| !u) {
+        Some(v) => Err(format!(
+            "node {v} of the chart is in no triangle (the map needs every node in one); {} unused",
+            used.iter().filter(|&&u| !u).count()
+        )),
+        None => Ok(()),
+    }
+}
+
+/// The chart with every boundary loop but the outer one closed by a fan
+/// around a new centre node (appended after the chart's nodes and
+/// triangles), so that the map is one disk.
+fn close_inner_loops(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    loops: &[Vec<u32>],
+    outer: usize,
+) -> (Vec<Point>, Vec<[u32; 3]>) {
+    let mut all_nodes = nodes.to_vec();
+    let mut all_tris = tris.to_vec();
+    for (li, lp) in loops.iter().enumerate() {
+        if li == outer {
+            continue;
+        }
+        let c = lp.iter().fold([0.0; 3], |acc, &i| {
+            let p = nodes[i as usize];
+            [acc[0] + p[0], acc[1] + p[1], acc[2] + p[2]]
+        });
+        let n = lp.len() as f64;
+        all_nodes.push(c.map(|x| x / n));
+        let centre = (all_nodes.len() - 1) as u32;
+        for k in 0..lp.len() {
+            let (a, b) = (lp[k], lp[(k + 1) % lp.len()]);
+            all_tris.push([b, a, centre]);
+        }
+    }
+    (all_nodes, all_tris)
+}
+
+/// The outer loop's nodes on the unit circle by arc length (the map's
+/// boundary values), None for the `nn` − |loop| others.
+fn on_the_circle(nodes: &[Point], lp: &[u32], nn: usize) -> Result<Vec<Option<[f64; 2]>>, String> {
+    let mut cum = vec![0.0; lp.len()];
+    for k in 1..lp.len() {
+        cum[k] = cum[k - 1] + dist(nodes[lp[k - 1] as usize], nodes[lp[k] as usize]);
+    }
+    let total = cum[lp.len() - 1] + dist(nodes[lp[lp.len() - 1] as usize], nodes[lp[0] as usize]);
+    if total <= 0.0 {
+        return Err("the boundary loop has zero length".into());
+    }
+    let mut fixed: Vec<Option<[f64; 2]>> = vec![None; nn];
+    for (k, &v) in lp.iter().enumerate() {
+        let t = 2.0 * std::f64::consts::PI * cum[k] / total;
+        fixed[v as usize] = Some([t.cos(), t.sin()]);
+    }
+    Ok(fixed)
 }
 
 /// Local fold repair: a free node of an inverted triangle moves to the centroid

@@ -121,18 +121,7 @@ fn initial_mesh_with(
     report: &mut RemeshReport,
 ) -> Result<InitialMesh, String> {
     let clock = Instant::now();
-    let patch = match opts.feature_angle {
-        Some(angle) if angle > 0.0 => {
-            let d0 = size
-                .uniform()
-                .unwrap_or_else(|| size.size(nodes.first().copied().unwrap_or([0.0; 3])));
-            feature_patches(nodes, tris, angle, d0, MAX_FEATURE_COVER).unwrap_or_else(|| {
-                report.features_ignored = true;
-                vec![0; tris.len()]
-            })
-        }
-        _ => vec![0; tris.len()],
-    };
+    let patch = patches(nodes, tris, size, opts.feature_angle, report);
     report.patches = patch.iter().copied().max().map_or(0, |m| m as usize + 1);
     report.seconds_features = clock.elapsed().as_secs_f64();
     let clock = Instant::now();
@@ -165,34 +154,8 @@ fn initial_mesh_with(
     report.seconds_sampling = clock.elapsed().as_secs_f64();
 
     let clock = Instant::now();
-    let local_index: Vec<HashMap<u32, u32>> = atlas
-        .charts
-        .iter()
-        .map(|c| {
-            c.local
-                .nodes
-                .iter()
-                .enumerate()
-                .map(|(i, &g)| (g, i as u32))
-                .collect()
-        })
-        .collect();
-    let signs: Vec<f64> = atlas
-        .charts
-        .iter()
-        .map(|chart| {
-            let signed: f64 = chart
-                .local
-                .tris
-                .iter()
-                .map(|t| {
-                    let [a, b, c] = t.map(|v| chart.map.uv[v as usize]);
-                    uv_area(a, b, c)
-                })
-                .sum();
-            signed.signum()
-        })
-        .collect();
+    let local_index = local_indices(&atlas);
+    let signs = orientations(&atlas);
     let mut lines = first;
     let mut unfold_rounds = 0;
     for attempt in 0.. {
@@ -207,16 +170,7 @@ fn initial_mesh_with(
             tris,
             first_sample,
         );
-        let results: Vec<Result<Vec<[u32; 3]>, PlanarError>> = per_chart
-            .par_iter()
-            .enumerate()
-            .map(|(c, cp)| {
-                let (t, _) = triangulate(cp, signs[c])?;
-                let chart = &atlas.charts[c];
-                has_topology(&t, chart.genus, chart.boundary_loops)?;
-                Ok(t)
-            })
-            .collect();
+        let results = triangulate_charts(&atlas, &per_chart, &signs);
         let crossing: Vec<usize> = results
             .iter()
             .enumerate()
@@ -229,40 +183,11 @@ fn initial_mesh_with(
             .map(|(c, _)| c)
             .collect();
         if !crossing.is_empty() && attempt < MAX_REFINEMENTS {
-            for (e, edge) in edges.iter().enumerate() {
-                let touches = crossing
-                    .iter()
-                    .any(|&c| edge.charts.0 as usize == c || edge.charts.1 == Some(c as u32));
-                if touches {
-                    refine[e] = if refine[e] >= 4 { 0 } else { refine[e] * 2 };
-                }
-            }
+            refine_lines_of(&edges, &crossing, &mut refine);
             lines = build_lines(&edges, &is_feature, nodes, size, &refine, opts.boundary);
             continue;
         }
-        let mut out_tris = Vec::new();
-        let mut tri_chart = Vec::new();
-        for (c, r) in results.into_iter().enumerate() {
-            let t = r.map_err(|e| {
-                let shared = if opts.boundary.is_some() && matches!(e, PlanarError::Crossing(_)) {
-                    " (its boundary takes the points of a line shared with a surface remeshed apart, which cannot be refined on one side only; a smaller mesh size puts more points on it)"
-                } else {
-                    ""
-                };
-                // where it is: the middle of its input nodes
-                let pts = &atlas.charts[c].local.points;
-                let mid = pts.iter().fold([0.0; 3], |m, p| [m[0] + p[0], m[1] + p[1], m[2] + p[2]]);
-                let n = pts.len().max(1) as f64;
-                format!(
-                    "chart {c} (around ({:.6}, {:.6}, {:.6})): {e}{shared}",
-                    mid[0] / n,
-                    mid[1] / n,
-                    mid[2] / n
-                )
-            })?;
-            tri_chart.extend(std::iter::repeat_n(c, t.len()));
-            out_tris.extend(t);
-        }
+        let (mut out_tris, tri_chart) = join_charts(&atlas, results, opts.boundary.is_some())?;
         // A (u,v) triangle that spans a region where the surface turns a lot
         // can come out reversed in 3-D; a point at its (u,v) centroid, lifted
         // onto the input, splits it, and the charts are triangulated again.
@@ -308,34 +233,174 @@ fn initial_mesh_with(
         report.unshared_corners = lines.unshared_corners.clone();
         report.initial_triangles = out_tris.len();
         report.seconds_planar = clock.elapsed().as_secs_f64();
-        let mut points = lines.points;
-        let mut locked = lines.locked;
-        for s in &samples {
-            points.push(s.point);
-            locked.push(false);
-        }
-        let fixed_edges = lines
-            .ids
-            .iter()
-            .zip(&is_feature)
-            .zip(&edges)
-            .filter(|((_, &f), _)| f)
-            .flat_map(|((ids, _), e)| {
-                let mut segs: Vec<[u32; 2]> = ids.windows(2).map(|w| [w[0], w[1]]).collect();
-                if e.closed {
-                    segs.push([ids[ids.len() - 1], ids[0]]);
-                }
-                segs
-            })
-            .collect();
-        return Ok(InitialMesh {
-            points,
-            tris: out_tris,
-            locked,
-            fixed_edges,
-        });
+        return Ok(assemble(lines, &samples, &edges, &is_feature, out_tris));
     }
     unreachable!("the loop returns")
+}
+
+/// The feature patch of each input triangle (`features::feature_patches`
+/// at `feature_angle`); one patch when no feature lines are asked for, or
+/// when sharp edges are everywhere (then `report.features_ignored`).
+fn patches(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    size: &dyn SizeField,
+    feature_angle: Option<f64>,
+    report: &mut RemeshReport,
+) -> Vec<u32> {
+    match feature_angle {
+        Some(angle) if angle > 0.0 => {
+            let d0 = size
+                .uniform()
+                .unwrap_or_else(|| size.size(nodes.first().copied().unwrap_or([0.0; 3])));
+            feature_patches(nodes, tris, angle, d0, MAX_FEATURE_COVER).unwrap_or_else(|| {
+                report.features_ignored = true;
+                vec![0; tris.len()]
+            })
+        }
+        _ => vec![0; tris.len()],
+    }
+}
+
+/// Per chart: input node → its index in the chart's local mesh.
+fn local_indices(atlas: &Atlas) -> Vec<HashMap<u32, u32>> {
+    atlas
+        .charts
+        .iter()
+        .map(|c| {
+            c.local
+                .nodes
+                .iter()
+                .enumerate()
+                .map(|(i, &g)| (g, i as u32))
+                .collect()
+        })
+        .collect()
+}
+
+/// Per chart: the sign of its map's (u,v) area (+1 where the disk keeps
+/// the surface's orientation, −1 where it mirrors it).
+fn orientations(atlas: &Atlas) -> Vec<f64> {
+    atlas
+        .charts
+        .iter()
+        .map(|chart| {
+            let signed: f64 = chart
+                .local
+                .tris
+                .iter()
+                .map(|t| {
+                    let [a, b, c] = t.map(|v| chart.map.uv[v as usize]);
+                    uv_area(a, b, c)
+                })
+                .sum();
+            signed.signum()
+        })
+        .collect()
+}
+
+/// Each chart's (u,v) triangulation, checked to have the chart's genus and
+/// boundary loops.
+fn triangulate_charts(
+    atlas: &Atlas,
+    per_chart: &[ChartPoints],
+    signs: &[f64],
+) -> Vec<Result<Vec<[u32; 3]>, PlanarError>> {
+    per_chart
+        .par_iter()
+        .enumerate()
+        .map(|(c, cp)| {
+            let (t, _) = triangulate(cp, signs[c])?;
+            let chart = &atlas.charts[c];
+            has_topology(&t, chart.genus, chart.boundary_loops)?;
+            Ok(t)
+        })
+        .collect()
+}
+
+/// Discretise the model edges of the charts in `failed` more finely: ×2,
+/// ×4, then at every input node (`refine` 0).
+fn refine_lines_of(edges: &[ModelEdge], failed: &[usize], refine: &mut [u32]) {
+    for (e, edge) in edges.iter().enumerate() {
+        let touches = failed
+            .iter()
+            .any(|&c| edge.charts.0 as usize == c || edge.charts.1 == Some(c as u32));
+        if touches {
+            refine[e] = if refine[e] >= 4 { 0 } else { refine[e] * 2 };
+        }
+    }
+}
+
+/// The charts' triangles in one list, with the chart of each; the first
+/// chart that did not triangulate is the error, with where it is.
+/// `shared_boundary`: the surface's boundary takes points of a shared line.
+fn join_charts(
+    atlas: &Atlas,
+    results: Vec<Result<Vec<[u32; 3]>, PlanarError>>,
+    shared_boundary: bool,
+) -> Result<(Vec<[u32; 3]>, Vec<usize>), String> {
+    let mut out_tris = Vec::new();
+    let mut tri_chart = Vec::new();
+    for (c, r) in results.into_iter().enumerate() {
+        let t = r.map_err(|e| {
+            let shared = if shared_boundary && matches!(e, PlanarError::Crossing(_)) {
+                " (its boundary takes the points of a line shared with a surface remeshed apart, which cannot be refined on one side only; a smaller mesh size puts more points on it)"
+            } else {
+                ""
+            };
+            // where it is: the middle of its input nodes
+            let pts = &atlas.charts[c].local.points;
+            let mid = pts.iter().fold([0.0; 3], |m, p| [m[0] + p[0], m[1] + p[1], m[2] + p[2]]);
+            let n = pts.len().max(1) as f64;
+            format!(
+                "chart {c} (around ({:.6}, {:.6}, {:.6})): {e}{shared}",
+                mid[0] / n,
+                mid[1] / n,
+                mid[2] / n
+            )
+        })?;
+        tri_chart.extend(std::iter::repeat_n(c, t.len()));
+        out_tris.extend(t);
+    }
+    Ok((out_tris, tri_chart))
+}
+
+/// The stitched mesh: the lines' points (locked where on the input's
+/// boundary) then the samples, the charts' triangles, and the feature
+/// lines' segments (which the optimiser keeps).
+fn assemble(
+    lines: Lines,
+    samples: &[Sample],
+    edges: &[ModelEdge],
+    is_feature: &[bool],
+    tris: Vec<[u32; 3]>,
+) -> InitialMesh {
+    let mut points = lines.points;
+    let mut locked = lines.locked;
+    for s in samples {
+        points.push(s.point);
+        locked.push(false);
+    }
+    let fixed_edges = lines
+        .ids
+        .iter()
+        .zip(is_feature)
+        .zip(edges)
+        .filter(|((_, &f), _)| f)
+        .flat_map(|((ids, _), e)| {
+            let mut segs: Vec<[u32; 2]> = ids.windows(2).map(|w| [w[0], w[1]]).collect();
+            if e.closed {
+                segs.push([ids[ids.len() - 1], ids[0]]);
+            }
+            segs
+        })
+        .collect();
+    InitialMesh {
+        points,
+        tris,
+        locked,
+        fixed_edges,
+    }
 }
 
 /// See the call site: for every edge with four faces from two charts, flip
