@@ -46,8 +46,13 @@ pub fn fixture_dir() -> tempfile::TempDir {
     dir
 }
 
+/// The harmesh binary, with its temporary files (the scratch directory a
+/// failed TetGen run keeps for its log) under the build's own `target/tmp`
+/// rather than the system's.
 pub fn harmesh() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_harmesh"))
+    let mut c = Command::new(env!("CARGO_BIN_EXE_harmesh"));
+    c.env("TMPDIR", env!("CARGO_TARGET_TMPDIR"));
+    c
 }
 
 pub fn run_cli(args: &[&str], cwd: &Path) -> Output {
