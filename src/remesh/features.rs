@@ -149,8 +149,8 @@ pub fn feature_patches(
 
 /// A crease shorter than this × δ is left open: the rim of a thin plate
 /// hovering about the feature angle breaks into fragments of a few δ (the
-/// tooth: 30 of them, ≤ 7 δ), and joining those made a net of lines whose
-/// corners cost κ (0.67 → 0.60); a rounded crease of a few δ costs less.
+/// tooth: 30 of them, ≤ 7 δ), and joining those makes a net of lines whose
+/// corners cost κ; a rounded crease of a few δ costs less.
 const MIN_CREASE: f64 = 20.0;
 
 /// A crease's gap is closed only along a path at most this × its length.

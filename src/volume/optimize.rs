@@ -23,7 +23,8 @@ const FLIP_PASSES: usize = 4;
 /// Smoothing sweeps per round.
 const SMOOTH_SWEEPS: usize = 1;
 /// The last round flips up to this γ: it lifts the mean of thin bodies where
-/// most tetrahedra touch the fixed surface (the implant: 0.699 → 0.70x).
+/// most tetrahedra touch the fixed surface (the implant's mean γ sits at
+/// the 0.70 target without it).
 const LAST_FLIP_BELOW: f64 = 0.6;
 /// Tetrahedra still below this γ after the rounds get an edge split.
 const SPLIT_BELOW: f64 = 0.3;
