@@ -88,3 +88,24 @@ pub fn cell_size(nodes: &[Point], tris: &[[u32; 3]], floor: f64) -> f64 {
     let mean = sum / (3 * tris.len()).max(1) as f64;
     (2.0 * mean).max(floor)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn binned_points_are_found_within_the_radius_and_not_beyond() {
+        let pts = [[0.0, 0.0, 0.0], [3.0, 0.0, 0.0], [-0.5, 2.5, 0.0]];
+        // cells of 0.5: a radius spans several cells
+        let bins = PointBins::new(&pts, 0.5);
+        assert!(bins.any_within([1.9, 0.0, 0.0], 1.1));
+        assert!(!bins.any_within([1.5, 0.0, 0.0], 1.4));
+        // exactly at the radius counts, across a cell boundary
+        assert!(bins.any_within([-0.5, 1.5, 0.0], 1.0));
+        assert!(!bins.any_within([10.0, 10.0, 10.0], 5.0));
+        // cells larger than the radius
+        let coarse = PointBins::new(&pts, 10.0);
+        assert!(coarse.any_within([3.0, 0.1, 0.0], 0.2));
+        assert!(!coarse.any_within([2.0, 0.0, 0.0], 0.5));
+    }
+}

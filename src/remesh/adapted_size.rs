@@ -505,5 +505,35 @@ mod tests {
         // nowhere near a thin wall, or nowhere at all: nothing
         assert!(f.thin_walls_near(&[[5.0, 5.0, 5.0]], 1.0).is_empty());
         assert!(f.thin_walls_near(&[], 1.0).is_empty());
+        // every thin wall: both slabs, which the bound everywhere lowers
+        let all = f.thin_walls();
+        assert_eq!(all.len(), f.thickness_capped());
+        assert!(all.iter().any(|&(v, _)| v < n) && all.iter().any(|&(v, _)| v >= n));
+    }
+
+    #[test]
+    fn misses_near_a_bounded_wall_are_left_to_the_bound() {
+        // a 10 × 10 × 0.8 slab and, 10 away, a 10 × 10 × 10 box, at δ = 2
+        let (a, _) = shapes::box_surface([0.0; 3], [10.0, 10.0, 0.8], 20);
+        let (b, _) = shapes::box_surface([20.0, 0.0, 0.0], [30.0, 10.0, 10.0], 20);
+        let n = a.nodes.len() as u32;
+        let nodes: Vec<Point> = a.nodes.iter().chain(&b.nodes).copied().collect();
+        let mut tris = a.triangles.clone();
+        tris.extend(b.triangles.iter().map(|t| t.map(|v| v + n)));
+        let base = Uniform(2.0);
+        let f = AdaptedSize::new(&nodes, &tris, &base, 0.0, 1.0, 0.0);
+        let walls = f.thin_walls();
+        assert!(!walls.is_empty() && walls.iter().all(|&(v, _)| v < n));
+        // a miss on the slab and one on the box, 10 from any slab node
+        let on_slab = (0..n)
+            .find(|&v| nodes[v as usize] == [5.0, 5.0, 0.8])
+            .unwrap();
+        let on_box = (n..nodes.len() as u32)
+            .find(|&v| nodes[v as usize] == [25.0, 5.0, 10.0])
+            .unwrap();
+        let wanted = [(on_slab, 0.5), (on_box, 0.5)];
+        assert_eq!(f.away_from(&wanted, &walls, 1.0), vec![(on_box, 0.5)]);
+        // with no wall bounded, every miss asks for its size
+        assert_eq!(f.away_from(&wanted, &[], 1.0), wanted.to_vec());
     }
 }
