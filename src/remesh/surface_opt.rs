@@ -21,11 +21,13 @@ use rayon::prelude::*;
 mod face_grid;
 mod far_insert;
 mod flips;
+mod params;
 mod snap;
 mod untangle;
 mod worst_repair;
 
-pub use worst_repair::REPAIR_BELOW;
+pub(crate) use params::REPAIR_BELOW;
+use params::*;
 
 /// What the optimiser did, for the report.
 #[derive(Debug, Clone, Default)]
@@ -75,68 +77,6 @@ pub struct Optimiser<'a> {
 fn mid(a: Point, b: Point) -> Point {
     [0, 1, 2].map(|k| (a[k] + b[k]) / 2.0)
 }
-
-/// An input point this far (× δ) from the mesh that no node can be snapped
-/// to gets a node nearer by: the face above it is split (the Hausdorff
-/// budget is δ/2)...
-const SPLIT_FOR_FAR_INPUT: f64 = 0.45;
-/// ... for at most this many such points per mesh face and round ...
-const FAR_SPLITS_PER_FACE: f64 = 0.0005;
-/// ... when the split's new faces keep at least this κ: with no floor, one
-/// on the liver at δ = 1 % left a face of κ 0.07, which the moves after it
-/// mended only to 0.51.
-const FAR_SPLIT_MIN_KAPPA: f64 = 0.3;
-
-/// ... and so do faces whose centroid or edge midpoints stand this far
-/// (× the fidelity size, where δ exceeds it) off the input
-/// (`split_deviating_faces`), at most this many per face and round.
-const SPLIT_FOR_DEVIATION: f64 = 0.45;
-const DEVIATION_SPLITS_PER_FACE: f64 = 0.01;
-/// ... only where δ exceeds the fidelity size by this factor ...
-const FIDELITY_MARGIN: f64 = 1.1;
-/// ... when the split's new faces keep at least this κ.
-const DEVIATION_SPLIT_MIN_KAPPA: f64 = 0.3;
-/// ... and meet their neighbours at no wedge sharper than 60° (the cosine
-/// of the angle between the normals of two faces that share an edge).
-const SHARP_WEDGE_COS: f64 = -0.5;
-
-/// `dissolve_crossings`: how many forced collapses it may try, and the κ
-/// the merged node's faces must keep.
-const DISSOLVE_ATTEMPTS: usize = 40;
-const DISSOLVE_MIN_KAPPA: f64 = 0.2;
-/// How far (× δ) the nodes around a dissolved crossing may move afterwards.
-const DISSOLVE_TETHER: f64 = 0.05;
-
-/// A snap to a far input node must leave its star at least this good.
-const SNAP_MIN_KAPPA: f64 = 0.7;
-/// How far (× δ) a snapped node may move from the input point it was pulled
-/// onto: that point then stays within this distance of the mesh.
-const TETHER: f64 = 0.2;
-
-/// Faces of a new configuration keep (roughly) the orientation of the old.
-const MIN_NORMAL_COS: f64 = 0.5;
-
-/// A flip may not make an edge whose midpoint stands off the input by more
-/// than this × δ as asked (the chordal error the size field allows,
-/// `Mesh.RemeshChordalError`'s default), unless the edge it replaces stood
-/// off by more (`flip_keeps_to_input`).
-const FLIP_STANDOFF: f64 = 0.1;
-
-/// A new face must also face the way the input does under it: the cosine
-/// between its normal and the summed input normals of its free corners
-/// ([`Optimiser::input_cos`]) may not fall below this (0: not turned over).
-const MIN_INPUT_NORMAL_COS: f64 = 0.0;
-
-/// A node of valence 3 whose tetrahedron with its ring has γ below this is
-/// removed (`remove_valence_three`): above it, TetGen meets the volume
-/// issue's γ ≥ 0.25 with room to spare.
-const SHARP_CORNER_GAMMA: f64 = 0.3;
-
-/// Below this star κ, quality smoothing also tries moving a node towards
-/// the apex that makes its worst face equilateral. (Above it, those moves
-/// trade the other faces for the worst: on the liver at 1 %, κ mean fell
-/// from 0.952 to 0.948 with the limit at 0.9.)
-const WORST_FACE_KAPPA: f64 = 0.7;
 
 impl<'a> Optimiser<'a> {
     pub fn new(

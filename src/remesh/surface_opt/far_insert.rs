@@ -42,7 +42,8 @@
 
 use rayon::prelude::*;
 
-use super::{Optimiser, TETHER};
+use super::params::*;
+use super::Optimiser;
 use rustc_hash::FxHashMap;
 
 use crate::mesh::grid::{cell_key, cell_size};
@@ -52,35 +53,6 @@ use crate::mesh::vec3::{cross, dist, sub};
 use crate::remesh::edit_mesh::min_kappa;
 use crate::remesh::fidelity::{lattice, TOLERANCE};
 use crate::remesh::project::SurfaceProjector;
-
-/// The new faces of an insertion keep at least this κ (the target is
-/// 0.65; the margin is for the moves that follow).
-const INSERT_MIN_KAPPA: f64 = 0.7;
-
-/// New faces meet their neighbours at no wedge sharper than 20° (the
-/// cosine of the angle between their normals): the walls of a crevice
-/// narrower than δ meet at its bottom at less than the optimiser's 60°
-/// (`SHARP_WEDGE_COS`). Measured: at 40° the ileum's fold stays 0.70 % of
-/// the diagonal off, at 30° 0.51 %, at 20° 0.49 % (the target: 0.5 %).
-/// The tetrahedra (`scripts/check-volume`): the liver's γ min 0.310, the
-/// large intestine's 0.256 (0.335 before any insertion; 0.215 before
-/// `MIN_GAP`).
-const INSERT_WEDGE_COS: f64 = -0.94;
-
-/// No node of the mesh may lie within this × the local size of a new one:
-/// two pits pressed into a wall from both sides (the large intestine) would
-/// leave it 0.13 δ thick between them, and TetGen only slivers there (γ 0.215).
-const MIN_GAP: f64 = 0.25;
-
-/// At most this many rounds of measuring and inserting.
-const INSERT_ROUNDS: usize = 6;
-
-/// A split whose worst new face is below `INSERT_MIN_KAPPA` but at least
-/// this is tried with a repair of its ring (relaxation and flips).
-const REPAIR_MIN_KAPPA: f64 = 0.3;
-
-/// Relaxation and flip sweeps over the ring of a repaired insertion.
-const REPAIR_ROUNDS: usize = 3;
 
 /// A far point is taken to lie on the input triangle found for it when it is
 /// within this fraction of the target of it.

@@ -26,9 +26,9 @@
 //! - no two faces meet at a wedge sharper than before, or than 60°;
 //! - no more faces than before lack input facing their way within the
 //!   target of their centroid (none is turned over);
-//! - sample points of the faces stay within `MARGIN` × the Hausdorff
+//! - sample points of the faces stay within `WORST_REPAIR_MARGIN` × the Hausdorff
 //!   target of the input, or no farther than before;
-//! - the input's own points around stay within `MARGIN` × the target of
+//! - the input's own points around stay within `WORST_REPAIR_MARGIN` × the target of
 //!   them, or no farther than before.
 //!
 //! The input's boundary nodes never move; collapses keep the link
@@ -42,7 +42,8 @@
 //! after each edit, so a repair costs what its neighbourhood holds.
 
 use super::face_grid::FaceGrid;
-use super::{Optimiser, SHARP_WEDGE_COS};
+use super::params::*;
+use super::Optimiser;
 
 use crate::mesh::intersect::faces_cross;
 use crate::mesh::nearest::closest_on_triangle;
@@ -51,28 +52,6 @@ use crate::mesh::vec3::{cross, dist, dot, sub};
 use crate::remesh::edit_mesh::{min_kappa, normal_cos};
 use crate::remesh::fidelity::lattice;
 use crate::remesh::project::SurfaceProjector;
-
-/// Faces below this κ get the repair: the κ min target is 0.65,
-/// and a face just above it (the liver's 0.666 at its voxel tunnel) is
-/// worth mending too.
-pub const REPAIR_BELOW: f64 = 0.7;
-
-/// Sweeps over the bad faces (each repairs what it can, worst first).
-const ROUNDS: usize = 3;
-
-/// The distances a repair may reach, as a fraction of the Hausdorff
-/// target: room for the samples the judge takes and this step does not
-/// (those here are a quarter of the target apart).
-const MARGIN: f64 = 0.9;
-
-/// Input points are measured against the rest of the mesh up to this ×
-/// the target (where two walls of a thin part are closer than the target,
-/// the faces that keep a point close may be on the other wall).
-const FAR: f64 = 2.0;
-
-/// A repair must lower the shortfall of the faces around the bad one
-/// ([`Measure::deficit`]) by this much.
-const GAIN: f64 = 1e-4;
 
 /// The optimiser's state at the nodes an edit may touch, to try a
 /// candidate and go back: an edit changes only those nodes, the faces
@@ -100,7 +79,7 @@ struct Sample {
     /// To the faces away from the bad one (those no edit changes).
     outside: f64,
     /// To the whole mesh, before an edit: after one, the point must stay
-    /// within `MARGIN` × the target of the mesh, or no farther than this.
+    /// within `WORST_REPAIR_MARGIN` × the target of the mesh, or no farther than this.
     before: f64,
 }
 
@@ -136,7 +115,7 @@ struct Measure {
     /// Faces with no input facing their way within the target.
     turned: usize,
     /// The largest distance to the input over the target, of the sample
-    /// points beyond `MARGIN` (0 when none is).
+    /// points beyond `WORST_REPAIR_MARGIN` (0 when none is).
     off_input: f64,
 }
 
@@ -144,7 +123,7 @@ impl Measure {
     /// Whether `self` (after a candidate) passes the guards against `before`.
     fn keeps(&self, before: &Measure) -> bool {
         self.kappa >= before.kappa
-            && self.deficit < before.deficit - GAIN
+            && self.deficit < before.deficit - WORST_REPAIR_GAIN
             && self.crossings <= before.crossings
             && self.sharpest >= before.sharpest.min(SHARP_WEDGE_COS)
             && self.turned <= before.turned
@@ -163,7 +142,7 @@ impl Optimiser<'_> {
         // depended on: it is tried again only once a repair has met that box
         let mut repairs: Vec<(Point, Point)> = Vec::new();
         let mut in_vain: rustc_hash::FxHashMap<u32, (usize, (Point, Point))> = Default::default();
-        for _ in 0..ROUNDS {
+        for _ in 0..WORST_REPAIR_ROUNDS {
             let mut bad: Vec<(f64, u32)> = (0..self.mesh.tris.len() as u32)
                 .filter(|&f| self.mesh.alive[f as usize])
                 .map(|f| (self.mesh.face_kappa(f), f))
@@ -308,7 +287,7 @@ impl Optimiser<'_> {
             .map(|&g| self.mesh.face_points(g))
             .collect();
         // each input sample's distance to the rest of the mesh, which no
-        // edit here changes (up to FAR × the target: beyond, it is a miss
+        // edit here changes (up to WORST_REPAIR_FAR × the target: beyond, it is a miss
         // whatever the faces here do), and to the whole mesh; a sample the
         // rest keeps close stays close. Gathered only once a candidate
         // passes the other guards: most bad faces have none that does.
@@ -341,7 +320,7 @@ impl Optimiser<'_> {
                     faces.iter().map(|&g| self.mesh.face_points(g)).collect();
                 let spheres: Vec<(Point, f64)> = tris.iter().map(|t| bounding_sphere(*t)).collect();
                 let close = samples.iter().all(|s| {
-                    let allowed = (MARGIN * s.target).max(s.before);
+                    let allowed = (WORST_REPAIR_MARGIN * s.target).max(s.before);
                     s.outside <= allowed || any_within(s.point, &tris, &spheres, allowed)
                 });
                 if close {
@@ -353,9 +332,9 @@ impl Optimiser<'_> {
         let (lo, hi) = bounds(old_tris.iter().flatten().copied());
         // the edit and its polish again (the same steps from the same state)
         let Some((_, edit)) = best else {
-            // what the try read: the faces and input within FAR × the
+            // what the try read: the faces and input within WORST_REPAIR_FAR × the
             // target of the region (twice that, for a target that varies)
-            let reach = 2.0 * FAR * target(old_tris[0][0]);
+            let reach = 2.0 * WORST_REPAIR_FAR * target(old_tris[0][0]);
             return Attempt::InVain((lo.map(|x| x - reach), hi.map(|x| x + reach)));
         };
         let made = self.apply(edit);
@@ -374,8 +353,8 @@ impl Optimiser<'_> {
 
     /// The input's points near the faces `region` (with corners `old_tris`)
     /// that the rest of the mesh
-    /// does not keep within `MARGIN` × the target, each with its distance
-    /// to the rest (up to FAR × the target) and to the whole mesh.
+    /// does not keep within `WORST_REPAIR_MARGIN` × the target, each with its distance
+    /// to the rest (up to WORST_REPAIR_FAR × the target) and to the whole mesh.
     fn input_samples_around(
         &self,
         old_tris: &[[Point; 3]],
@@ -384,20 +363,22 @@ impl Optimiser<'_> {
         grid: &FaceGrid,
     ) -> Vec<Sample> {
         let reach = target(old_tris[0][0]);
-        let (rest_points, rest_tris) = self.faces_near(old_tris, region, FAR * reach, grid);
+        let (rest_points, rest_tris) =
+            self.faces_near(old_tris, region, WORST_REPAIR_FAR * reach, grid);
         // (cells of about the faces' size: the faces are far larger than
         // the target where the mesh is coarse)
         let cell = crate::mesh::grid::cell_size(&rest_points, &rest_tris, reach);
         let rest = SurfaceProjector::new(&rest_points, &rest_tris, cell);
         self.input_samples_near(old_tris, target)
             .into_iter()
-            .filter(|&(point, target)| !rest.within(point, MARGIN * target))
+            .filter(|&(point, target)| !rest.within(point, WORST_REPAIR_MARGIN * target))
             .map(|(point, target)| {
-                let outside = if rest_tris.is_empty() || !rest.within(point, FAR * target) {
-                    FAR * target
-                } else {
-                    rest.project(point, None).distance
-                };
+                let outside =
+                    if rest_tris.is_empty() || !rest.within(point, WORST_REPAIR_FAR * target) {
+                        WORST_REPAIR_FAR * target
+                    } else {
+                        rest.project(point, None).distance
+                    };
                 let before = nearest(point, old_tris).min(outside);
                 Sample {
                     point,
@@ -558,7 +539,10 @@ impl Optimiser<'_> {
             .map(|&g| (REPAIR_BELOW - self.mesh.face_kappa(g)).max(0.0).powi(2))
             .sum();
         if let Some((before, best)) = bar {
-            if kappa < before.kappa || deficit >= before.deficit - GAIN || deficit >= best {
+            if kappa < before.kappa
+                || deficit >= before.deficit - WORST_REPAIR_GAIN
+                || deficit >= best
+            {
                 return None;
             }
         }
@@ -626,7 +610,7 @@ impl Optimiser<'_> {
 
     /// Whether a face (its corners) lacks input facing its way within the
     /// target of its centroid, and how far its sample points beyond
-    /// `MARGIN` × the target lie from the input (over the target; 0 when
+    /// `WORST_REPAIR_MARGIN` × the target lie from the input (over the target; 0 when
     /// none does). A face depends on its corners only, and most faces
     /// around an edit are the same before and after it, so the answers are
     /// kept in `grid` by corner positions.
@@ -647,7 +631,7 @@ impl Optimiser<'_> {
         let mut off_input = 0.0f64;
         let mut check = |q: Point| {
             let t = target(q);
-            if !self.projector.within(q, MARGIN * t) {
+            if !self.projector.within(q, WORST_REPAIR_MARGIN * t) {
                 off_input = off_input.max(self.projector.project(q, None).distance / t);
             }
         };
@@ -690,8 +674,11 @@ impl Optimiser<'_> {
     ) -> Vec<(Point, f64)> {
         let (lo, hi) = bounds(tris.iter().flatten().copied());
         let reach = target(super::mid(lo, hi));
-        // (a point the faces miss by up to FAR × the target lies this near)
-        let (lo, hi) = (lo.map(|x| x - FAR * reach), hi.map(|x| x + FAR * reach));
+        // (a point the faces miss by up to WORST_REPAIR_FAR × the target lies this near)
+        let (lo, hi) = (
+            lo.map(|x| x - WORST_REPAIR_FAR * reach),
+            hi.map(|x| x + WORST_REPAIR_FAR * reach),
+        );
         let inside = |p: Point| (0..3).all(|k| p[k] >= lo[k] && p[k] <= hi[k]);
         let mut samples = Vec::new();
         let mut corners = rustc_hash::FxHashSet::default();

@@ -86,8 +86,8 @@ fn a_repair_keeps_the_input_within_the_target() {
         n > 0 && after >= REPAIR_BELOW && up,
         "{n}: {before} -> {after}"
     );
-    assert!(worst <= MARGIN * 0.5, "{worst}");
+    assert!(worst <= WORST_REPAIR_MARGIN * 0.5, "{worst}");
     let (_, before, after, worst, up) = repair_at_spike(0.3, 0.25);
-    assert!(worst <= MARGIN * 0.25 && up, "{worst}");
+    assert!(worst <= WORST_REPAIR_MARGIN * 0.25 && up, "{worst}");
     assert!(after >= before, "{before} -> {after}");
 }
