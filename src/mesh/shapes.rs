@@ -17,6 +17,21 @@ pub struct Shape {
     pub triangles: Vec<[u32; 3]>,
 }
 
+/// Two shapes as one, `b`'s nodes after `a`'s (its triangles renumbered):
+/// the components of a multi-component input.
+pub fn union(a: &Shape, b: &Shape) -> Shape {
+    let n = a.nodes.len() as u32;
+    Shape {
+        nodes: a.nodes.iter().chain(&b.nodes).copied().collect(),
+        triangles: a
+            .triangles
+            .iter()
+            .copied()
+            .chain(b.triangles.iter().map(|t| t.map(|v| v + n)))
+            .collect(),
+    }
+}
+
 /// Latitude-longitude sphere: closed, genus 0.
 pub fn uv_sphere(radius: f64, n_lat: usize, n_lon: usize) -> Shape {
     let mut s = Shape::default();

@@ -485,9 +485,8 @@ mod tests {
         let (a, _) = shapes::box_surface([0.0; 3], [10.0, 10.0, 0.8], 20);
         let (b, _) = shapes::box_surface([20.0, 0.0, 0.0], [30.0, 10.0, 0.8], 20);
         let n = a.nodes.len() as u32;
-        let nodes: Vec<Point> = a.nodes.iter().chain(&b.nodes).copied().collect();
-        let mut tris = a.triangles.clone();
-        tris.extend(b.triangles.iter().map(|t| t.map(|v| v + n)));
+        let both = shapes::union(&a, &b);
+        let (nodes, tris) = (both.nodes, both.triangles);
         let base = Uniform(2.0);
         let f = AdaptedSize::new(&nodes, &tris, &base, 0.0, 1.0, 0.0);
         let alone = AdaptedSize::new(&a.nodes, &a.triangles, &base, 0.0, 1.0, 0.0);
@@ -517,9 +516,8 @@ mod tests {
         let (a, _) = shapes::box_surface([0.0; 3], [10.0, 10.0, 0.8], 20);
         let (b, _) = shapes::box_surface([20.0, 0.0, 0.0], [30.0, 10.0, 10.0], 20);
         let n = a.nodes.len() as u32;
-        let nodes: Vec<Point> = a.nodes.iter().chain(&b.nodes).copied().collect();
-        let mut tris = a.triangles.clone();
-        tris.extend(b.triangles.iter().map(|t| t.map(|v| v + n)));
+        let both = shapes::union(&a, &b);
+        let (nodes, tris) = (both.nodes, both.triangles);
         let base = Uniform(2.0);
         let f = AdaptedSize::new(&nodes, &tris, &base, 0.0, 1.0, 0.0);
         let walls = f.thin_walls();

@@ -130,12 +130,12 @@ pub fn remesh_compound(
     shared: &shared_lines::SharedLines,
 ) -> Result<CompoundMesh> {
     let name = compound.name();
-    check_manifold(model, compound, nodes)?;
     let all: Vec<[u32; 3]> = compound
         .members
         .iter()
         .flat_map(|t| model.surfaces[t].triangles.iter().copied())
         .collect();
+    check_manifold(model, compound, &all, nodes)?;
     let subset: Vec<u32> = (0..all.len() as u32).collect();
     let mut local = crate::timing::time("remesh: local copy", || {
         atlas::extract(nodes, &all, &subset)
@@ -244,10 +244,16 @@ pub fn remesh_compound(
     Ok((parts, report))
 }
 
-/// Refuse a compound whose surfaces are not one manifold: a member with
-/// edges of three or more triangles that Merge kept, or members that meet
-/// at such edges (solids sharing a face), with the place and what to do.
-fn check_manifold(model: &Model, compound: &Compound, nodes: &[Point]) -> Result<()> {
+/// Refuse a compound whose surfaces (`all`: their triangles) are not one
+/// manifold: a member with edges of three or more triangles that Merge
+/// kept, or members that meet at such edges (solids sharing a face), with
+/// the place and what to do.
+fn check_manifold(
+    model: &Model,
+    compound: &Compound,
+    all: &[[u32; 3]],
+    nodes: &[Point],
+) -> Result<()> {
     let name = compound.name();
     for m in &compound.members {
         let nm = &model.surfaces[m].clean_report.non_manifold_edges;
@@ -267,15 +273,10 @@ fn check_manifold(model: &Model, compound: &Compound, nodes: &[Point]) -> Result
             }));
         }
     }
-    let all: Vec<[u32; 3]> = compound
-        .members
-        .iter()
-        .flat_map(|t| model.surfaces[t].triangles.iter().copied())
-        .collect();
     // members that are manifold each can still meet at edges of three or
     // more triangles (solids that share a face)
     let topo = crate::timing::time("remesh: manifold check", || {
-        crate::mesh::topology::EdgeTopology::build(&all)
+        crate::mesh::topology::EdgeTopology::build(all)
     });
     let Some(e) = topo.non_manifold_edges().next() else {
         return Ok(());

@@ -441,21 +441,20 @@ mod tests {
 
     /// Two 10 × 10 × 0.8 slabs 10 apart at δ = 2 (every node of their big
     /// faces is on a thin wall).
-    fn slabs() -> (Vec<Point>, Vec<[u32; 3]>, usize) {
+    fn slabs() -> shapes::Shape {
         let (a, _) = shapes::box_surface([0.0; 3], [10.0, 10.0, 0.8], 10);
         let (b, _) = shapes::box_surface([20.0, 0.0, 0.0], [30.0, 10.0, 0.8], 10);
-        let n = a.nodes.len();
-        let nodes: Vec<Point> = a.nodes.iter().chain(&b.nodes).copied().collect();
-        let mut tris = a.triangles.clone();
-        tris.extend(b.triangles.iter().map(|t| t.map(|v| v + n as u32)));
-        (nodes, tris, n)
+        shapes::union(&a, &b)
     }
 
     /// The loop on the slabs, with meshes that are the input itself and
     /// cross at the places `answers` gives, one list per mesh: (the sizes
     /// at the two slabs' centres for each mesh, the outcome).
     fn scripted(answers: &[Vec<Point>], budget: usize) -> (Vec<(f64, f64)>, Outcome) {
-        let (nodes, tris, _) = slabs();
+        let shapes::Shape {
+            nodes,
+            triangles: tris,
+        } = slabs();
         let delta = Uniform(2.0);
         let input = input_of(&nodes, &tris, &delta);
         let sizes = Sizes::Adapted {

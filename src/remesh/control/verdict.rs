@@ -34,7 +34,12 @@ pub(crate) type Signature = (usize, f64, usize);
 
 /// The signature of `tris`.
 pub(crate) fn signature(tris: &[[u32; 3]]) -> Signature {
-    let comps = component_topology(tris, &EdgeTopology::build(tris));
+    signature_of(tris, &EdgeTopology::build(tris))
+}
+
+/// The signature of `tris`, whose edges `topo` are.
+fn signature_of(tris: &[[u32; 3]], topo: &EdgeTopology) -> Signature {
+    let comps = component_topology(tris, topo);
     let genus: f64 = comps.iter().map(|c| c.genus).sum();
     let loops: usize = comps.iter().map(|c| c.boundary_loops).sum();
     (comps.len(), genus, loops)
@@ -85,12 +90,13 @@ impl Verdict {
         } else {
             FarInput::default()
         };
+        let topo = EdgeTopology::build(&mesh.tris);
         Verdict {
-            topology_kept: signature(&mesh.tris) == input.signature,
+            topology_kept: signature_of(&mesh.tris, &topo) == input.signature,
             crossing_at: mesh.report.crossing_at.clone(),
             worst_miss: measure.then_some(far.worst),
             far,
-            sharp_wedges: sharp_wedges(mesh),
+            sharp_wedges: sharp_wedges(mesh, &topo),
             kappa_min: crate::mesh::quality::triangle_kappas(&mesh.points, &mesh.tris)
                 .into_iter()
                 .fold(1.0, f64::min),
@@ -182,16 +188,18 @@ impl Verdict {
 
 /// The midpoints of the edges of m whose faces meet at a wedge sharper than
 /// `WEDGE_FLOOR_DEG`, with its angle (degrees).
-fn sharp_wedges(m: &Remeshed) -> Vec<(Point, f64)> {
-    wedges_deg(m)
+fn sharp_wedges(m: &Remeshed, topo: &EdgeTopology) -> Vec<(Point, f64)> {
+    wedges_deg(m, topo)
         .filter(|&(_, w)| w < WEDGE_FLOOR_DEG)
         .collect()
 }
 
 /// Every interior edge's midpoint and the wedge (degrees) its faces make:
 /// 180 where they are coplanar, 0 where one folds back onto the other.
-fn wedges_deg(m: &Remeshed) -> impl Iterator<Item = (Point, f64)> + '_ {
-    let topo = EdgeTopology::build(&m.tris);
+fn wedges_deg<'a>(
+    m: &'a Remeshed,
+    topo: &'a EdgeTopology,
+) -> impl Iterator<Item = (Point, f64)> + 'a {
     let normal = |t: u32| {
         let [a, b, c] = m.tris[t as usize].map(|v| m.points[v as usize]);
         cross(sub(b, a), sub(c, a))
@@ -261,15 +269,18 @@ mod tests {
         assert_ne!(signature(&sphere.triangles), signature(&torus.triangles));
         assert_ne!(signature(&sphere.triangles), signature(&disk.triangles));
         // two spheres are two components
-        let n = sphere.nodes.len() as u32;
-        let mut two = sphere.triangles.clone();
-        two.extend(sphere.triangles.iter().map(|t| t.map(|v| v + n)));
+        let two = shapes::union(&sphere, &sphere).triangles;
+        assert_eq!(signature(&two), (2, 0.0, 0));
         assert_ne!(signature(&sphere.triangles), signature(&two));
     }
 
     #[test]
     fn the_sharpest_wedge_is_measured_between_faces_on_an_edge() {
-        let sharpest = |m: &Remeshed| wedges_deg(m).map(|(_, w)| w).fold(180.0, f64::min);
+        let sharpest = |m: &Remeshed| {
+            wedges_deg(m, &EdgeTopology::build(&m.tris))
+                .map(|(_, w)| w)
+                .fold(180.0, f64::min)
+        };
         let flat = sharpest(&hinge([0.5, -1.0, 0.0]));
         let square = sharpest(&hinge([0.5, 0.0, 1.0]));
         // folded back to 10° above the first face
