@@ -12,10 +12,10 @@ use harmesh::mesh::planar::{triangulate, ChartPoints};
 use harmesh::mesh::shapes::{icosphere, Shape};
 use harmesh::mesh::weld::weld;
 use harmesh::model::Point;
-use harmesh::remesh::harmonic::{map_to_disk, Weights};
-use harmesh::remesh::linsolve::{solve, Kind};
-use harmesh::remesh::partition::split;
-use harmesh::remesh::project::SurfaceProjector;
+use harmesh::remesh::charts::harmonic::{map_to_disk, Weights};
+use harmesh::remesh::charts::linsolve::{solve, Kind};
+use harmesh::remesh::charts::partition::split;
+use harmesh::remesh::kernel::project::SurfaceProjector;
 
 /// The lower half of an icosphere: a topological disk (nodes renumbered, as
 /// the atlas hands charts to the map).

@@ -13,8 +13,8 @@ use crate::remesh;
 /// input nodes elsewhere (a surface that touches another's inside, a
 /// non-manifold corner) the meshes do not meet node to node there: say so,
 /// once per pair, with a place; nothing is changed.
-pub fn warn_unshared_boundaries(model: &Model, shared: &remesh::shared_lines::SharedLines) {
-    use remesh::shared_lines::{owner_of, Owner};
+pub fn warn_unshared_boundaries(model: &Model, shared: &remesh::multi::shared_lines::SharedLines) {
+    use remesh::multi::shared_lines::{owner_of, Owner};
     use std::collections::HashMap;
     // one compound over every surface (the usual script): nothing to check
     let owners: Vec<Owner> = model.surfaces.keys().map(|&s| owner_of(model, s)).collect();

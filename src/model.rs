@@ -51,7 +51,7 @@ pub struct Compound {
     pub members: Vec<Tag>,
     pub style: CompoundStyle,
     /// Set on the parts a compound is remeshed as when its surfaces meet at
-    /// junctions (`remesh/junctions.rs`): the compound they belong to.
+    /// junctions (`remesh/multi/junctions.rs`): the compound they belong to.
     pub part_of: Option<Tag>,
 }
 

@@ -54,19 +54,19 @@ pub fn mesh_model_reported(
             }
         }
         // compounds whose surfaces meet at junctions (solids sharing a
-        // wall) are remeshed in manifold parts (`remesh/junctions.rs`)
-        let junctions = remesh::junctions::split(model);
+        // wall) are remeshed in manifold parts (`remesh/multi/junctions.rs`)
+        let junctions = remesh::multi::junctions::split(model);
         let meshing = junctions.as_ref().map_or(model, |j| &j.model);
         // lines where compounds (or parts) meet each other or surfaces kept
         // as they are: discretised once, so that the meshes meet node to node
         let shared = if model.compounds.is_empty() {
-            remesh::shared_lines::SharedLines::default()
+            remesh::multi::shared_lines::SharedLines::default()
         } else {
             let size_on = |surfaces: &[crate::model::Tag]| {
                 let context = crate::fields::Context::BoundaryOf(surfaces.to_vec());
                 remesh::size::for_context(model, &context)
             };
-            remesh::shared_lines::SharedLines::build(meshing, &size_on, &mut fe.nodes)?
+            remesh::multi::shared_lines::SharedLines::build(meshing, &size_on, &mut fe.nodes)?
         };
         conformity::warn_unshared_boundaries(meshing, &shared);
         conformity::warn_coincident_boundaries(model);
@@ -264,7 +264,7 @@ fn boundary_edges(tris: &[[u32; 3]]) -> Vec<[u32; 2]> {
 
 /// The line elements of every curve, before the surfaces' blocks: a curve
 /// that bounds a remeshed compound runs along the compound's new boundary
-/// edges (`remesh::curves`), any other along its input nodes. A `Compound
+/// edges (`remesh::multi::curves`), any other along its input nodes. A `Compound
 /// Line` is the union of its curves' elements.
 fn push_curves(
     model: &Model,
@@ -294,7 +294,7 @@ fn push_curves(
             let mut edges: Vec<[u32; 2]> = remeshed.into_iter().flatten().copied().collect();
             edges.sort_unstable_by_key(|e| [e[0].min(e[1]), e[0].max(e[1])]);
             edges.dedup_by_key(|e| [e[0].min(e[1]), e[0].max(e[1])]);
-            remesh::curves::curve_on_mesh(&poly, c.closed, &fe.nodes, &edges, 1e-9 * diag)
+            remesh::multi::curves::curve_on_mesh(&poly, c.closed, &fe.nodes, &edges, 1e-9 * diag)
                 .into_iter()
                 .flatten()
                 .collect()

@@ -6,7 +6,7 @@ mod common;
 use harmesh::io::stl::read_stl;
 use harmesh::mesh::topology::{components, EdgeTopology};
 use harmesh::mesh::weld::weld;
-use harmesh::remesh::partition::split;
+use harmesh::remesh::charts::partition::split;
 
 /// The cerebral tree in 4 parts: borders about 50 long (thin vessels of
 /// circumference 4–8). METIS's own contiguity option made them 1,509 long,

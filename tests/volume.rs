@@ -238,7 +238,7 @@ fn two_volumes_sharing_a_face_are_conforming() {
 /// The same two boxes under one compound over all three surfaces
 /// (`Compound Surface{Surface{:}}`): they meet at the shared face's rim,
 /// edges of three triangles, so the compound is remeshed in parts that meet
-/// node to node there (`remesh/junctions.rs`); both loops close, the new
+/// node to node there (`remesh/multi/junctions.rs`); both loops close, the new
 /// shared face bounds both volumes, and they still fill one unit each.
 #[test]
 fn one_compound_over_solids_sharing_a_face_is_remeshed_in_parts_that_fill_both_volumes() {

@@ -10,8 +10,8 @@ use crate::diag::{Error, Result};
 use crate::femesh::{ElementBlock, ElementType, EntityInfo, FeMesh};
 use crate::geo::{EvalSettings, Evaluator};
 use crate::io::{self, Format};
-use crate::remesh::atlas::{build_atlas, AtlasOptions};
-use crate::remesh::harmonic::Weights;
+use crate::remesh::charts::atlas::{build_atlas, AtlasOptions};
+use crate::remesh::charts::harmonic::Weights;
 use crate::render::atlas::{self as atlas_picture, DiskMap};
 
 #[derive(Args, Debug)]
@@ -67,7 +67,7 @@ fn atlas(a: &AtlasArgs) -> Result<()> {
     let mut rows = Vec::new();
     let mut param = Vec::new();
     let t1 = std::time::Instant::now();
-    let mut stage = crate::remesh::atlas::Timings::default();
+    let mut stage = crate::remesh::charts::atlas::Timings::default();
     for s in model.surfaces.values() {
         if let Some(p) = s.clean_report.non_manifold_edges.first() {
             return Err(Error::other(format!(

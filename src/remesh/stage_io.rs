@@ -1,11 +1,11 @@
-//! What the surface pipeline (`surface.rs`, `initial.rs`) is asked and
+//! What the surface pipeline (`surface.rs`, `initial/`) is asked and
 //! what it tells: the options of one remesh and the report of its stages.
 
-use super::atlas::{AtlasOptions, Timings};
-use super::shared_lines::BoundaryPoints;
-use super::size::SizeField;
-use super::surface_opt::OptStats;
 use crate::mesh::vec3::Point;
+use crate::remesh::charts::atlas::{AtlasOptions, Timings};
+use crate::remesh::multi::shared_lines::BoundaryPoints;
+use crate::remesh::optimise::OptStats;
+use crate::remesh::size::SizeField;
 
 #[derive(Clone, Copy)]
 pub struct RemeshOptions<'a> {
@@ -18,7 +18,7 @@ pub struct RemeshOptions<'a> {
     /// to keep; None: no feature lines.
     pub feature_angle: Option<f64>,
     /// Points the boundary must take where it is shared with a surface
-    /// remeshed apart (`shared_lines.rs`); None: all its own.
+    /// remeshed apart (`multi/shared_lines.rs`); None: all its own.
     pub boundary: Option<&'a BoundaryPoints>,
     /// δ as asked, before curvature, thickness and fidelity refinement: the
     /// Hausdorff target of the last fidelity step is measured against it.
@@ -58,7 +58,7 @@ pub struct RemeshReport {
     pub line_points: usize,
     pub samples: usize,
     pub initial_triangles: usize,
-    /// Triangles of the coarse copy the atlas was built on (`coarse.rs`);
+    /// Triangles of the coarse copy the atlas was built on (`charts/coarse.rs`);
     /// 0 when it was built on the input.
     pub coarse_triangles: usize,
     pub triangles: usize,

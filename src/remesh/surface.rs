@@ -8,14 +8,14 @@
 
 use std::time::Instant;
 
-use super::edit_mesh::EditMesh;
-use super::initial::initial_mesh;
-use super::project::SurfaceProjector;
-use super::size::SizeField;
-pub use super::stage_io::{RemeshOptions, RemeshReport};
-use super::surface_opt::{Optimiser, REPAIR_BELOW};
 use crate::mesh::grid::cell_size;
 use crate::mesh::vec3::Point;
+use crate::remesh::initial::initial_mesh;
+use crate::remesh::kernel::edit_mesh::EditMesh;
+use crate::remesh::kernel::project::SurfaceProjector;
+use crate::remesh::optimise::{Optimiser, REPAIR_BELOW};
+use crate::remesh::size::SizeField;
+pub use crate::remesh::stage_io::{RemeshOptions, RemeshReport};
 
 pub struct Remeshed {
     pub points: Vec<Point>,
@@ -56,7 +56,15 @@ pub fn remesh_surface(
         let requested = opts.requested.unwrap_or(size);
         opts.boundary
             .is_none()
-            .then(|| super::coarse::for_atlas(nodes, tris, size, requested, opts.feature_angle))
+            .then(|| {
+                crate::remesh::charts::coarse::for_atlas(
+                    nodes,
+                    tris,
+                    size,
+                    requested,
+                    opts.feature_angle,
+                )
+            })
             .flatten()
     });
     let initial = match &coarse {
@@ -90,7 +98,7 @@ pub fn remesh_surface(
         .map(|&[a, b]| [a.min(b), a.max(b)])
         .collect();
     let mut opt = Optimiser::new(mesh, &projector, size);
-    opt.fidelity_size = super::fidelity::fidelity_size(nodes);
+    opt.fidelity_size = crate::remesh::size::fidelity::fidelity_size(nodes);
     opt.requested = opts.requested;
     if opts.optimise {
         opt.run(opts.rounds);
@@ -107,7 +115,7 @@ pub fn remesh_surface(
             let requested = opts.requested.unwrap_or(size);
             let fidelity = opt.fidelity_size;
             opt.insert_far_input(nodes, tris, &|p| {
-                super::fidelity::hausdorff_target(requested.size(p), fidelity)
+                crate::remesh::size::fidelity::hausdorff_target(requested.size(p), fidelity)
             });
         }
         // the caller warns, for the mesh it keeps (a trial mesh may cross)
@@ -170,7 +178,7 @@ fn constraints_after_compact(mesh: &EditMesh, old: &[u32]) -> (Vec<bool>, Vec<[u
 
 /// The last step, on the mesh that is kept (after the remesh loop, whose
 /// choice it must not change): the faces under
-/// κ 0.7 get the guarded repair of `surface_opt/worst_repair.rs`; not on a
+/// κ 0.7 get the guarded repair of `optimise/worst_repair.rs`; not on a
 /// mesh that crosses itself (it fails the volume anyway). `nodes`/`tris`:
 /// the input; `requested`: δ as asked. Returns how many faces were repaired.
 pub fn repair_worst(
@@ -193,10 +201,10 @@ pub fn repair_worst(
     let mut mesh = EditMesh::new(m.points.clone(), m.tris.clone(), locked);
     mesh.fixed_edges = m.fixed_edges.iter().copied().collect();
     let mut opt = Optimiser::new(mesh, &projector, requested);
-    let fidelity = super::fidelity::fidelity_size(nodes);
+    let fidelity = crate::remesh::size::fidelity::fidelity_size(nodes);
     opt.fidelity_size = fidelity;
     opt.requested = Some(requested);
-    let target = |p| super::fidelity::hausdorff_target(requested.size(p), fidelity);
+    let target = |p| crate::remesh::size::fidelity::hausdorff_target(requested.size(p), fidelity);
     let repaired = opt.repair_worst_faces(&target);
     if repaired > 0 {
         let (points, tris_out, old) = opt.mesh.compact();

@@ -9,7 +9,7 @@
 //! ```
 //!
 //! The size field is decided before the first mesh: δ lowered where the
-//! surface curves (`adapted_size.rs`). Two corrections follow from a
+//! surface curves (`size/adapted.rs`). Two corrections follow from a
 //! verdict, both applied at once:
 //!
 //! - **The thickness bound** (`Mesh.RemeshThicknessFactor`): where some wall
@@ -21,7 +21,7 @@
 //!   edges, the input it misses); on every thin wall when it failed nowhere
 //!   in particular (a lost tunnel), off every thin wall, or where the walls
 //!   there are bounded already.
-//! - **Fidelity** (`fidelity.rs`): every input point the mesh misses asks
+//! - **Fidelity** (`size/fidelity.rs`): every input point the mesh misses asks
 //!   for a smaller size at the nodes of its input element.
 //!
 //! The budget is `Mesh.RemeshFidelityPasses` meshes after the first. Each
@@ -33,11 +33,11 @@
 
 pub(crate) mod verdict;
 
-use super::adapted_size::AdaptedSize;
-use super::size::SizeField;
-use super::surface::Remeshed;
 use crate::diag::Result;
 use crate::mesh::vec3::Point;
+use crate::remesh::size::adapted::AdaptedSize;
+use crate::remesh::size::SizeField;
+use crate::remesh::surface::Remeshed;
 use verdict::{Input, Verdict};
 
 /// The walls bounded after a failure are those that come within this × δ

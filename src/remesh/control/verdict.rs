@@ -17,8 +17,8 @@
 
 use crate::mesh::topology::{component_topology, EdgeTopology};
 use crate::mesh::vec3::{cross, sub, Point};
-use crate::remesh::edit_mesh::normal_cos;
-use crate::remesh::fidelity::{far_input, FarInput};
+use crate::remesh::kernel::edit_mesh::normal_cos;
+use crate::remesh::size::fidelity::{far_input, FarInput};
 use crate::remesh::size::SizeField;
 use crate::remesh::surface::Remeshed;
 

@@ -49,9 +49,9 @@ use crate::mesh::intersect::faces_cross;
 use crate::mesh::nearest::closest_on_triangle;
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, dot, sub};
-use crate::remesh::edit_mesh::{min_kappa, normal_cos};
-use crate::remesh::fidelity::lattice;
-use crate::remesh::project::SurfaceProjector;
+use crate::remesh::kernel::edit_mesh::{min_kappa, normal_cos};
+use crate::remesh::kernel::project::SurfaceProjector;
+use crate::remesh::size::fidelity::lattice;
 
 /// The optimiser's state at the nodes an edit may touch, to try a
 /// candidate and go back: an edit changes only those nodes, the faces

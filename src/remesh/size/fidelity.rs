@@ -24,13 +24,13 @@
 
 use rayon::prelude::*;
 
-use super::project::SurfaceProjector;
-use super::size::SizeField;
 use crate::mesh::grid::cell_size;
 use crate::mesh::vec3::{dist, Point};
+use crate::remesh::kernel::project::SurfaceProjector;
+use crate::remesh::size::SizeField;
 
 /// The mesh keeps to the input as it would at δ = this × the input's
-/// bounding-box diagonal where δ is larger (`surface_opt::Optimiser::fidelity_size`).
+/// bounding-box diagonal where δ is larger (`optimise::Optimiser::fidelity_size`).
 const FIDELITY_DIAGONAL_FRACTION: f64 = 0.01;
 
 /// The size whose fidelity the mesh keeps where δ is larger: 1 % of the

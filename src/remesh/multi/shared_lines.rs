@@ -14,11 +14,11 @@
 
 use std::collections::{BTreeMap, HashMap, HashSet};
 
-use super::lines::{discretise_at_least, polylines, Discretisation, ModelEdge};
-use super::size::SizeField;
 use crate::diag::Result;
 use crate::mesh::topology::EdgeTopology;
 use crate::model::{Model, Point, Tag};
+use crate::remesh::initial::lines::{discretise_at_least, polylines, Discretisation, ModelEdge};
+use crate::remesh::size::SizeField;
 
 /// Who remeshes a surface: its compound (true, compound tag), or nobody: it
 /// is kept as it is (false, surface tag).

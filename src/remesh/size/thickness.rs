@@ -2,17 +2,13 @@
 //! each node, the other face of the wall lies.
 //!
 //! Why: triangles of size δ over a wall thinner than δ cannot follow both of
-//! its faces. Across a one-voxel flap of a segmented liver they met at a
-//! knife edge (a 12° ridge at δ = 3 on a 1.33-thick flap), and no
-//! tetrahedron inside such a ridge can be good (γ 0.19). The size field
-//! (`adapted_size.rs`) caps the size by the thickness. (The liver's tunnel
-//! a few voxels wide, once closed over without the cap, was lost by a
-//! chart's (u,v) triangulation, not by the size: `mesh::planar::has_topology`.)
+//! its faces; they meet at a knife edge, and no tetrahedron inside such a
+//! ridge can be good. The size field (`adapted.rs`) caps the size by the
+//! thickness.
 //!
 //! Only walls, not gaps between two parts of the surface (outward): capping
-//! by the gap as well refined the folds of the intestines and the heart to
-//! where 40 % of their edges left [0.7 δ, 1.4 δ], for no gain in volume
-//! quality.
+//! by the gap as well refines every fold of a folded organ far below δ, for
+//! no gain in volume quality.
 //!
 //! Method: a ray from every node against its area-weighted outward normal,
 //! walked through a uniform grid (Amanatides–Woo) up to a range. A hit counts

@@ -13,25 +13,28 @@
 //! copy), the size field, the options, a closest-point index of it.
 //! Output: an `InitialMesh` on it, or why no chart layout meshed.
 
+pub(crate) mod lines;
+pub(crate) mod sampling;
+
 use std::collections::HashMap;
 use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::atlas::{build_atlas_in_patches, Atlas, AtlasOptions};
-use super::features::{feature_patches, MAX_FEATURE_COVER};
-use super::harmonic::uv_area;
-use super::lines::{
-    discretise_at_least, discretise_exact, model_edges_ending_at, Discretisation, ModelEdge,
-};
-use super::project::SurfaceProjector;
-use super::sampling::{poisson_disk, Sample};
-use super::shared_lines::BoundaryPoints;
-use super::size::SizeField;
-use super::stage_io::{RemeshOptions, RemeshReport};
 use crate::mesh::planar::{has_topology, triangulate, ChartPoints, PlanarError};
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, dot, sub};
+use crate::remesh::charts::atlas::{build_atlas_in_patches, Atlas, AtlasOptions};
+use crate::remesh::charts::features::{feature_patches, MAX_FEATURE_COVER};
+use crate::remesh::charts::harmonic::uv_area;
+use crate::remesh::initial::lines::{
+    discretise_at_least, discretise_exact, model_edges_ending_at, Discretisation, ModelEdge,
+};
+use crate::remesh::initial::sampling::{poisson_disk, Sample};
+use crate::remesh::kernel::project::SurfaceProjector;
+use crate::remesh::multi::shared_lines::BoundaryPoints;
+use crate::remesh::size::SizeField;
+use crate::remesh::stage_io::{RemeshOptions, RemeshReport};
 
 /// The stitched mesh before optimisation: points (line points first, then
 /// samples), triangles of every chart, and which points must not move.

@@ -1,6 +1,6 @@
 use super::*;
 use crate::mesh::shapes::square_grid;
-use crate::remesh::edit_mesh::EditMesh;
+use crate::remesh::kernel::edit_mesh::EditMesh;
 use crate::remesh::size::Uniform;
 
 /// The worst κ of the live faces.

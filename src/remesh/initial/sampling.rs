@@ -11,12 +11,12 @@
 
 use rustc_hash::FxHashMap;
 
-use super::project::SurfaceProjector;
-use super::size::SizeField;
 use crate::mesh::grid::cell_key;
 use crate::mesh::quality::triangle_area;
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{dist, dot};
+use crate::remesh::kernel::project::SurfaceProjector;
+use crate::remesh::size::SizeField;
 
 /// An accepted interior point: its position, the input triangle it lies in and
 /// its barycentric coordinates there.

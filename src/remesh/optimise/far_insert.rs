@@ -50,9 +50,9 @@ use crate::mesh::grid::{cell_key, cell_size};
 use crate::mesh::intersect::faces_cross;
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, sub};
-use crate::remesh::edit_mesh::min_kappa;
-use crate::remesh::fidelity::{lattice, TOLERANCE};
-use crate::remesh::project::SurfaceProjector;
+use crate::remesh::kernel::edit_mesh::min_kappa;
+use crate::remesh::kernel::project::SurfaceProjector;
+use crate::remesh::size::fidelity::{lattice, TOLERANCE};
 
 /// A far point is taken to lie on the input triangle found for it when it is
 /// within this fraction of the target of it.
@@ -74,7 +74,7 @@ struct Inserted {
 
 /// The optimiser's state before a tried insertion, to undo it.
 struct Snapshot {
-    mesh: crate::remesh::edit_mesh::EditMesh,
+    mesh: crate::remesh::kernel::edit_mesh::EditMesh,
     input_normals: Vec<Point>,
     anchors: Vec<Option<(Point, f64)>>,
 }
@@ -502,9 +502,9 @@ impl Optimiser<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::remesh::edit_mesh::EditMesh;
+    use crate::remesh::kernel::edit_mesh::EditMesh;
+    use crate::remesh::optimise::OptStats;
     use crate::remesh::size::Uniform;
-    use crate::remesh::surface_opt::OptStats;
 
     /// An n × n grid of unit squares in z = 0, each in two triangles, with
     /// `k` × `k` steps per square: (nodes, triangles).

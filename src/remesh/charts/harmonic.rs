@@ -13,10 +13,10 @@
 //! one-to-one: triangles whose mapped orientation is reversed, and triangles
 //! crowded to an area below 1e-12 of the disk.
 
-use super::linsolve::{self, Kind};
 use crate::mesh::topology::{boundary_loops, EdgeTopology};
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, dot, norm, sub};
+use crate::remesh::charts::linsolve::{self, Kind};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Weights {

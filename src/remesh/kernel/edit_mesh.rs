@@ -1,6 +1,6 @@
 //! A triangle mesh that can be edited in place: edge flip, split and
 //! collapse, with vertex→face lists kept current. The optimiser
-//! (`surface_opt.rs`) decides what to do; this file only knows how to do it
+//! (`optimise/`) decides what to do; this file only knows how to do it
 //! without breaking the manifold (link condition, no duplicate edges).
 
 use crate::mesh::quality::kappa;

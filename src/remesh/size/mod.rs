@@ -5,6 +5,10 @@
 //! by Mesh.MeshSizeFactor. Every size field sits behind `SizeField`, so the
 //! curvature and vessel-radius fields plug in later.
 
+pub(crate) mod adapted;
+pub(crate) mod fidelity;
+pub(crate) mod thickness;
+
 use crate::diag::{Error, Result};
 use crate::fields::Context;
 use crate::mesh::weld::bbox_diagonal;

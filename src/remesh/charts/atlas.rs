@@ -8,11 +8,11 @@
 //! Input: nodes and triangles of one surface. Output: the charts, each with its
 //! triangles (indices into the input), topology, η and map.
 
-use super::harmonic::{map_to_disk, DiskMap, Weights};
-use super::partition;
 use crate::mesh::obb::obb;
 use crate::mesh::topology::{boundary_loops, component_topology, components, EdgeTopology};
 use crate::mesh::vec3::Point;
+use crate::remesh::charts::harmonic::{map_to_disk, DiskMap, Weights};
+use crate::remesh::charts::partition;
 
 #[derive(Debug, Clone, Copy)]
 pub struct AtlasOptions {

@@ -9,9 +9,9 @@
 use crate::mesh::vec3::dist;
 use std::collections::{BTreeMap, HashMap};
 
-use super::size::SizeField;
 use crate::mesh::topology::EdgeTopology;
 use crate::mesh::vec3::Point;
+use crate::remesh::size::SizeField;
 
 /// The charts on either side of a model edge (`None`: the surface boundary).
 pub type ChartPair = (u32, Option<u32>);
@@ -34,8 +34,10 @@ pub struct Discretisation {
     pub segments: usize,
 }
 
-/// The model edges of an atlas, in a deterministic order.
-pub fn model_edges(tris: &[[u32; 3]], chart_of: &[u32]) -> Vec<ModelEdge> {
+/// The model edges of an atlas, in a deterministic order (the tests' form
+/// of `model_edges_ending_at`).
+#[cfg(test)]
+pub(crate) fn model_edges(tris: &[[u32; 3]], chart_of: &[u32]) -> Vec<ModelEdge> {
     model_edges_ending_at(tris, chart_of, &|_| false)
 }
 
@@ -171,8 +173,14 @@ pub fn discretise_exact(edge: &ModelEdge, nodes: &[Point]) -> Discretisation {
     }
 }
 
-/// Discretise a model edge with N = ∫ ds/δ segments (Simpson's rule per input segment).
-pub fn discretise(edge: &ModelEdge, nodes: &[Point], size: &dyn SizeField) -> Discretisation {
+/// Discretise a model edge with N = ∫ ds/δ segments (Simpson's rule per
+/// input segment; the tests' form of `discretise_at_least`).
+#[cfg(test)]
+pub(crate) fn discretise(
+    edge: &ModelEdge,
+    nodes: &[Point],
+    size: &dyn SizeField,
+) -> Discretisation {
     discretise_at_least(edge, nodes, size, 1)
 }
 
@@ -232,7 +240,7 @@ pub fn discretise_at_least(
 mod tests {
     use super::*;
     use crate::mesh::shapes;
-    use crate::remesh::atlas::{build_atlas, AtlasOptions};
+    use crate::remesh::charts::atlas::{build_atlas, AtlasOptions};
     use crate::remesh::size::Uniform;
 
     #[test]

@@ -18,12 +18,12 @@
 
 use rustc_hash::FxHashMap;
 
-use super::size::SizeField;
-use super::thickness::local_thickness;
 use crate::mesh::grid::{cell_key, PointBins};
 use crate::mesh::topology::EdgeTopology;
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{area_weighted_normals, dist, norm, sub};
+use crate::remesh::size::thickness::local_thickness;
+use crate::remesh::size::SizeField;
 
 #[derive(Clone)]
 pub struct AdaptedSize<'a> {

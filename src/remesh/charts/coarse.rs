@@ -18,11 +18,11 @@
 //! surface remeshed apart (which name the input's nodes) is charted on
 //! itself: the caller does not ask for a copy.
 
-use super::fidelity::{fidelity_size, hausdorff_target};
-use super::size::SizeField;
 use crate::mesh::decimate::{decimate, DecimateParams, Decimated};
 use crate::mesh::topology::EdgeTopology;
 use crate::mesh::vec3::{cross, dot, norm, sub, Point};
+use crate::remesh::size::fidelity::{fidelity_size, hausdorff_target};
+use crate::remesh::size::SizeField;
 
 /// Inputs of fewer triangles are charted as they are (their atlas costs
 /// less than a copy would).

@@ -9,13 +9,13 @@
 //! projected onto the input surface; nodes on the input's boundary never move;
 //! chart interfaces are not special here, so the cuts leave no seam.
 
-use super::edit_mesh::{min_kappa, normal_cos, EditMesh};
-use super::project::SurfaceProjector;
-use super::size::SizeField;
 use crate::mesh::intersect::crossing_pairs;
 use crate::mesh::quality::gamma;
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, dot, norm, sub};
+use crate::remesh::kernel::edit_mesh::{min_kappa, normal_cos, EditMesh};
+use crate::remesh::kernel::project::SurfaceProjector;
+use crate::remesh::size::SizeField;
 use rayon::prelude::*;
 
 mod face_grid;
@@ -183,7 +183,7 @@ impl<'a> Optimiser<'a> {
         self.size.size(mid(self.mesh.pos(a), self.mesh.pos(b)))
     }
 
-    fn project(&self, p: Point, normal: Point) -> super::project::Foot {
+    fn project(&self, p: Point, normal: Point) -> crate::remesh::kernel::project::Foot {
         self.projector.project(p, Some(normal))
     }
 
@@ -278,7 +278,7 @@ impl<'a> Optimiser<'a> {
         }
         if min_kappa > 0.0 {
             let new: Vec<[u32; 3]> = halves.iter().flat_map(|(_, pair)| *pair).collect();
-            if super::edit_mesh::min_kappa(&new, pos) < min_kappa
+            if crate::remesh::kernel::edit_mesh::min_kappa(&new, pos) < min_kappa
                 || self.folds_sharply(&new, &fs, pos)
             {
                 return false;
