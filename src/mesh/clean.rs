@@ -371,8 +371,8 @@ fn handle_non_manifold_edges(
 }
 
 /// Triangles that close the holes left where dropped triangles had kept
-/// neighbours (a flap folded back into the surface, as on a scanned
-/// squirrel, is a sheet, not a loose fin: dropping its triangles at the
+/// neighbours (a flap folded back into the surface is a sheet, not a
+/// loose fin: dropping its triangles at the
 /// non-manifold edge opens the surface). A hole is bounded by the dropped
 /// triangles' edges that a kept triangle still has, away from the
 /// non-manifold edges; it is closed by ear clipping, sharpest corner first,

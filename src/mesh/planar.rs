@@ -209,9 +209,8 @@ pub fn triangulate(
 /// its genus, with as many boundary loops (checked by the caller after
 /// `triangulate`). Where a hole's image falls
 /// outside the outer loop's chords, spade's triangulation is valid but fills
-/// the hole and drops the ring around it: a tunnel a few voxels wide (an
-/// eight-triangle annulus on the liver at δ = 1 %) was closed over, and the
-/// stitched mesh lost the input's genus.
+/// the hole and drops the ring around it: a tunnel a few voxels wide is
+/// closed over, and the stitched mesh loses the input's genus.
 pub fn has_topology(tris: &[[u32; 3]], genus: f64, loops: usize) -> Result<(), PlanarError> {
     let describe = |parts: &[(f64, usize)]| {
         parts

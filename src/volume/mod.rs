@@ -184,9 +184,9 @@ const GROWTH: f64 = 3.0;
 
 /// TetGen's `-a` bounds every tetrahedron; Delaunay refinement under the bound
 /// leaves them about 3 times smaller on average. So the bound is 3 regular
-/// tetrahedra of the wanted edge, which makes the mean edge match the size:
-/// on the pelvis at `MeshSizeMax` = δ the mean edge is 1.18 δ (Gmsh 4.15:
-/// 1.22 δ; with 1 regular tetrahedron it was 0.88 δ and 2.8 times the tets).
+/// tetrahedra of the wanted edge, which brings the mean edge to about the
+/// size asked, as Gmsh's; a bound of one regular tetrahedron leaves edges
+/// shorter than the size and about three times the tetrahedra.
 const VOLUME_BOUND_IN_REGULAR_TETS: f64 = 3.0;
 
 /// The largest tetrahedron volume allowed, for an edge of `GROWTH` times the

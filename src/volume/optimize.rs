@@ -13,8 +13,8 @@ use super::flips::{improve_topology_near, node_balls, quality};
 use super::split::split_slivers;
 use super::tet::ideal_apex;
 
-/// Tetrahedra below this γ are worked on by the flips (0.6 gave the same
-/// worst γ and a mean higher by 0.003 on the skull, at 3.5 times the cost).
+/// Tetrahedra below this γ are worked on by the flips (a higher threshold
+/// costs several times more and leaves the same worst γ).
 const FLIP_BELOW: f64 = 0.5;
 /// Rounds of flips + smoothing sweeps; the sliver repair runs in the second.
 const ROUNDS: usize = 3;

@@ -6,8 +6,8 @@
 //! the remesh loop (`control/`) meshes again from scratch with a smaller
 //! size, which moves every node and can miss elsewhere. What is left
 //! are spikes and pits of the input narrower than δ: a voxel column of a
-//! marching-cubes liver standing 0.65 δ above its neighbours, the bottom of
-//! a crevice between two folds of an intestine. An insertion changes only
+//! marching-cubes surface standing most of δ above its neighbours, the
+//! bottom of a crevice between two folds. An insertion changes only
 //! the faces over the miss: the mesh face nearest to the far point (or one
 //! of its edges) is split at the point itself, which lies on the input. From
 //! a face of size δ, three faces to a point 0.3–0.7 δ above or below it keep

@@ -74,14 +74,13 @@ impl Optimiser<'_> {
     /// does not make an edge cd that stands off the input, at its midpoint,
     /// by more than `FLIP_STANDOFF` × δ as asked, or by more than ab did.
     ///
-    /// Why: around a bar of the input thinner than δ (the zygomatic arch of
-    /// the paper's skull) the chord between nodes on opposite sides is
-    /// shorter than the way around, so flips for κ chose it, and the edge
-    /// cut through the bone half a δ off the surface (meshq's worst points
-    /// on skull.stl, skullU and the 2.16 skull script, and on the ileum and
-    /// the large intestine at folds). Relative to δ as asked, not to the
-    /// refined size: in the liver's regions refined to δ/4, 0.1 × the local
-    /// size refused the flips that kept its κ mean at 0.95 (check-remesh).
+    /// Why: around a bar of the input thinner than δ (a skull's zygomatic
+    /// arch, a fold of an intestine) the chord between nodes on opposite
+    /// sides is shorter than the way around, so a flip for κ would choose
+    /// it, and the edge would cut through the bar half a δ off the surface.
+    /// Relative to δ as asked, not to the refined size: where the size field
+    /// refines to δ/4, a bound relative to the local size refuses the flips
+    /// that the κ mean needs.
     pub(super) fn flip_keeps_to_input(&self, t1: [u32; 3], t2: [u32; 3]) -> bool {
         let standoff = |x: u32, y: u32| {
             let m = mid(self.mesh.pos(x), self.mesh.pos(y));

@@ -57,16 +57,15 @@ pub struct Optimiser<'a> {
     input_normals: Vec<Point>,
     /// Nodes pulled onto a far input point by `snap_to_far_input`: that
     /// point and how far the node may move from it. Tethered instead of
-    /// locked, so they still take part in the quality moves: locking them
-    /// (16 % of the nodes of the liver at uniform δ) held its κ mean at
-    /// 0.951; tethered within 0.2 δ it is 0.962.
+    /// locked, so they still take part in the quality moves: on a voxel
+    /// staircase they are a sixth of the nodes, and locked they would hold
+    /// the κ mean down.
     anchors: Vec<Option<(Point, f64)>>,
     /// Where δ exceeds this, `split_deviating_faces` keeps the mesh to the
     /// input as it would be kept at this size (infinite: never). The
     /// Hausdorff target is min(δ/2, 0.5 % of the diagonal): where a script
-    /// asks for δ above 1 % of the diagonal (Gmsh's 2.16 skull and implant
-    /// scripts, at 2 %), δ/2 alone would let the mesh cut the input's
-    /// creases by up to 1 %.
+    /// asks for δ above 1 % of the diagonal, δ/2 alone would let the mesh cut
+    /// the input's creases by more than the target.
     pub fidelity_size: f64,
     /// δ as asked, before the size field's refinements (the size field
     /// itself where None): the chordal error the field allows is a fraction
@@ -295,8 +294,7 @@ impl<'a> Optimiser<'a> {
     /// Whether faces `new` (replacing `old`) meet one another, or the faces
     /// around them, at a wedge sharper than `SHARP_WEDGE_COS`: a node put
     /// on a thin fin of the input makes one, and the volume mesh must then
-    /// hold a flat tetrahedron on its two faces (the liver's γ 0.086, at a
-    /// wedge of 6.5°).
+    /// hold a flat tetrahedron on its two faces.
     fn folds_sharply(&self, new: &[[u32; 3]], old: &[u32], pos: impl Fn(u32) -> Point) -> bool {
         self.folds_sharper_than(SHARP_WEDGE_COS, new, old, pos)
     }
@@ -603,8 +601,7 @@ impl<'a> Optimiser<'a> {
     /// them by the one face on their neighbours. No flip can raise a valence
     /// of 3, and such a node is a corner of the surface: the volume mesh must
     /// hold the tetrahedron of the node and its ring, with three faces on the
-    /// boundary (the liver's worst, γ 0.21, sat under one on a one-voxel
-    /// fin). Only nodes whose tetrahedron has γ < `SHARP_CORNER_GAMMA` go,
+    /// boundary, which is flat where the cone is sharp (a one-voxel fin). Only nodes whose tetrahedron has γ < `SHARP_CORNER_GAMMA` go,
     /// and only when the node stands within δ/2 of its neighbours' plane (the
     /// Hausdorff budget), the new face does not turn against the input and
     /// its κ is at least min(0.5, the old worst).
@@ -651,8 +648,8 @@ impl<'a> Optimiser<'a> {
     /// Split edges ab whose two apexes c, d are joined by an edge of their
     /// own, when the tetrahedron abcd is flat (γ < `SHARP_CORNER_GAMMA`): all
     /// six of its edges are on the surface, so no flip can remove it and the
-    /// volume mesh must keep it as an element (the liver's worst, γ 0.234,
-    /// was one, at a fold). A node on ab breaks the four-clique.
+    /// volume mesh must keep it as an element (a fold of a voxel staircase
+    /// makes one). A node on ab breaks the four-clique.
     pub fn split_flat_cliques(&mut self) -> usize {
         let mut n = 0;
         for [a, b] in self.mesh.edges() {

@@ -35,7 +35,7 @@ impl Optimiser<'_> {
         far.sort_by(|a, b| b.0.total_cmp(&a.0));
         let mut n = 0;
         // a budget, farthest first: splits everywhere the chords cut a corner
-        // off (1,257 on the marching-cubes liver) cost κ more than they gain
+        // off (every voxel corner of a staircase) cost κ more than they gain
         let max_splits = (FAR_SPLITS_PER_FACE * tris.len() as f64).ceil() as usize;
         let mut far_splits = 0;
         for (excess, p, t) in far {
@@ -87,8 +87,8 @@ impl Optimiser<'_> {
     /// between them, where a coarse faceted input has no node to snap to).
     /// Farthest first, within a budget per round; the new node lies on the
     /// input. Not where δ ≤ `fidelity_size`: there the splits at 0.45 δ
-    /// chase voxel-scale folds (the large intestine's tetrahedra fell from
-    /// γ min 0.347 to 0.208 at the wedges they made).
+    /// chase voxel-scale folds, and the wedges they make leave flat
+    /// tetrahedra in the volume mesh.
     pub fn split_deviating_faces(&mut self) -> usize {
         let mesh = &self.mesh;
         let mut far: Vec<(f64, u32)> = (0..mesh.tris.len() as u32)

@@ -95,8 +95,8 @@ impl Optimiser<'_> {
     /// After the rounds of `untangle`: remove the nodes of valence 3 at and
     /// next to the crossing faces, again as long as their removal leaves
     /// new ones (each node's three faces give way to its ring's one). A
-    /// thin plate of the input bridged by the mesh (a scanned squirrel's
-    /// claw) left a pocket of two nodes: one of valence 3 on a feature line,
+    /// thin plate of the input bridged by the mesh can leave a pocket of two
+    /// nodes: one of valence 3 on a feature line,
     /// next to the crossing faces but on none of them, and one of valence 4
     /// on them, of valence 3 once the first is gone. Kept only when the
     /// surface then crosses at fewer faces.

@@ -6,8 +6,8 @@
 //! tethered nodes (`snap_to_far_input`, `insert_far_input`) near their
 //! input points, because that is how they keep the mesh on the input's
 //! creases and within the Hausdorff target. Where a scan is crumpled
-//! (squirrel.stl: input edges folding by 126–171°, walls 0.01–0.03 thick
-//! at δ = 0.15), feature lines and tethers crowd together, and faces of
+//! (input edges folding by more than 120°, walls a tenth of δ thick),
+//! feature lines and tethers crowd together, and faces of
 //! κ 0.3–0.6 are left between nodes that no move may touch. Here those
 //! rules give way to what they stand for, measured on the spot.
 //!

@@ -35,8 +35,7 @@ pub struct AdaptedSize<'a> {
     h: Vec<f64>,
     /// The least `shrink_at` may make it (δ/8, not below
     /// `Mesh.MeshSizeMin`): a pit of the input one voxel wide and most of δ
-    /// deep (the liver at δ = 1 %: 0.26 δ wide, 0.87 δ deep) is followed
-    /// deep enough only by triangles smaller than δ/4.
+    /// deep is followed deep enough only by triangles smaller than δ/4.
     refine_floor: Vec<f64>,
     /// Nodes whose size the thickness bound lowered (below
     /// `SHRINK_AT_LEAST` × the size without it).
@@ -296,13 +295,10 @@ fn curvature_sizes(
         }
     };
     let mut normal: Vec<Point> = normal.into_iter().map(unit).collect();
-    // averaging over ≈ δ/2: repeated one-ring averaging spreads like
+    // averaging over ≈ δ/2, so that a voxel staircase finer than that does
+    // not read as curvature: repeated one-ring averaging spreads like
     // diffusion, √passes edges, so (δ/2 / edge)² passes (at most 100: ten
-    // edges). One pass per edge of δ/2, as before, reached only ≈ 0.4 δ on
-    // the marching-cubes liver at δ = 1 % (2 passes, edge 0.27 δ), where
-    // the staircase still read as curvature: 1.46 × the triangle count
-    // and 80 % of the edges within [0.7 δ, 1.4 δ]; with 4 passes 1.11 and
-    // 94 %, within the Hausdorff target.
+    // edges); one pass per edge would reach only about half as far.
     let passes = averaging_passes(0.5 * delta_min, mean_edge);
     for _ in 0..passes {
         normal = (0..n)
@@ -373,7 +369,7 @@ mod tests {
 
     #[test]
     fn normals_are_averaged_as_far_as_diffusion_reaches() {
-        // the liver at δ = 1 %: δ/2 = 1.54, edges 0.82: 4 passes (not 2)
+        // δ/2 = 1.54 over edges of 0.82: (1.54 / 0.82)² → 4 passes
         assert_eq!(averaging_passes(1.543, 0.82), 4);
         assert_eq!(averaging_passes(1.0, 0.1), 100);
         assert_eq!(averaging_passes(5.0, 0.1), 100);
