@@ -513,3 +513,39 @@ fn arrays_merge_as_an_stl_of_them_does() {
         "{e}"
     );
 }
+
+/// `Mesh N;` and `Save` run the caller's mesher (the language does not
+/// import the pipeline): without one they are refused at the statement,
+/// and with one it is called with the dimension asked.
+#[test]
+fn mesh_and_save_run_the_mesher_the_caller_gives() {
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("m.geo");
+    let mut ev = harmesh::geo::Evaluator::new(&EvalSettings::default());
+    let e = ev
+        .run_source(&script, "x = 1;\nMesh 2;".to_string())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("m.geo:2:") && e.contains("does not mesh"), "{e}");
+
+    fn empty_of_dimension(
+        _: &harmesh::model::Model,
+        dim: u8,
+    ) -> harmesh::diag::Result<harmesh::femesh::FeMesh> {
+        Ok(harmesh::femesh::FeMesh {
+            nodes: vec![[f64::from(dim), 0.0, 0.0]],
+            entities: Vec::new(),
+            blocks: Vec::new(),
+            physicals: Vec::new(),
+            save_all: false,
+        })
+    }
+    let settings = EvalSettings {
+        mesher: Some(empty_of_dimension),
+        ..Default::default()
+    };
+    let mut ev = harmesh::geo::Evaluator::new(&settings);
+    ev.run_source(&script, "Mesh 3;".to_string()).unwrap();
+    let (dim, fe) = ev.mesh.as_ref().unwrap();
+    assert_eq!((*dim, fe.nodes[0][0]), (3, 3.0));
+}

@@ -105,7 +105,10 @@ fn settings(
     chordal_error: Option<f64>,
     threads: Option<usize>,
 ) -> PyResult<EvalSettings> {
-    let mut s = EvalSettings::default();
+    let mut s = EvalSettings {
+        mesher: Some(harmesh::pipeline::mesh_model),
+        ..EvalSettings::default()
+    };
     let max = match (size, size_max) {
         (Some(a), Some(b)) => Some(a.min(b)),
         (a, b) => a.or(b),

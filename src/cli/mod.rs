@@ -187,7 +187,10 @@ fn run_script(a: &RunArgs) -> Result<()> {
             "give a .geo script or an .stl file, e.g. `harmesh skull.geo -2`; see --help",
         )
     })?;
-    let mut settings = EvalSettings::default();
+    let mut settings = EvalSettings {
+        mesher: Some(crate::pipeline::mesh_model),
+        ..EvalSettings::default()
+    };
     for pair in a.setnumber.chunks(2) {
         let v: f64 = pair[1].parse().map_err(|_| {
             Error::other(format!(

@@ -1,5 +1,7 @@
 //! The interpreter: walks the syntax tree, keeps variables, builds the model
-//! graph, and runs `Mesh N;` / `Save` through the pipeline.
+//! graph, and runs `Mesh N;` / `Save` through the mesher its caller gives
+//! (`EvalSettings::mesher`: the pipeline), so the language does not depend
+//! on the meshing.
 
 use std::collections::{HashMap, HashSet};
 
@@ -22,7 +24,6 @@ use crate::log;
 use crate::mesh::{clean, topology, weld};
 use crate::model::*;
 use crate::options::{self, Effect, OptValue, OptionError};
-use crate::pipeline;
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value {
@@ -41,9 +42,16 @@ impl Value {
     }
 }
 
+/// What `Mesh N;` and `Save` run: the model meshed up to dimension N
+/// (`pipeline::mesh_model`).
+pub type Mesher = fn(&Model, u8) -> Result<FeMesh>;
+
 /// Settings that come from the command line.
 #[derive(Debug, Clone, Default)]
 pub struct EvalSettings {
+    /// The mesher of `Mesh N;` and `Save`; without one those statements are
+    /// refused (a run that only reads the script, e.g. `harmesh atlas`).
+    pub mesher: Option<Mesher>,
     /// `-setnumber NAME VALUE`
     pub numbers: Vec<(String, f64)>,
     /// `-setstring NAME VALUE`
@@ -75,6 +83,7 @@ pub struct Evaluator {
     pub read_files: Vec<PathBuf>,
     /// Statements and loop iterations run so far (bounded, `limits`).
     steps: limits::Steps,
+    mesher: Option<Mesher>,
 }
 
 const MAX_LOOP_ITERATIONS: usize = 10_000_000;
@@ -102,9 +111,23 @@ impl Evaluator {
             ignored_options: Vec::new(),
             read_files: Vec::new(),
             steps: limits::Steps::default(),
+            mesher: settings.mesher,
         };
         ev.apply_overrides();
         ev
+    }
+
+    /// The model meshed up to `dim` by the caller's mesher, for the statement
+    /// at `sp`.
+    fn mesh_model(&self, sp: &Span, dim: u8) -> Result<FeMesh> {
+        let mesher = self.mesher.ok_or_else(|| {
+            Error::script(
+                sp,
+                "this run does not mesh: `Mesh` and `Save` are not available here",
+            )
+            .with_hint("run the script with `harmesh script.geo -2`")
+        })?;
+        mesher(&self.model, dim).map_err(|err| err.within_statement(sp))
     }
 
     fn apply_overrides(&mut self) {
@@ -366,7 +389,7 @@ impl Evaluator {
                 if !(d == 1.0 || d == 2.0 || d == 3.0) {
                     return Err(Error::script(&e.span, format!("Mesh {d}: the dimension must be 1, 2 or 3")));
                 }
-                let mesh = pipeline::mesh_model(&self.model, d as u8).map_err(|err| err.within_statement(sp))?;
+                let mesh = self.mesh_model(sp, d as u8)?;
                 self.mesh = Some((d as u8, mesh));
             }
             StmtKind::Save(e) => {
@@ -386,7 +409,7 @@ impl Evaluator {
                 io::check_output(&path, &[], "Save").map_err(|err| err.within_statement(sp))?;
                 if self.mesh.is_none() {
                     log::info("Save without a mesh: meshing in 2-D first");
-                    let mesh = pipeline::mesh_model(&self.model, 2).map_err(|err| err.within_statement(sp))?;
+                    let mesh = self.mesh_model(sp, 2)?;
                     self.mesh = Some((2, mesh));
                 }
                 let (_, mesh) = self.mesh.as_ref().unwrap();

@@ -8,4 +8,4 @@ pub mod matheval;
 pub mod parser;
 pub mod printf;
 
-pub use eval::{EvalSettings, Evaluator, Value};
+pub use eval::{EvalSettings, Evaluator, Mesher, Value};

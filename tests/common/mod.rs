@@ -7,13 +7,16 @@ use std::process::{Command, Output};
 use harmesh::geo::{EvalSettings, Evaluator};
 use harmesh::mesh::shapes;
 
-/// Run `source` as a script named `name` inside `dir`.
+/// Run `source` as a script named `test.geo` inside `dir`, meshed by the
+/// pipeline unless `settings` names another mesher.
 pub fn run_in(
     dir: &Path,
     source: &str,
     settings: &EvalSettings,
 ) -> Result<Evaluator, harmesh::diag::Error> {
-    let mut ev = Evaluator::new(settings);
+    let mut settings = settings.clone();
+    settings.mesher.get_or_insert(harmesh::pipeline::mesh_model);
+    let mut ev = Evaluator::new(&settings);
     ev.run_source(&dir.join("test.geo"), source.to_string())?;
     Ok(ev)
 }
