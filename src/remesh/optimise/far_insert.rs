@@ -52,7 +52,7 @@ use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, sub};
 use crate::remesh::kernel::edit_mesh::min_kappa;
 use crate::remesh::kernel::project::SurfaceProjector;
-use crate::remesh::size::fidelity::{lattice, TOLERANCE};
+use crate::remesh::size::fidelity::{lattice, surely_close, TOLERANCE};
 
 /// A far point is taken to lie on the input triangle found for it when it is
 /// within this fraction of the target of it.
@@ -243,8 +243,17 @@ impl Optimiser<'_> {
                 face: faces[foot.triangle as usize],
             })
         };
-        let at_nodes = input.par_iter().filter_map(|&p| miss(p));
+        let tolerance = |p: Point| TOLERANCE * target(p);
+        let close = surely_close(input, input_tris, &proj, &tolerance);
+        let at_nodes =
+            input
+                .par_iter()
+                .enumerate()
+                .filter_map(|(v, &p)| if close[v] { None } else { miss(p) });
         let between = input_tris.par_iter().filter_map(|t| {
+            if t.iter().all(|&v| close[v as usize]) {
+                return None;
+            }
             let [a, b, c] = t.map(|v| input[v as usize]);
             let mut worst: Option<Miss> = None;
             lattice(a, b, c, target(a), |p| {

@@ -60,6 +60,44 @@ pub(crate) const TOLERANCE: f64 = 0.8;
 /// triangle on a flat face need not be sampled finely).
 const MAX_LATTICE: usize = 16;
 
+/// `surely_close` vouches for a triangle only within this fraction of the
+/// tolerance at its corner, so that a tolerance falling by up to a tenth
+/// across one input triangle (a graded size field) is still kept.
+const SURELY_CLOSE_MARGIN: f64 = 0.9;
+
+/// For each input node, whether every point of every input triangle around
+/// it lies within `tolerance` of the mesh `proj`, known from the node
+/// alone. A point of a triangle lies within L/√3 of one of its corners (L
+/// its longest edge), and the distance to the mesh grows no faster than
+/// one moves; so a node within `SURELY_CLOSE_MARGIN` × `tolerance` − L/√3
+/// of the mesh, L the longest edge around it, vouches for its triangles.
+/// A triangle whose three corners vouch for it needs no lattice, and a node
+/// that vouches is no miss: on an input much finer than the target this
+/// leaves one query per node instead of one per lattice point.
+pub(crate) fn surely_close(
+    input: &[Point],
+    input_tris: &[[u32; 3]],
+    proj: &SurfaceProjector,
+    tolerance: &(dyn Fn(Point) -> f64 + Sync),
+) -> Vec<bool> {
+    let mut reach = vec![0.0f64; input.len()];
+    for t in input_tris {
+        let [a, b, c] = t.map(|v| input[v as usize]);
+        let l = dist(a, b).max(dist(b, c)).max(dist(c, a)) / 3f64.sqrt();
+        for &v in t {
+            reach[v as usize] = reach[v as usize].max(l);
+        }
+    }
+    input
+        .par_iter()
+        .zip(reach.par_iter())
+        .map(|(&p, &r)| {
+            let radius = SURELY_CLOSE_MARGIN * tolerance(p) - r;
+            radius > 0.0 && proj.within(p, radius)
+        })
+        .collect()
+}
+
 /// Input nodes the remeshed surface misses, and the worst miss.
 #[derive(Debug, Clone, Default)]
 pub struct FarInput {
@@ -101,11 +139,18 @@ pub fn far_input(
         let d = proj.project(p, None).distance;
         (d > t).then(|| (d / target, used.size(p) * t / d))
     };
-    let at_nodes = input
-        .par_iter()
-        .enumerate()
-        .filter_map(|(v, &p)| miss(p).map(|(r, h)| (r, vec![(v as u32, h)])));
+    let tolerance = |p: Point| TOLERANCE * hausdorff_target(requested.size(p), fidelity_size);
+    let close = surely_close(input, input_tris, &proj, &tolerance);
+    let at_nodes = input.par_iter().enumerate().filter_map(|(v, &p)| {
+        if close[v] {
+            return None;
+        }
+        miss(p).map(|(r, h)| (r, vec![(v as u32, h)]))
+    });
     let between = input_tris.par_iter().filter_map(|t| {
+        if t.iter().all(|&v| close[v as usize]) {
+            return None;
+        }
         let [a, b, c] = t.map(|v| input[v as usize]);
         let spacing = hausdorff_target(requested.size(a), fidelity_size);
         let mut worst: Option<(f64, Vec<(u32, f64)>)> = None;
@@ -166,6 +211,49 @@ mod tests {
             ..RemeshOptions::default()
         };
         remesh_surface(&s.nodes, &s.triangles, f, &opts, &|_| {}).unwrap()
+    }
+
+    /// (triangles vouched for, lattice points beyond `tolerance`) of `input`
+    /// against `mesh`; panics where a vouched triangle has a point beyond.
+    fn vouching(input: &shapes::Shape, mesh: &shapes::Shape, tolerance: f64) -> (usize, usize) {
+        let proj = SurfaceProjector::new(&mesh.nodes, &mesh.triangles, 0.2);
+        let close = surely_close(&input.nodes, &input.triangles, &proj, &|_| tolerance);
+        let (mut vouched, mut beyond) = (0, 0);
+        for t in &input.triangles {
+            let [a, b, c] = t.map(|v| input.nodes[v as usize]);
+            let all = t.iter().all(|&v| close[v as usize]);
+            vouched += all as usize;
+            let k = 6;
+            for i in 0..=k {
+                for j in 0..=k - i {
+                    let (u, w) = (i as f64 / k as f64, j as f64 / k as f64);
+                    let p = [0, 1, 2].map(|x| a[x] + u * (b[x] - a[x]) + w * (c[x] - a[x]));
+                    let d = proj.project(p, None).distance;
+                    assert!(!all || d <= tolerance, "{d} at {p:?}");
+                    beyond += (d > tolerance) as usize;
+                }
+            }
+        }
+        (vouched, beyond)
+    }
+
+    /// A fine sphere (edges ≈ 0.033) against a coarse one (its flat faces
+    /// stand up to about 0.065 inside): triangles whose corners vouch for
+    /// them have no point beyond the tolerance 0.06, though some of the
+    /// input has. A coarse sphere against a fine one: its corners lie on
+    /// the mesh but its faces' middles lie more than 0.008 off, so no
+    /// corner may vouch for a face at that tolerance.
+    #[test]
+    fn a_triangle_whose_corners_vouch_has_no_point_beyond_the_tolerance() {
+        let (fine, coarse) = (shapes::icosphere(1.0, 5), shapes::icosphere(1.0, 1));
+        let (vouched, beyond) = vouching(&fine, &coarse, 0.06);
+        assert!(
+            beyond > 0 && vouched > fine.triangles.len() / 10,
+            "{vouched} {beyond}"
+        );
+        let (fine, coarse) = (shapes::icosphere(1.0, 5), shapes::icosphere(1.0, 2));
+        let (_, beyond) = vouching(&coarse, &fine, 0.008);
+        assert!(beyond > 0, "the coarse faces' middles must lie beyond");
     }
 
     #[test]
