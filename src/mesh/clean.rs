@@ -10,6 +10,7 @@
 //! vertices) and a `CleanReport` with a count for every fix.
 
 use crate::mesh::vec3::{cross, dot, norm, sub};
+use rayon::prelude::*;
 use std::collections::HashMap;
 
 use super::topology::{components, EdgeTopology};
@@ -125,11 +126,17 @@ pub fn clean(
     let mut report = CleanReport::default();
     let mut tris = drop_degenerate_and_duplicates(tris, &mut report);
     remove_zero_area(nodes, &mut tris, &mut report);
-    handle_non_manifold_edges(nodes, &mut tris, opts, &mut report);
-    orient(nodes, &mut tris, &mut report);
-    split_non_manifold_vertices(nodes, &mut tris, &mut report);
+    // one edge topology, built again only after a step that changed edges
+    // (orienting flips triangles, which changes no edge's triangles)
+    let mut topo = EdgeTopology::build(&tris);
+    if handle_non_manifold_edges(nodes, &mut tris, &topo, opts, &mut report) {
+        topo = EdgeTopology::build(&tris);
+    }
+    orient(nodes, &mut tris, &topo, &mut report);
+    if split_non_manifold_vertices(nodes, &mut tris, &topo, &mut report) {
+        topo = EdgeTopology::build(&tris);
+    }
     if opts.min_component_triangles > 0 {
-        let topo = EdgeTopology::build(&tris);
         let (comp, n) = components(tris.len(), &topo);
         let mut size = vec![0usize; n];
         for &c in &comp {
@@ -153,7 +160,6 @@ pub fn clean(
 /// same three vertices, in any order) after its first, removed. The repeats
 /// are found by a parallel sort of the vertex triples.
 fn drop_degenerate_and_duplicates(tris: Vec<[u32; 3]>, report: &mut CleanReport) -> Vec<[u32; 3]> {
-    use rayon::prelude::*;
     let mut keyed: Vec<([u32; 3], u32)> = tris
         .par_iter()
         .enumerate()
@@ -199,6 +205,7 @@ fn is_zero_area(nodes: &[Point], t: [u32; 3]) -> bool {
 fn remove_zero_area(nodes: &[Point], tris: &mut Vec<[u32; 3]>, report: &mut CleanReport) {
     for _round in 0..10 {
         let bad: Vec<usize> = (0..tris.len())
+            .into_par_iter()
             .filter(|&i| is_zero_area(nodes, tris[i]))
             .collect();
         if bad.is_empty() {
@@ -292,13 +299,17 @@ fn remove_zero_area(nodes: &[Point], tris: &mut Vec<[u32; 3]>, report: &mut Clea
     }
 }
 
+/// Edges of three or more triangles: reported, and with
+/// `opts.repair_non_manifold` parted (two surfaces touching) or reduced to
+/// the two triangles that best continue the surface, the holes this leaves
+/// closed. `topo` is the topology of `tris`; returns whether `tris` changed.
 fn handle_non_manifold_edges(
     nodes: &mut Vec<Point>,
     tris: &mut Vec<[u32; 3]>,
+    topo: &EdgeTopology,
     opts: CleanOptions,
     report: &mut CleanReport,
-) {
-    let topo = EdgeTopology::build(tris);
+) -> bool {
     let bad: Vec<usize> = topo.non_manifold_edges().collect();
     report.non_manifold_edges = bad
         .iter()
@@ -308,7 +319,7 @@ fn handle_non_manifold_edges(
         })
         .collect();
     if bad.is_empty() || !opts.repair_non_manifold {
-        return;
+        return false;
     }
     let mut drop = vec![false; tris.len()];
     let mut split = 0;
@@ -319,7 +330,7 @@ fn handle_non_manifold_edges(
     for &e in &bad {
         let [a, b] = topo.edges[e];
         // two surfaces touching along the edge: part them, dropping nothing
-        if split_pinch(nodes, tris, &topo, &is_bad, e) {
+        if split_pinch(nodes, tris, topo, &is_bad, e) {
             split += 1;
             continue;
         }
@@ -359,7 +370,7 @@ fn handle_non_manifold_edges(
     report.first_repaired_at = report.non_manifold_edges.first().copied();
     report.non_manifold_edges_split = split;
     report.non_manifold_edges.clear();
-    let fill = fill_holes_left_by(nodes, tris, &topo, &is_bad, &drop);
+    let fill = fill_holes_left_by(nodes, tris, topo, &is_bad, &drop);
     report.non_manifold_holes_filled = fill.1;
     let mut i = 0;
     tris.retain(|_| {
@@ -368,6 +379,7 @@ fn handle_non_manifold_edges(
         keep
     });
     tris.extend(fill.0);
+    true
 }
 
 /// Triangles that close the holes left where dropped triangles had kept
@@ -587,15 +599,23 @@ fn split_pinch(
 }
 
 /// Make orientation consistent across manifold edges (flipping the minority of
-/// each component), then turn closed components outward.
-fn orient(nodes: &[Point], tris: &mut [[u32; 3]], report: &mut CleanReport) {
-    let topo = EdgeTopology::build(tris);
+/// each component), then turn closed components outward. `topo` is the
+/// topology of `tris` as given (its corners' edges in their order).
+fn orient(nodes: &[Point], tris: &mut [[u32; 3]], topo: &EdgeTopology, report: &mut CleanReport) {
     let n = tris.len();
     let mut flip = vec![false; n];
     let mut seen = vec![false; n];
-    let (comp, ncomp) = components(n, &topo);
+    let (comp, ncomp) = components(n, topo);
     let has_edge = |t: [u32; 3], a: u32, b: u32| (0..3).any(|k| t[k] == a && t[(k + 1) % 3] == b);
-    for start in 0..n {
+    // most inputs are consistent already: every edge of two triangles runs
+    // both ways (checked in parallel), and then nothing is to be flipped
+    let consistent = (0..topo.edges.len()).into_par_iter().all(|e| {
+        let ts = topo.tris_of(e);
+        let [a, b] = topo.edges[e];
+        ts.len() != 2
+            || has_edge(tris[ts[0] as usize], a, b) != has_edge(tris[ts[1] as usize], a, b)
+    });
+    for start in 0..if consistent { 0 } else { n } {
         if seen[start] {
             continue;
         }
@@ -668,13 +688,15 @@ fn orient(nodes: &[Point], tris: &mut [[u32; 3]], report: &mut CleanReport) {
 }
 
 /// A vertex whose triangles form several fans (connected through edges at the
-/// vertex) gets one copy per extra fan.
+/// vertex) gets one copy per extra fan. `topo` holds the edges of `tris`
+/// (in any corner order); returns whether a vertex was split.
 fn split_non_manifold_vertices(
     nodes: &mut Vec<Point>,
     tris: &mut [[u32; 3]],
+    topo: &EdgeTopology,
     report: &mut CleanReport,
-) {
-    let topo = EdgeTopology::build(tris);
+) -> bool {
+    let mut split = false;
     // the triangles of every vertex, as CSR (vertex-number order, as before)
     let n = nodes.len();
     let mut start = vec![0usize; n + 1];
@@ -694,38 +716,23 @@ fn split_non_manifold_vertices(
             fill[v as usize] += 1;
         }
     }
-    fn find(p: &mut [usize], mut x: usize) -> usize {
-        while p[x] != x {
-            p[x] = p[p[x]];
-            x = p[x];
-        }
-        x
-    }
+    let tris_at = |v: u32| &corner_tris[start[v as usize]..start[v as usize + 1]];
+    // a vertex has several fans when some triangle's root is not the
+    // first's; each vertex is judged on the input alone, so in parallel
+    let several: Vec<u32> = (0..n as u32)
+        .into_par_iter()
+        .map_init(Vec::new, |parent, v| {
+            let ts = tris_at(v);
+            union_fans(v, ts, topo, parent);
+            (ts.len() >= 2 && (1..ts.len()).any(|i| find(parent, i) != 0)).then_some(v)
+        })
+        .flatten()
+        .collect();
     let mut parent: Vec<usize> = Vec::new();
     let mut fan_of: Vec<(usize, u32)> = Vec::new();
-    for v in 0..n as u32 {
-        let ts = &corner_tris[start[v as usize]..start[v as usize + 1]];
-        if ts.len() < 2 {
-            continue;
-        }
-        // union the triangles of v that share an edge incident to v (a
-        // vertex has a handful of triangles: a linear search beats a map)
-        parent.clear();
-        parent.extend(0..ts.len());
-        for (i, &t) in ts.iter().enumerate() {
-            for k in 0..3 {
-                let e = topo.tri_edges[t][k] as usize;
-                if !topo.edges[e].contains(&v) {
-                    continue;
-                }
-                for &o in topo.tris_of(e) {
-                    if let Some(j) = ts.iter().position(|&x| x == o as usize) {
-                        let (a, b) = (find(&mut parent, i), find(&mut parent, j));
-                        parent[a.max(b)] = a.min(b);
-                    }
-                }
-            }
-        }
+    for v in several {
+        let ts = tris_at(v);
+        union_fans(v, ts, topo, &mut parent);
         fan_of.clear();
         for i in 0..ts.len() {
             let r = find(&mut parent, i);
@@ -741,6 +748,7 @@ fn split_non_manifold_vertices(
             }
         }
         if fan_of.len() > 1 {
+            split = true;
             for (i, &t) in ts.iter().enumerate() {
                 let r = find(&mut parent, i);
                 let nv = fan_of.iter().find(|&&(x, _)| x == r).expect("fan").1;
@@ -748,6 +756,38 @@ fn split_non_manifold_vertices(
                     if *c == v {
                         *c = nv;
                     }
+                }
+            }
+        }
+    }
+    split
+}
+
+/// The root of `x` in the union-find `p` (halving the path on the way).
+fn find(p: &mut [usize], mut x: usize) -> usize {
+    while p[x] != x {
+        p[x] = p[p[x]];
+        x = p[x];
+    }
+    x
+}
+
+/// Union the triangles `ts` of `v` that share an edge incident to `v`, in
+/// `parent`: each fan's root is its smallest index (a vertex has a handful
+/// of triangles: a linear search beats a map).
+fn union_fans(v: u32, ts: &[usize], topo: &EdgeTopology, parent: &mut Vec<usize>) {
+    parent.clear();
+    parent.extend(0..ts.len());
+    for (i, &t) in ts.iter().enumerate() {
+        for k in 0..3 {
+            let e = topo.tri_edges[t][k] as usize;
+            if !topo.edges[e].contains(&v) {
+                continue;
+            }
+            for &o in topo.tris_of(e) {
+                if let Some(j) = ts.iter().position(|&x| x == o as usize) {
+                    let (a, b) = (find(parent, i), find(parent, j));
+                    parent[a.max(b)] = a.min(b);
                 }
             }
         }

@@ -4,10 +4,10 @@
 //! An STL repeats every vertex once per triangle around it, bit for bit, so
 //! the corners are first made unique by a parallel sort of their bits
 //! (O(n log n)); only the distinct points (a sixth of the corners on a
-//! closed surface) are then welded within the tolerance with a hash grid.
+//! closed surface) are then welded within the tolerance, over the same
+//! points sorted by grid cell.
 
 use rayon::prelude::*;
-use rustc_hash::FxHashMap;
 
 use crate::mesh::vec3::Point;
 
@@ -113,18 +113,39 @@ fn distinct_points(corners: &[Point]) -> (Vec<Point>, Vec<u32>) {
     (points, index)
 }
 
-/// Weld distinct points within `tol` (> 0): each point takes the first node
-/// within `tol`, in a hash grid of cells much larger than the tolerance (a
-/// point looks into a neighbouring cell only along the axes where it lies
-/// within `tol` of a cell face), or becomes a node.
+/// Weld distinct points within `tol` (> 0): each point, in order, takes the
+/// first earlier node within `tol`, or becomes a node. The points are sorted
+/// once by cell (cells much larger than the tolerance, each cell's points in
+/// order), so a point finds its own cell's points by its rank, and looks
+/// into a neighbouring cell (by binary search over the cells) only along the
+/// axes where it lies within `tol` of a cell face.
 fn weld_within(points: &[Point], tol: f64) -> Welded {
-    let mut nodes: Vec<Point> = Vec::new();
-    let mut corner_to_node = Vec::with_capacity(points.len());
     let cell = 64.0 * tol;
     let tol2 = tol * tol;
-    let mut grid: FxHashMap<[i64; 3], Vec<u32>> =
-        FxHashMap::with_capacity_and_hasher(points.len(), Default::default());
-    for p in points {
+    let key_of = |p: &Point| p.map(|x| (x / cell).floor() as i64);
+    let mut by_cell: Vec<([i64; 3], u32)> = points
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| (key_of(p), i as u32))
+        .collect();
+    by_cell.par_sort_unstable();
+    // cells[c] = (key, first rank); cell_of[i] = the cell of point i
+    let mut cells: Vec<([i64; 3], u32)> = Vec::new();
+    let mut cell_of = vec![0u32; points.len()];
+    for (rank, &(key, i)) in by_cell.iter().enumerate() {
+        if cells.last().is_none_or(|c| c.0 != key) {
+            cells.push((key, rank as u32));
+        }
+        cell_of[i as usize] = (cells.len() - 1) as u32;
+    }
+    let members = |c: usize| {
+        let end = cells.get(c + 1).map_or(by_cell.len(), |n| n.1 as usize);
+        &by_cell[cells[c].1 as usize..end]
+    };
+    let mut nodes: Vec<Point> = Vec::new();
+    let mut node_of = vec![u32::MAX; points.len()];
+    let mut corner_to_node = Vec::with_capacity(points.len());
+    for (i, p) in points.iter().enumerate() {
         let f = p.map(|x| x / cell);
         let key = f.map(|x| x.floor() as i64);
         let mut lo = [0i64; 3];
@@ -142,30 +163,40 @@ fn weld_within(points: &[Point], tol: f64) -> Welded {
         'search: for dx in lo[0]..=hi[0] {
             for dy in lo[1]..=hi[1] {
                 for dz in lo[2]..=hi[2] {
-                    if let Some(list) = grid.get(&[key[0] + dx, key[1] + dy, key[2] + dz]) {
-                        for &id in list {
-                            let q = nodes[id as usize];
-                            let d2 = (p[0] - q[0]).powi(2)
-                                + (p[1] - q[1]).powi(2)
-                                + (p[2] - q[2]).powi(2);
-                            if d2 <= tol2 {
-                                found = Some(id);
-                                break 'search;
-                            }
+                    let c = if (dx, dy, dz) == (0, 0, 0) {
+                        cell_of[i] as usize
+                    } else {
+                        let k = [key[0] + dx, key[1] + dy, key[2] + dz];
+                        match cells.binary_search_by(|c| c.0.cmp(&k)) {
+                            Ok(c) => c,
+                            Err(_) => continue,
+                        }
+                    };
+                    // the cell's earlier points, in order; only nodes count
+                    for &(_, q) in members(c) {
+                        if q as usize >= i {
+                            break;
+                        }
+                        let id = node_of[q as usize];
+                        if id == u32::MAX {
+                            continue;
+                        }
+                        let n = nodes[id as usize];
+                        let d2 =
+                            (p[0] - n[0]).powi(2) + (p[1] - n[1]).powi(2) + (p[2] - n[2]).powi(2);
+                        if d2 <= tol2 {
+                            found = Some(id);
+                            break 'search;
                         }
                     }
                 }
             }
         }
-        let id = match found {
-            Some(id) => id,
-            None => {
-                nodes.push(*p);
-                let id = (nodes.len() - 1) as u32;
-                grid.entry(key).or_default().push(id);
-                id
-            }
-        };
+        let id = found.unwrap_or_else(|| {
+            nodes.push(*p);
+            node_of[i] = (nodes.len() - 1) as u32;
+            node_of[i]
+        });
         corner_to_node.push(id);
     }
     Welded {
@@ -196,6 +227,24 @@ mod tests {
         let pts = vec![[0.0, -0.0, 0.0], [-0.0, 0.0, -0.0]];
         assert_eq!(weld(&pts, 0.0).nodes.len(), 1);
         assert_eq!(weld(&pts, 1e-8).nodes.len(), 1);
+    }
+
+    /// A point joins the first earlier node within the tolerance, not a
+    /// point that joined one: in a chain 0.9 apart at tolerance 1 the
+    /// third point is 1.8 from the first node and becomes a node; the
+    /// fourth joins the first node it meets in order, though both are near.
+    #[test]
+    fn points_join_the_first_earlier_node_within_the_tolerance() {
+        let pts = vec![
+            [0.0, 0.0, 0.0],
+            [0.9, 0.0, 0.0],
+            [1.8, 0.0, 0.0],
+            [0.95, 0.0, 0.0],
+            [70.0, 0.0, 0.0],
+        ];
+        let w = weld(&pts, 1.0);
+        assert_eq!(w.corner_to_node, vec![0, 0, 1, 0, 2]);
+        assert_eq!(w.nodes, vec![pts[0], pts[2], pts[4]]);
     }
 
     #[test]
