@@ -141,7 +141,9 @@ pub fn remesh_compound(
             .map(|d| format!("{d:.6}"))
             .unwrap_or_else(|| "from the background field".into())
     ));
-    let sizes = size_fields(model, &name, &local, size.as_ref());
+    let sizes = crate::timing::time("remesh: size field", || {
+        size_fields(model, &name, &local, size.as_ref())
+    });
     let opts = RemeshOptions {
         atlas: AtlasOptions {
             max_aspect_ratio: model.options.num("Mesh.RemeshMaxAspectRatio"),

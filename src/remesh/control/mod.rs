@@ -135,7 +135,8 @@ pub(crate) fn remesh_until_good(
         Sizes::Fixed(size) => {
             let clock = std::time::Instant::now();
             let mesh = remesh(size)?;
-            let verdict = Verdict::of(input, size, &mesh, false);
+            let verdict =
+                crate::timing::time("remesh: judge", || Verdict::of(input, size, &mesh, false));
             let seconds = clock.elapsed().as_secs_f64();
             let attempt = Attempt::new(&verdict, ThicknessBound::NoThinWall, seconds);
             return Ok(Outcome {
@@ -160,7 +161,9 @@ pub(crate) fn remesh_until_good(
     loop {
         let clock = std::time::Instant::now();
         let mesh = remesh(&field)?;
-        let verdict = Verdict::of(input, &field, &mesh, field.can_shrink());
+        let verdict = crate::timing::time("remesh: judge", || {
+            Verdict::of(input, &field, &mesh, field.can_shrink())
+        });
         let n = attempts.len();
         say(&format!(
             "mesh {} of at most {total}: {}",
@@ -317,7 +320,7 @@ fn correct(
     }
     wanted.extend(walls);
     Correction {
-        changed: field.shrink_at(&wanted),
+        changed: crate::timing::time("remesh: size correction", || field.shrink_at(&wanted)),
         what: what.join(", and "),
         bound_stepped: bounded.is_some(),
     }
