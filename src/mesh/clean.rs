@@ -49,6 +49,10 @@ pub struct CleanReport {
     pub non_manifold_holes_filled: usize,
     /// Components removed for having fewer triangles than `min_component_triangles`.
     pub small_components_dropped: usize,
+    /// Boundary vertices zipped onto their twin across a crack (`mesh::zip`).
+    pub cracks_zipped: usize,
+    /// Where the first of them was.
+    pub first_crack_at: Option<Point>,
 }
 
 impl CleanReport {
@@ -87,6 +91,16 @@ impl CleanReport {
             "non-manifold edges where two surfaces touched split",
         );
         add(self.small_components_dropped, "small components dropped");
+        if let Some(p) = self.first_crack_at {
+            parts.push(format!(
+                "{} vertices of cracks zipped (boundary vertices closer than {} of the median edge; the first at ({:.6}, {:.6}, {:.6}))",
+                self.cracks_zipped,
+                super::zip::CRACK_WIDTH,
+                p[0],
+                p[1],
+                p[2]
+            ));
+        }
         if let Some(p) = self.first_repaired_at {
             parts.push(format!(
                 "{} non-manifold edges repaired (the first at ({:.6}, {:.6}, {:.6}); Mesh.RepairNonManifold = 0 refuses them)",
@@ -129,6 +143,14 @@ pub fn clean(
     // one edge topology, built again only after a step that changed edges
     // (orienting flips triangles, which changes no edge's triangles)
     let mut topo = EdgeTopology::build(&tris);
+    let zipped = super::zip::zip_cracks(nodes, &mut tris, &topo);
+    if let Some(&first) = zipped.first() {
+        report.cracks_zipped = zipped.len();
+        report.first_crack_at = Some(first);
+        tris = drop_degenerate_and_duplicates(tris, &mut report);
+        remove_zero_area(nodes, &mut tris, &mut report);
+        topo = EdgeTopology::build(&tris);
+    }
     if handle_non_manifold_edges(nodes, &mut tris, &topo, opts, &mut report) {
         topo = EdgeTopology::build(&tris);
     }

@@ -18,3 +18,4 @@ pub mod stats;
 pub mod topology;
 pub mod vec3;
 pub mod weld;
+pub mod zip;

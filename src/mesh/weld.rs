@@ -119,7 +119,7 @@ fn distinct_points(corners: &[Point]) -> (Vec<Point>, Vec<u32>) {
 /// order), so a point finds its own cell's points by its rank, and looks
 /// into a neighbouring cell (by binary search over the cells) only along the
 /// axes where it lies within `tol` of a cell face.
-fn weld_within(points: &[Point], tol: f64) -> Welded {
+pub(crate) fn weld_within(points: &[Point], tol: f64) -> Welded {
     let cell = 64.0 * tol;
     let tol2 = tol * tol;
     let key_of = |p: &Point| p.map(|x| (x / cell).floor() as i64);
