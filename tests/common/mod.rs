@@ -7,6 +7,8 @@ use std::process::{Command, Output};
 use harmesh::geo::{EvalSettings, Evaluator};
 use harmesh::mesh::shapes;
 
+pub mod defects;
+
 /// Run `source` as a script named `test.geo` inside `dir`, meshed by the
 /// pipeline unless `settings` names another mesher.
 pub fn run_in(

@@ -1,0 +1,179 @@
+//! Defects injected into clean generated surfaces (`common::defects`),
+//! alone and together, at random places and sizes: every output must be
+//! closed, manifold, outward, of the input's genus, with κ min ≥ 0.65, no
+//! face crossing another and every node within the Hausdorff target of
+//! the clean surface. The quick property test draws kinds, places and
+//! sizes at random on a sphere; the sweep (`scripts/sweep-defects`,
+//! ignored here) runs every kind and pair on a sphere and a torus and
+//! prints a table.
+
+mod common;
+
+use common::defects::{inject, judge, write_stl, Defect, Expected};
+use common::run_in;
+use harmesh::geo::EvalSettings;
+use harmesh::mesh::shapes::{self, Shape};
+use harmesh::model::Point;
+use proptest::prelude::*;
+
+/// The Hausdorff target at size δ for a surface of bounding-box diagonal
+/// `diagonal`: min(δ/2, 0.5 % of the diagonal), not below δ/5.
+fn target(delta: f64, diagonal: f64) -> f64 {
+    (0.5 * delta).min(0.005 * diagonal).max(0.2 * delta)
+}
+
+/// Remesh `defects` injected into `clean` at size `delta`; the misses of
+/// the output, or the error.
+fn remesh_judged(clean: &Shape, defects: &[Defect], delta: f64, want: &Expected) -> Vec<String> {
+    let dir = tempfile::tempdir().unwrap();
+    write_stl(&dir.path().join("in.stl"), &inject(clean, defects));
+    let script = format!(
+        "Merge \"in.stl\"; Mesh.MeshSizeMax = {delta}; Compound Surface(100) = {{1}}; Mesh 2;"
+    );
+    match run_in(dir.path(), &script, &EvalSettings::default()) {
+        Err(e) => vec![format!("error: {e}")],
+        Ok(ev) => {
+            let (_, fe) = ev.mesh.as_ref().expect("Mesh 2 made a mesh");
+            let tris: Vec<[u32; 3]> = fe.triangles().collect();
+            judge(&fe.nodes, &tris, want)
+        }
+    }
+}
+
+fn sphere_distance(p: Point) -> f64 {
+    ((p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - 1.0).abs()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// One to three kinds at once, far apart, on a sphere of
+    /// 20,480 triangles (a missing one is a hole whose cap lies within the
+    /// Hausdorff target of its rim, `mesh::holes`), at three sizes.
+    #[test]
+    fn defects_alone_and_together_give_a_valid_surface(
+        kinds in prop::collection::vec(0usize..6, 1..=3),
+        at in 0usize..20480,
+        size in 0usize..3,
+    ) {
+        let clean = shapes::icosphere(1.0, 5);
+        let defects: Vec<Defect> = kinds
+            .iter()
+            .enumerate()
+            .map(|(i, &k)| Defect::all(at + 1709 * i)[k])
+            .collect();
+        let delta = [0.1, 0.15, 0.2][size];
+        let want = Expected {
+            components: 1,
+            genus: 0.0,
+            target: target(delta, 2.0 * 3f64.sqrt()),
+            distance: &sphere_distance,
+        };
+        let misses = remesh_judged(&clean, &defects, delta, &want);
+        prop_assert!(misses.is_empty(), "{defects:?} at δ {delta}: {misses:?}");
+    }
+}
+
+/// The judge is not blind: the clean sphere passes, the same sphere with a
+/// missing triangle and a fin, left as they are, fails on the boundary, the
+/// fin and the node standing off.
+#[test]
+fn the_judge_passes_the_clean_sphere_and_fails_the_defects_themselves() {
+    let clean = shapes::icosphere(1.0, 3);
+    let want = Expected {
+        components: 1,
+        genus: 0.0,
+        target: 0.02,
+        distance: &sphere_distance,
+    };
+    assert!(judge(&clean.nodes, &clean.triangles, &want).is_empty());
+    let mut tris = clean.triangles.clone();
+    tris.remove(7);
+    let mut nodes = clean.nodes.clone();
+    let [a, b, _] = tris[100];
+    nodes.push([0, 1, 2].map(|k| 0.7 * (nodes[a as usize][k] + nodes[b as usize][k])));
+    tris.push([a, b, (nodes.len() - 1) as u32]);
+    let misses = judge(&nodes, &tris, &want).join("; ");
+    assert!(
+        misses.contains("boundary")
+            && misses.contains("non-manifold")
+            && misses.contains("off the surface"),
+        "{misses}"
+    );
+}
+
+/// Every kind alone at 6 places and 3 sizes, on a sphere and a torus, and
+/// every pair on the sphere: a table of how many pass, with the first
+/// miss of each kind (`scripts/sweep-defects`).
+#[test]
+#[ignore]
+fn sweep_every_kind_of_defect() {
+    let sphere = shapes::icosphere(1.0, 5);
+    let torus = shapes::torus(1.0, 0.4, 96, 40);
+    let torus_distance = |p: Point| shapes::torus_fn(p, [0.0; 3], 1.0, 0.4).abs();
+    // (name, surface, genus, distance to it, bounding-box diagonal)
+    type Case<'a> = (&'a str, &'a Shape, f64, &'a dyn Fn(Point) -> f64, f64);
+    let cases: [Case; 2] = [
+        ("sphere", &sphere, 0.0, &sphere_distance, 2.0 * 3f64.sqrt()),
+        (
+            "torus",
+            &torus,
+            1.0,
+            &torus_distance,
+            (2.8f64 * 2.8 * 2.0 + 0.8 * 0.8).sqrt(),
+        ),
+    ];
+    println!("| surface | defect | δ | passed | first miss |");
+    println!("|---|---|---|---|---|");
+    let mut failed = 0;
+    for (name, clean, genus, distance, diagonal) in cases {
+        for kind in 0..6 {
+            for delta in [0.1, 0.15, 0.2] {
+                let want = Expected {
+                    components: 1,
+                    genus,
+                    target: target(delta, diagonal),
+                    distance,
+                };
+                let mut passed = 0;
+                let mut first = String::new();
+                let places = 6;
+                for i in 0..places {
+                    let at = 131 + 853 * i;
+                    let d = Defect::all(at)[kind];
+                    let misses = remesh_judged(clean, &[d], delta, &want);
+                    if misses.is_empty() {
+                        passed += 1;
+                    } else if first.is_empty() {
+                        first = misses.join("; ");
+                    }
+                }
+                failed += places - passed;
+                println!(
+                    "| {name} | {} | {delta} | {passed}/{places} | {first} |",
+                    Defect::all(0)[kind].name()
+                );
+            }
+        }
+    }
+    for (i, j) in (0..6).flat_map(|i| (i + 1..6).map(move |j| (i, j))) {
+        let want = Expected {
+            components: 1,
+            genus: 0.0,
+            target: target(0.15, 2.0 * 3f64.sqrt()),
+            distance: &sphere_distance,
+        };
+        let pair = [Defect::all(400)[i], Defect::all(2900)[j]];
+        let misses = remesh_judged(&sphere, &pair, 0.15, &want);
+        failed += usize::from(!misses.is_empty());
+        println!(
+            "| sphere | {} + {} | 0.15 | {}/1 | {} |",
+            pair[0].name(),
+            pair[1].name(),
+            usize::from(misses.is_empty()),
+            misses.join("; ")
+        );
+    }
+    println!("\n{failed} case(s) missed a target");
+    assert_eq!(failed, 0, "{failed} case(s) missed a target");
+}
