@@ -1,6 +1,8 @@
-//! `Merge`: STL and MSH files read into the model as discrete surfaces
-//! (welded, cleaned, repaired as the options ask), `CreateTopology` (the
-//! openings of the merged surfaces) and `Coherence`.
+//! `Merge`: STL and MSH files (or the API's arrays) read into the model as
+//! discrete surfaces (welded, cleaned, repaired as the options ask),
+//! `CreateTopology` (the openings of the merged surfaces), `Coherence`, and
+//! what a bare mesh file on the command line means (`CreateGeometry`, one
+//! compound and one volume per surface).
 //!
 //! Input: a file path and the evaluator's options. Output: surfaces in the
 //! model, and one line of what was done per file.
@@ -273,6 +275,117 @@ impl Evaluator {
                 "  ... and {} more (`harmesh stats --json` lists them all)",
                 openings.len() - SHOWN
             ));
+        }
+    }
+
+    /// Treat a bare STL file given on the command line as `Merge "file";`.
+    pub fn merge_file(&mut self, path: &Path) -> Result<()> {
+        self.merge(path)
+    }
+
+    /// Merge a triangle mesh given as arrays (the Python module's input) as
+    /// `Merge` merges an STL file: coordinates checked, corners welded, the
+    /// same repairs; `name` stands for the file in messages. Returns the new
+    /// surfaces' tags.
+    pub fn merge_arrays(
+        &mut self,
+        name: &str,
+        points: &[Point],
+        triangles: &[[u32; 3]],
+    ) -> Result<Vec<Tag>> {
+        let path = PathBuf::from(name);
+        if let Some((i, t)) = triangles
+            .iter()
+            .enumerate()
+            .find(|(_, t)| t.iter().any(|&v| v as usize >= points.len()))
+        {
+            return Err(Error::other(format!(
+                "{name}: triangle {i} refers to point {} of {} points",
+                t.iter().max().unwrap_or(&0),
+                points.len()
+            )));
+        }
+        let corners: Vec<Point> = triangles
+            .iter()
+            .flat_map(|t| t.map(|v| points[v as usize]))
+            .collect();
+        if corners.is_empty() {
+            return Err(Error::other(format!("{name}: no triangles")));
+        }
+        crate::preflight::check_coordinates(corners.iter())
+            .map_err(|e| Error::other(format!("{name}: {e}")))?;
+        let tol = weld::soup_tolerance(&corners, self.model.options.num("Geometry.Tolerance"));
+        let welded = weld::weld(&corners, tol);
+        let base = self.model.nodes.len() as u32;
+        self.model.nodes.extend_from_slice(&welded.nodes);
+        let tris: Vec<[u32; 3]> = welded
+            .corner_to_node
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]].map(|v| base + v))
+            .collect();
+        let tag = self.model.next_surface_tag();
+        let created: Vec<Tag> = self
+            .add_merged_surface(&path, tag, name.to_string(), tris)
+            .into_iter()
+            .collect();
+        if created.is_empty() {
+            return Err(Error::other(format!(
+                "{name}: no triangle is left once degenerate ones are removed: nothing to mesh"
+            )));
+        }
+        Ok(created)
+    }
+
+    /// `CreateGeometry;`: the boundary loops become curves (if none exist
+    /// yet) and every surface not in a compound becomes a compound of its own,
+    /// remeshed in place.
+    pub(super) fn create_geometry(&mut self) {
+        if self.model.curves.is_empty() {
+            self.create_topology();
+        }
+        let free: Vec<Tag> = self
+            .model
+            .surfaces
+            .keys()
+            .copied()
+            .filter(|t| self.model.compound_of(*t).is_none())
+            .collect();
+        for t in free {
+            self.model.compounds.insert(
+                t,
+                Compound {
+                    tag: t,
+                    members: vec![t],
+                    style: CompoundStyle::InPlace,
+                    part_of: None,
+                },
+            );
+        }
+    }
+
+    /// What `harmesh file.stl -2` means: as if `CreateGeometry;` ran (one
+    /// compound per surface, features at Mesh.RemeshFeatureAngle). Without a
+    /// size given (`size_given`: -clmax or -clmin), the default size comes
+    /// from the input (`size::bare_file_size`) instead of Gmsh's 0.1 × the
+    /// diagonal. Returns the default size, before Mesh.MeshSizeMin/Max/Factor.
+    pub fn remesh_every_surface(&mut self, size_given: bool) -> f64 {
+        self.create_geometry();
+        if !size_given {
+            self.model.default_size = Some(crate::remesh::size::bare_file_size(&self.model));
+        }
+        self.model
+            .default_size
+            .unwrap_or_else(|| 0.1 * weld::bbox_diagonal(self.model.nodes.iter()))
+    }
+
+    /// `Surface Loop(t) = {t}; Volume(t) = {t};` for every discrete surface
+    /// (what `harmesh file.stl -3` means).
+    pub fn add_volume_per_surface(&mut self) {
+        let tags: Vec<Tag> = self.model.surfaces.keys().copied().collect();
+        for t in tags {
+            self.model.surface_loops.insert(t, vec![t]);
+            self.model.volumes.insert(t, vec![t]);
+            log::info(&format!("Volume {t} bounded by Surface {t}"));
         }
     }
 }
