@@ -8,15 +8,20 @@ use std::sync::Arc;
 /// A source file kept in memory so that errors can quote it.
 #[derive(Debug)]
 pub struct SourceFile {
+    /// The path the file was read from, as given.
     pub path: PathBuf,
+    /// The whole text of the file.
     pub text: String,
 }
 
 /// Byte range inside one source file.
 #[derive(Debug, Clone)]
 pub struct Span {
+    /// The file the range lies in.
     pub file: Arc<SourceFile>,
+    /// Byte offset of the first character.
     pub start: usize,
+    /// Byte offset one past the last character.
     pub end: usize,
 }
 
@@ -27,6 +32,7 @@ impl Span {
     }
 }
 
+/// 1-based line and column (in characters) of a byte offset in `text`.
 pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(text.len());
     let before = &text[..offset];
@@ -41,29 +47,44 @@ pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
 pub enum Error {
     /// An error located in a .geo script.
     Script {
+        /// Where in the script.
         span: Span,
+        /// What is wrong.
         message: String,
+        /// What to do about it.
         hint: Option<String>,
     },
     /// An error in an input file that is not a script (STL, MSH), with a location in words
     /// (e.g. "byte 84" or "line 12").
     Input {
+        /// The input file.
         path: PathBuf,
+        /// Where in the file, in words.
         location: Option<String>,
+        /// What is wrong.
         message: String,
     },
     /// Writing an output failed.
-    Output { path: PathBuf, message: String },
+    Output {
+        /// The output file.
+        path: PathBuf,
+        /// Why it could not be written.
+        message: String,
+    },
     /// Any other failure, with an optional hint.
     Other {
+        /// What went wrong.
         message: String,
+        /// What to do about it.
         hint: Option<String>,
     },
 }
 
+/// The result of every fallible harmesh call.
 pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
+    /// An error at `span` of a script.
     pub fn script(span: &Span, message: impl Into<String>) -> Self {
         Error::Script {
             span: span.clone(),
@@ -72,6 +93,7 @@ impl Error {
         }
     }
 
+    /// An error in the input file `path`, at `location` (in words) when known.
     pub fn input(path: &Path, location: Option<String>, message: impl Into<String>) -> Self {
         Error::Input {
             path: path.to_path_buf(),
@@ -80,6 +102,7 @@ impl Error {
         }
     }
 
+    /// An error with no place in a file.
     pub fn other(message: impl Into<String>) -> Self {
         Error::Other {
             message: message.into(),

@@ -3,11 +3,16 @@
 
 use crate::model::{PhysicalGroup, Point, Tag};
 
+/// The kinds of element a mesh holds, all linear (first order).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ElementType {
+    /// A line segment, 2 nodes.
     Line2,
+    /// A triangle, 3 nodes, counter-clockwise seen from outside a closed surface.
     Triangle3,
+    /// A quadrangle, 4 nodes.
     Quadrangle4,
+    /// A tetrahedron, 4 nodes, positively oriented.
     Tetrahedron4,
     /// A prism (wedge): triangle 0-1-2 and, above it, 3-4-5 with i+3 over i;
     /// 0-1-2 turns counter-clockwise seen from 3-4-5 (Gmsh's order).
@@ -15,6 +20,7 @@ pub enum ElementType {
 }
 
 impl ElementType {
+    /// Nodes per element.
     pub fn nodes(self) -> usize {
         match self {
             ElementType::Line2 => 2,
@@ -24,6 +30,7 @@ impl ElementType {
             ElementType::Prism6 => 6,
         }
     }
+    /// Topological dimension: 1 for lines, 2 for faces, 3 for volumes.
     pub fn dim(self) -> u8 {
         match self {
             ElementType::Line2 => 1,
@@ -56,20 +63,26 @@ impl ElementType {
 /// The elements of one elementary entity.
 #[derive(Debug, Clone)]
 pub struct ElementBlock {
+    /// Dimension of the entity (0 to 3).
     pub dim: u8,
+    /// Tag of the entity.
     pub tag: Tag,
+    /// The one element type of the block.
     pub etype: ElementType,
     /// Node indices (0-based into `FeMesh::nodes`), `etype.nodes()` per element.
     pub conn: Vec<u32>,
 }
 
 impl ElementBlock {
+    /// Number of elements.
     pub fn len(&self) -> usize {
         self.conn.len() / self.etype.nodes()
     }
+    /// Whether the block has no element.
     pub fn is_empty(&self) -> bool {
         self.conn.is_empty()
     }
+    /// The node indices of each element in turn.
     pub fn elements(&self) -> impl Iterator<Item = &[u32]> {
         self.conn.chunks_exact(self.etype.nodes())
     }
@@ -78,16 +91,26 @@ impl ElementBlock {
 /// An elementary entity with the (signed) tags of the entities that bound it.
 #[derive(Debug, Clone)]
 pub struct EntityInfo {
+    /// Dimension of the entity.
     pub dim: u8,
+    /// Tag of the entity.
     pub tag: Tag,
+    /// Tags of the entities of dimension `dim - 1` that bound it, negative
+    /// where the orientation is reversed.
     pub boundary: Vec<Tag>,
 }
 
+/// A finite-element mesh: what `Mesh 2;` or `Mesh 3;` produces and the
+/// writers save.
 #[derive(Debug, Clone, Default)]
 pub struct FeMesh {
+    /// Every node; elements index into it (0-based).
     pub nodes: Vec<Point>,
+    /// The elementary entities, with their boundaries.
     pub entities: Vec<EntityInfo>,
+    /// The elements, one block per entity and element type.
     pub blocks: Vec<ElementBlock>,
+    /// The physical groups, as the script defined them.
     pub physicals: Vec<PhysicalGroup>,
     /// Write every element, not only those in physical groups (`Mesh.SaveAll`).
     pub save_all: bool,
@@ -204,6 +227,7 @@ impl FeMesh {
         used.iter().filter(|&&u| u).count()
     }
 
+    /// Number of elements of one type over all blocks.
     pub fn count(&self, etype: ElementType) -> usize {
         self.blocks
             .iter()
@@ -220,6 +244,7 @@ impl FeMesh {
             .flat_map(|b| b.elements().map(|e| [e[0], e[1], e[2]]))
     }
 
+    /// All tetrahedra of all blocks.
     pub fn tetrahedra(&self) -> impl Iterator<Item = [u32; 4]> + '_ {
         self.blocks
             .iter()

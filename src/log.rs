@@ -9,8 +9,11 @@ static VERBOSITY: AtomicU32 = AtomicU32::new(5);
 /// How serious a message is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Level {
+    /// Something the user should know (verbosity ≥ 2).
     Warning,
+    /// Progress and results (verbosity ≥ 4).
     Info,
+    /// Details for developers (verbosity ≥ 99).
     Debug,
 }
 
@@ -37,14 +40,17 @@ fn to_sink(level: Level, msg: &str) -> bool {
     }
 }
 
+/// Set the verbosity level (Gmsh's `-v N`: 0 silent, 5 the default, 99 debug).
 pub fn set_verbosity(v: u32) {
     VERBOSITY.store(v, Ordering::Relaxed);
 }
 
+/// The verbosity level.
 pub fn verbosity() -> u32 {
     VERBOSITY.load(Ordering::Relaxed)
 }
 
+/// A warning, on stderr as `Warning : msg`.
 pub fn warn(msg: &str) {
     if to_sink(Level::Warning, msg) {
         return;
@@ -54,6 +60,7 @@ pub fn warn(msg: &str) {
     }
 }
 
+/// A progress line, on stderr as `Info    : msg`.
 pub fn info(msg: &str) {
     if to_sink(Level::Info, msg) {
         return;
@@ -63,6 +70,7 @@ pub fn info(msg: &str) {
     }
 }
 
+/// A debug line, on stderr as `Debug   : msg`.
 pub fn debug(msg: &str) {
     if verbosity() >= 99 && !to_sink(Level::Debug, msg) {
         eprintln!("Debug   : {msg}");

@@ -9,16 +9,21 @@ use indexmap::IndexMap;
 
 use crate::options::Options;
 
+/// The number of an entity (`Surface(100)`), negative for the reversed
+/// orientation where a loop refers to it.
 pub type Tag = i32;
 pub use crate::mesh::vec3::Point;
 
 /// A triangulated surface read from an input file (one STL solid).
 #[derive(Debug, Clone)]
 pub struct DiscreteSurface {
+    /// Its tag, in merge order from 1.
     pub tag: Tag,
     /// Triangles as indices into `Model::nodes`.
     pub triangles: Vec<[u32; 3]>,
+    /// The file it was merged from.
     pub source: PathBuf,
+    /// The STL solid's name, or empty.
     pub solid_name: String,
     /// What cleaning on Merge fixed (and the non-manifold edges it left).
     pub clean_report: crate::mesh::clean::CleanReport,
@@ -28,8 +33,11 @@ pub struct DiscreteSurface {
 /// `CreateTopology`), as indices into `Model::nodes`.
 #[derive(Debug, Clone)]
 pub struct DiscreteCurve {
+    /// Its tag.
     pub tag: Tag,
+    /// The polyline's nodes in order (a closed one does not repeat the first).
     pub nodes: Vec<u32>,
+    /// Whether the last node joins the first.
     pub closed: bool,
     /// The discrete surfaces this curve bounds.
     pub surfaces: Vec<Tag>,
@@ -45,10 +53,15 @@ pub enum CompoundStyle {
     InPlace,
 }
 
+/// `Compound Surface`: surfaces remeshed together as one, across the edges
+/// of their input triangulations.
 #[derive(Debug, Clone)]
 pub struct Compound {
+    /// Its tag (for the in-place style, the first member's).
     pub tag: Tag,
+    /// The surfaces it joins.
     pub members: Vec<Tag>,
+    /// How the script spelled it.
     pub style: CompoundStyle,
     /// Set on the parts a compound is remeshed as when its surfaces meet at
     /// junctions (`remesh/multi/junctions.rs`): the compound they belong to.
@@ -73,11 +86,17 @@ impl Compound {
     }
 }
 
+/// `Physical Surface("wall", 1) = {100};`: entities saved under one number
+/// and name, which solvers use for boundary conditions and materials.
 #[derive(Debug, Clone)]
 pub struct PhysicalGroup {
+    /// Dimension of its entities.
     pub dim: u8,
+    /// Its number.
     pub tag: Tag,
+    /// Its name, when given.
     pub name: Option<String>,
+    /// The elementary entities it holds.
     pub entities: Vec<Tag>,
 }
 
@@ -85,6 +104,7 @@ pub struct PhysicalGroup {
 /// fits (or, where the loop is not planar, as the harmonic surface over it).
 #[derive(Debug, Clone)]
 pub struct PlaneSurface {
+    /// Its tag.
     pub tag: Tag,
     /// The curve loop it is bounded by.
     pub curve_loop: Tag,
@@ -119,24 +139,36 @@ pub struct PrismLayers {
 /// A size field (`Field[n] = MathEval; Field[n].F = "...";`).
 #[derive(Debug, Clone)]
 pub struct Field {
+    /// Its number, `n` in `Field[n]`.
     pub tag: Tag,
+    /// Its type as the script names it (`MathEval`, `Distance`, `Threshold`, ...).
     pub kind: String,
+    /// Its options as assigned (`Field[n].F = ...`), in order.
     pub options: IndexMap<String, FieldValue>,
 }
 
+/// The value of a field option.
 #[derive(Debug, Clone, PartialEq)]
 pub enum FieldValue {
+    /// A number.
     Num(f64),
+    /// A list of numbers (entity tags, points).
     List(Vec<f64>),
+    /// A string (an expression, a file name).
     Str(String),
 }
 
+/// The model graph: every entity the script defined, the options and the
+/// size fields, which the pipeline meshes.
 #[derive(Debug, Default, Clone)]
 pub struct Model {
     /// Node pool shared by all discrete surfaces and curves.
     pub nodes: Vec<Point>,
+    /// The merged surfaces.
     pub surfaces: IndexMap<Tag, DiscreteSurface>,
+    /// The curves `CreateTopology` found.
     pub curves: IndexMap<Tag, DiscreteCurve>,
+    /// The compound surfaces.
     pub compounds: IndexMap<Tag, Compound>,
     /// `Compound Line(tag) = {curves}`: recorded, curves keep their own meshes.
     pub compound_curves: IndexMap<Tag, Vec<Tag>>,
@@ -147,12 +179,17 @@ pub struct Model {
     pub plane_surfaces: IndexMap<Tag, PlaneSurface>,
     /// Signed surface tags (a negative tag means reversed orientation).
     pub surface_loops: IndexMap<Tag, Vec<Tag>>,
+    /// `Volume(t) = {loops}`: the outer surface loop first, then cavities.
     pub volumes: IndexMap<Tag, Vec<Tag>>,
+    /// The physical groups, in script order.
     pub physicals: Vec<PhysicalGroup>,
+    /// The option table (`Mesh.MeshSizeMax` and the rest).
     pub options: Options,
+    /// The size fields.
     pub fields: IndexMap<Tag, Field>,
     /// `Point(t) = {x, y, z};`: places that size fields refer to.
     pub points: IndexMap<Tag, Point>,
+    /// `Background Field = n;`: the field that gives the mesh size.
     pub background_field: Option<Tag>,
     /// Arguments of `ClassifySurfaces{...}` (angle, boundary, forReparametrization, curveAngle).
     pub classify: Option<Vec<f64>>,
@@ -167,6 +204,7 @@ pub struct Model {
 }
 
 impl Model {
+    /// An empty model with Gmsh's default options.
     pub fn new() -> Self {
         Self::default()
     }
@@ -248,6 +286,7 @@ impl Model {
         }
     }
 
+    /// One more than the largest surface tag in use.
     pub fn next_surface_tag(&self) -> Tag {
         self.surfaces
             .keys()
@@ -260,6 +299,7 @@ impl Model {
             + 1
     }
 
+    /// One more than the largest curve tag in use.
     pub fn next_curve_tag(&self) -> Tag {
         self.curves
             .keys()

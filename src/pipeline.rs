@@ -12,7 +12,7 @@ pub fn mesh_model(model: &Model, dim: u8) -> Result<FeMesh> {
 }
 
 /// [`mesh_model`], with how each compound was remeshed (for `--report`).
-pub fn mesh_model_reported(
+pub(crate) fn mesh_model_reported(
     model: &Model,
     dim: u8,
 ) -> Result<(FeMesh, Vec<remesh::CompoundReport>)> {

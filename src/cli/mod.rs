@@ -37,7 +37,7 @@ override the script's Mesh.MeshSize* options.";
 
 #[derive(Parser, Debug)]
 #[command(name = "harmesh", version, about = "Quality meshes from medical-image STL triangulations, driven by Gmsh-style .geo scripts", after_help = AFTER_HELP, args_conflicts_with_subcommands = true, args_override_self = true)]
-pub struct Cli {
+pub(crate) struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
     #[command(flatten)]
@@ -45,7 +45,7 @@ pub struct Cli {
 }
 
 #[derive(Args, Debug, Default)]
-pub struct RunArgs {
+pub(crate) struct RunArgs {
     /// A .geo script, or an .stl file (treated as `Merge "file";`)
     pub file: Option<PathBuf>,
     /// Mesh up to this dimension (-1 curves, -2 surfaces, -3 volumes); -0 only runs the script
@@ -87,7 +87,7 @@ pub struct RunArgs {
 }
 
 #[derive(Subcommand, Debug)]
-pub enum Command {
+pub(crate) enum Command {
     /// Statistics of a mesh file (.stl, .msh): counts, topology, quality; --png draws histograms
     Stats(stats::StatsArgs),
     /// Draw a mesh into a PNG (shaded, coloured by quality or entity)

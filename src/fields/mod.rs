@@ -18,7 +18,7 @@
 //! A field is built for a [`Context`], the entity being meshed, because a
 //! `Restrict` field is its input field on some entities only.
 
-pub mod centerline;
+pub(crate) mod centerline;
 mod combine;
 mod distance;
 mod expression;

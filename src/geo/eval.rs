@@ -25,10 +25,14 @@ use crate::mesh::{clean, topology, weld};
 use crate::model::*;
 use crate::options::{self, Effect, OptValue, OptionError};
 
+/// The value of a script variable.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value {
+    /// A number: `lc = 0.1;`
     Num(f64),
+    /// A list of numbers: `l[] = {1, 2};`
     List(Vec<f64>),
+    /// A string: `s = "skull";`
     Str(String),
 }
 
@@ -64,6 +68,7 @@ pub struct EvalSettings {
 /// Interpreter state.
 #[derive(Debug)]
 pub struct Evaluator {
+    /// The model graph the script has built so far.
     pub model: Model,
     vars: HashMap<String, Value>,
     cli_numbers: HashMap<String, f64>,
@@ -89,6 +94,7 @@ pub struct Evaluator {
 const MAX_LOOP_ITERATIONS: usize = 10_000_000;
 
 impl Evaluator {
+    /// An interpreter with the command line's settings and an empty model.
     pub fn new(settings: &EvalSettings) -> Self {
         let mut vars = HashMap::new();
         for (n, v) in &settings.numbers {

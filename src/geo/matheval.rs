@@ -13,7 +13,6 @@ use crate::diag::{Error, Result, SourceFile};
 #[derive(Debug, Clone)]
 pub struct MathEval {
     expr: Expr,
-    source: String,
     fields: Vec<i32>,
 }
 
@@ -56,11 +55,7 @@ impl MathEval {
         collect_fields(&expr, &mut fields);
         fields.sort_unstable();
         fields.dedup();
-        let m = MathEval {
-            expr,
-            source: f.to_string(),
-            fields,
-        };
+        let m = MathEval { expr, fields };
         eval(&m.expr, [0.0; 3], &|_| 1.0)?;
         Ok(m)
     }
@@ -73,10 +68,6 @@ impl MathEval {
     /// Value at a point, `field(n)` giving the value of `F<n>` there.
     pub fn eval_with(&self, p: [f64; 3], field: &dyn Fn(i32) -> f64) -> f64 {
         eval(&self.expr, p, field).unwrap_or(f64::NAN)
-    }
-
-    pub fn source(&self) -> &str {
-        &self.source
     }
 
     /// Value at a point (NaN where the expression is undefined, e.g. Sqrt(-1)).

@@ -2,26 +2,31 @@
 //! destination directory and is renamed into place, so a failure never leaves a
 //! half-written file; inputs are only ever opened for reading.
 
-pub mod centerlines;
-pub mod msh;
+pub(crate) mod centerlines;
+pub(crate) mod msh;
 pub mod msh_read;
-pub mod paths;
+pub(crate) mod paths;
 pub mod stl;
-pub mod vtk;
-pub mod vtk_read;
+pub(crate) mod vtk;
+pub(crate) mod vtk_read;
 
 use std::path::Path;
 
-pub use paths::{check_output, check_outputs, same_file, write_atomic};
+pub(crate) use paths::{check_output, check_outputs, same_file, write_atomic};
 
 use crate::diag::{Error, Result};
 use crate::femesh::FeMesh;
 
+/// The formats harmesh writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
+    /// Gmsh's MSH 4.1, ASCII (the default).
     Msh41,
+    /// Gmsh's MSH 2.2, ASCII (for older solvers and readers).
     Msh22,
+    /// Binary STL, triangles only.
     Stl,
+    /// Legacy VTK unstructured grid, ASCII.
     Vtk,
 }
 

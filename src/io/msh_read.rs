@@ -11,11 +11,15 @@ use std::path::Path;
 use crate::diag::{Error, Result};
 use crate::mesh::vec3::Point;
 
+/// The elements of a mesh file (MSH, STL or VTK) as they are.
 pub struct ReadMesh {
+    /// Every node; elements index into it (0-based).
     pub nodes: Vec<Point>,
     /// 2-node line elements (MSH only).
     pub lines: Vec<[u32; 2]>,
+    /// 3-node triangles.
     pub triangles: Vec<[u32; 3]>,
+    /// 4-node tetrahedra.
     pub tetrahedra: Vec<[u32; 4]>,
     /// 4-node quadrangles (MSH only).
     pub quadrangles: Vec<[u32; 4]>,
@@ -42,6 +46,7 @@ pub fn looks_like_msh(path: &Path) -> bool {
     text.trim_start().starts_with("$MeshFormat")
 }
 
+/// Read an ASCII MSH 4.1 or 2.2 file.
 pub fn read_msh(path: &Path) -> Result<ReadMesh> {
     let bytes = std::fs::read(path)
         .map_err(|e| Error::input(path, None, format!("cannot read the file: {e}")))?;
@@ -143,9 +148,13 @@ fn finite_point(lines: &Lines<'_>, c: &[f64]) -> Result2<Point> {
 /// The elementary entity of each element of the other types, in order.
 #[derive(Debug, Default, Clone)]
 pub struct OtherEntities {
+    /// Of each line.
     pub lines: Vec<i32>,
+    /// Of each quadrangle.
     pub quadrangles: Vec<i32>,
+    /// Of each tetrahedron.
     pub tetrahedra: Vec<i32>,
+    /// Of each prism.
     pub prisms: Vec<i32>,
 }
 
@@ -245,6 +254,7 @@ impl Raw {
     }
 }
 
+/// Parse the text of an ASCII MSH 4.1 or 2.2 file; an error gives its line.
 pub fn parse_msh(text: &str) -> Result2<ReadMesh> {
     let mut ls = Lines::new(text);
     let mut version = 0.0f64;

@@ -14,13 +14,18 @@ use crate::mesh::vec3::Point;
 /// One `solid` of an STL file: a triangle soup.
 #[derive(Debug, Clone, Default)]
 pub struct StlSolid {
+    /// The solid's name (ASCII), or empty.
     pub name: String,
+    /// The triangles' corners, as the file gives them.
     pub triangles: Vec<[Point; 3]>,
 }
 
+/// The two encodings of STL.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StlFormat {
+    /// 80-byte header, a count, 50 bytes per triangle.
     Binary,
+    /// `solid ... facet normal ... endsolid` text.
     Ascii,
 }
 
@@ -253,7 +258,6 @@ impl<'a> Tokens<'a> {
     }
 }
 
-/// Write triangles as a binary STL (normals computed from the vertices).
 /// A shape as binary STL bytes.
 pub fn to_bytes(s: &crate::mesh::shapes::Shape) -> Vec<u8> {
     let mut out = Vec::new();
@@ -261,6 +265,7 @@ pub fn to_bytes(s: &crate::mesh::shapes::Shape) -> Vec<u8> {
     out
 }
 
+/// Write triangles as a binary STL (normals computed from the vertices).
 pub fn write_binary_stl<W: std::io::Write + ?Sized>(
     w: &mut W,
     nodes: &[Point],

@@ -54,14 +54,6 @@ impl VtkData {
             .map(|(name, (_, v))| ((v[1] as u8, v[0] as i32), name.replace("%20", " ")))
             .collect()
     }
-
-    /// The cells of one type, as index lists.
-    pub fn cells_of(&self, t: u8) -> impl Iterator<Item = &[u32]> {
-        self.cells
-            .iter()
-            .filter(move |(ct, _)| *ct == t)
-            .map(|(_, c)| c.as_slice())
-    }
 }
 
 /// Whether a file starts as a legacy VTK file does.

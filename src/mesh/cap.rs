@@ -47,8 +47,6 @@ pub struct Cap {
     pub flatness: f64,
     /// Whether the loop was flattened (planar within the tolerance).
     pub planar: bool,
-    /// The unit normal of the fitted plane (the loop runs counter-clockwise around it).
-    pub normal: Point,
 }
 
 /// Mesh a cap over `rim` (at least 3 points, in order) with triangles of
@@ -187,7 +185,6 @@ pub fn mesh_cap(rim: &[Point], size: &dyn Fn(Point) -> f64) -> Result<Cap, Strin
         triangles: tris,
         flatness,
         planar,
-        normal,
     })
 }
 

@@ -64,7 +64,8 @@ pub struct Decimated {
     pub points: Vec<Point>,
     pub tris: Vec<[u32; 3]>,
     /// For each output point, the input point it was (its position may
-    /// have moved, unless it was locked).
+    /// have moved, unless it was locked). The tests check the locked points by it.
+    #[cfg_attr(not(test), allow(dead_code))]
     pub source: Vec<u32>,
 }
 

@@ -1,16 +1,16 @@
 //! The triangle-mesh core: welding, adjacency and topology, quality measures,
 //! a triangle grid, self-intersections.
 
-pub mod cap;
-pub mod centerline;
-pub mod clean;
-pub mod decimate;
+pub(crate) mod cap;
+pub(crate) mod centerline;
+pub(crate) mod clean;
+pub(crate) mod decimate;
 pub mod grid;
-pub mod holes;
+pub(crate) mod holes;
 pub mod intersect;
-pub mod nearest;
-pub mod obb;
-pub mod openings;
+pub(crate) mod nearest;
+pub(crate) mod obb;
+pub(crate) mod openings;
 pub mod planar;
 pub mod quality;
 pub mod shapes;
@@ -18,4 +18,4 @@ pub mod stats;
 pub mod topology;
 pub mod vec3;
 pub mod weld;
-pub mod zip;
+pub(crate) mod zip;

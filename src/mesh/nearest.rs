@@ -78,10 +78,6 @@ impl NearestTree {
         NearestTree::new(nodes, prims)
     }
 
-    pub fn is_empty(&self) -> bool {
-        self.primitives.is_empty()
-    }
-
     fn corners(&self, p: Primitive) -> ([Point; 3], usize) {
         let at = |v: u32| self.nodes[v as usize];
         match p {

@@ -21,7 +21,8 @@ impl Obb {
     pub fn max_extent(&self) -> f64 {
         self.extents[0]
     }
-    pub fn volume(&self) -> f64 {
+    #[cfg(test)]
+    fn volume(&self) -> f64 {
         self.extents.iter().product()
     }
 }

@@ -20,9 +20,9 @@ pub(crate) mod initial;
 pub mod kernel;
 pub(crate) mod multi;
 pub(crate) mod optimise;
-pub mod size;
+pub(crate) mod size;
 mod stage_io;
-pub mod surface;
+pub(crate) mod surface;
 
 pub use compound::{remesh_compound, CompoundMesh, CompoundReport};
 pub use control::{Attempt, ThicknessBound};

@@ -1,10 +1,10 @@
 //! Pictures for people on headless servers: quality histograms and shaded
 //! views of a mesh, as PNG, with no system fonts or GPU.
 
-pub mod atlas;
+pub(crate) mod atlas;
 pub mod canvas;
-pub mod cut;
-pub mod font;
-pub mod histogram;
+pub(crate) mod cut;
+pub(crate) mod font;
+pub(crate) mod histogram;
 mod raster;
-pub mod view;
+pub(crate) mod view;

@@ -10,10 +10,10 @@
 //! - `skeleton`: centerlines computed from the surface when no file is given.
 //! - `extend`: flow extensions, straight tubes added at the open ends.
 
-pub mod extend;
+pub(crate) mod extend;
 pub mod layers;
-pub mod setup;
-pub mod skeleton;
+pub(crate) mod setup;
+pub(crate) mod skeleton;
 
 use std::sync::Arc;
 

@@ -253,6 +253,7 @@ impl<'a> TetMesh<'a> {
 
 /// Improve every tetrahedron whose γ is below `threshold` by edge removals and
 /// 2-3 flips, up to `passes` sweeps. `tets` must be positively oriented.
+#[cfg(test)]
 pub fn improve_topology(
     nodes: &[Point],
     tets: &[[u32; 4]],

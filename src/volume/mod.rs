@@ -6,11 +6,11 @@
 //! The surface of the result is exactly the surface mesh (TetGen's `-Y`), so
 //! volumes that share a surface are conforming.
 
-pub mod flips;
-pub mod optimize;
-pub mod split;
+pub(crate) mod flips;
+pub(crate) mod optimize;
+pub(crate) mod split;
 mod tet;
-pub mod tetgen;
+pub(crate) mod tetgen;
 
 use std::collections::HashMap;
 

@@ -386,7 +386,7 @@ impl Evaluator {
         }
     }
 
-    pub fn num(&mut self, e: &Expr) -> Result<f64> {
+    pub(crate) fn num(&mut self, e: &Expr) -> Result<f64> {
         match self.eval(e)? {
             Value::Num(x) => Ok(x),
             Value::List(l) if l.len() == 1 => Ok(l[0]),

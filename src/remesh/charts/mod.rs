@@ -4,7 +4,7 @@
 //! solved by `linsolve`), and the decimated copy of a fine input the atlas
 //! is built on (`coarse`).
 
-pub mod atlas;
+pub(crate) mod atlas;
 pub(crate) mod coarse;
 pub(crate) mod features;
 pub mod harmonic;
