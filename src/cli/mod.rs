@@ -282,7 +282,7 @@ fn run_script(a: &RunArgs) -> Result<()> {
                 } else if (size - raw).abs() <= 1e-12 * raw {
                     format!(
                         "about {} triangles, or the input's own edges where coarser",
-                        crate::remesh::size::BARE_FILE_TRIANGLES
+                        crate::remesh::params::BARE_FILE_TRIANGLES
                     )
                 } else {
                     format!(

@@ -20,6 +20,7 @@ pub(crate) mod initial;
 pub mod kernel;
 pub(crate) mod multi;
 pub(crate) mod optimise;
+pub(crate) mod params;
 pub(crate) mod size;
 mod stage_io;
 pub(crate) mod surface;

@@ -14,6 +14,7 @@ use crate::remesh::initial::initial_mesh;
 use crate::remesh::kernel::edit_mesh::EditMesh;
 use crate::remesh::kernel::project::SurfaceProjector;
 use crate::remesh::optimise::{Optimiser, REPAIR_BELOW};
+use crate::remesh::params::{SNAP_INPUT_BEYOND, UNTANGLE_ROUNDS};
 use crate::remesh::size::SizeField;
 pub use crate::remesh::stage_io::{RemeshOptions, RemeshReport};
 
@@ -29,13 +30,6 @@ pub struct Remeshed {
     pub locked: Vec<bool>,
     pub fixed_edges: Vec<[u32; 2]>,
 }
-
-/// Input nodes farther than this × δ from the optimised mesh are snapped to.
-const SNAP_FRACTION: f64 = 0.3;
-
-/// Rounds of `Optimiser::untangle` (each relaxes the crossing faces' nodes,
-/// removes pocket tips and collapses their short edges).
-const UNTANGLE_ROUNDS: usize = 4;
 
 /// Remesh a surface at the size `size`. `progress` is told the name of each
 /// stage as it starts (for a progress display).
@@ -103,7 +97,7 @@ pub fn remesh_surface(
     if opts.optimise {
         opt.run(opts.rounds);
         for _ in 0..3 {
-            let snapped = opt.snap_to_far_input(nodes, SNAP_FRACTION);
+            let snapped = opt.snap_to_far_input(nodes, SNAP_INPUT_BEYOND);
             let split = opt.split_deviating_faces();
             if snapped + split == 0 {
                 break;

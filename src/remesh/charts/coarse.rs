@@ -21,26 +21,9 @@
 use crate::mesh::decimate::{decimate, DecimateParams, Decimated};
 use crate::mesh::topology::EdgeTopology;
 use crate::mesh::vec3::{cross, dot, norm, sub, Point};
+use crate::remesh::params::{COARSE_EDGE, COARSE_ERROR, COARSE_MAX_KEPT, COARSE_MIN_TRIANGLES};
 use crate::remesh::size::fidelity::{fidelity_size, hausdorff_target};
 use crate::remesh::size::SizeField;
-
-/// Inputs of fewer triangles are charted as they are (their atlas costs
-/// less than a copy would).
-const MIN_TRIANGLES: usize = 20_000;
-
-/// The copy's edges are at most this × δ: its faces then bend away from the
-/// surface by a quarter of what the output's own faces do.
-const COARSE_EDGE: f64 = 1.0;
-
-/// The copy stands within this × the Hausdorff target of the input's
-/// planes: a segmentation's staircase (a voxel high) may become its mean
-/// surface, a thin wall's two sides stay apart.
-const COARSE_ERROR: f64 = 0.25;
-
-/// A copy keeping more than this fraction of the triangles is not used:
-/// it saves little of the atlas's time, and a first mesh seeded on a copy
-/// needs more of the optimiser than one seeded on the input.
-const WORTH: f64 = 0.5;
 
 /// The coarse copy of `nodes`/`tris` to build the atlas on (module doc).
 pub(crate) fn for_atlas(
@@ -50,7 +33,7 @@ pub(crate) fn for_atlas(
     requested: &dyn SizeField,
     feature_angle: Option<f64>,
 ) -> Option<Decimated> {
-    if tris.len() < MIN_TRIANGLES {
+    if tris.len() < COARSE_MIN_TRIANGLES {
         return None;
     }
     let locked = locked_points(nodes, tris, feature_angle);
@@ -63,7 +46,7 @@ pub(crate) fn for_atlas(
         &|p| COARSE_ERROR * hausdorff_target(requested.size(p), fidelity),
         &DecimateParams::default(),
     );
-    (copy.tris.len() as f64 <= WORTH * tris.len() as f64).then_some(copy)
+    (copy.tris.len() as f64 <= COARSE_MAX_KEPT * tris.len() as f64).then_some(copy)
 }
 
 /// The points a copy must keep where they are: those of boundary edges,
@@ -133,7 +116,7 @@ mod tests {
         };
         let s = crate::mesh::shapes::implicit(slab, [-1.1; 3], [1.1, 1.1, 0.6], [88, 88, 34]);
         let s = crate::mesh::shapes::as_merged(&s);
-        assert!(s.triangles.len() > MIN_TRIANGLES);
+        assert!(s.triangles.len() > COARSE_MIN_TRIANGLES);
         let copy = for_atlas(&s.nodes, &s.triangles, &Uniform(2.0), &Uniform(2.0), None).unwrap();
         assert!(
             copy.tris.len() * 3 < s.triangles.len(),

@@ -15,11 +15,7 @@ use crate::mesh::quality::triangle_area;
 use crate::mesh::topology::{find_root, EdgeTopology};
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, dot, norm, sub};
-
-/// Sharp edges whose length × δ covers more than this share of the area are
-/// not creases but noise at a finer scale than δ (the staircase of marching
-/// cubes has a 90° edge on every voxel step).
-pub const MAX_FEATURE_COVER: f64 = 0.2;
+use crate::remesh::params::{CREASE_MAX_GAP, MIN_CREASE};
 
 /// Patch label of every triangle (0..n, in order of first triangle), or None
 /// when the sharp edges are so many that they are noise (see
@@ -147,20 +143,11 @@ pub fn feature_patches(
     Some(out)
 }
 
-/// A crease shorter than this × δ is left open: the rim of a thin plate
-/// hovering about the feature angle breaks into fragments of a few δ (the
-/// tooth: 30 of them, ≤ 7 δ), and joining those makes a net of lines whose
-/// corners cost κ; a rounded crease of a few δ costs less.
-const MIN_CREASE: f64 = 20.0;
-
-/// A crease's gap is closed only along a path at most this × its length.
-const MAX_GAP: f64 = 0.5;
-
 /// Creases that fade out: a sharp chain whose two sides are one patch (a
 /// groove cut into a sphere, sharp along its rims but not at its tips)
 /// bounds nothing, so the remesh would cut across it, miss the input there,
 /// and the remesh loop would refine every edge near it. Each end of such a chain (at least `MIN_CREASE` δ long) is
-/// joined, by the shortest path along input edges (at most `MAX_GAP` × the
+/// joined, by the shortest path along input edges (at most `CREASE_MAX_GAP` × the
 /// chain's length; flat edges count double, so the path follows what is
 /// left of the crease; its first step not back along the chain), to the
 /// nearest end of such a chain (its own other end included); the path's
@@ -234,7 +221,7 @@ fn close_crease_gaps(
     let mut touched: Vec<u32> = Vec::new();
     for &end in &ends {
         let own = find_root(&mut chain, end);
-        let reach = MAX_GAP * chain_length[own as usize];
+        let reach = CREASE_MAX_GAP * chain_length[own as usize];
         if degree[end as usize] != 1 || chain_length[own as usize] < MIN_CREASE * delta {
             continue; // closed from its other side already, or noise
         }
@@ -323,6 +310,7 @@ impl Ord for OrdF64 {
 mod tests {
     use super::*;
     use crate::mesh::shapes;
+    use crate::remesh::params::MAX_FEATURE_COVER;
 
     #[test]
     fn a_box_has_six_patches_and_a_sphere_one() {

@@ -35,14 +35,11 @@ pub(crate) mod verdict;
 
 use crate::diag::Result;
 use crate::mesh::vec3::Point;
+use crate::remesh::params::WALL_REACH;
 use crate::remesh::size::adapted::AdaptedSize;
 use crate::remesh::size::SizeField;
 use crate::remesh::surface::Remeshed;
 use verdict::{Input, Verdict};
-
-/// The walls bounded after a failure are those that come within this × δ
-/// of where the mesh failed.
-const WALL_REACH: f64 = 1.0;
 
 /// Where the size is bounded by the wall thickness, for the report.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -91,7 +88,7 @@ pub struct Attempt {
     /// The input's largest distance over the Hausdorff target (> 1:
     /// missed); None where it was not measured.
     pub worst_miss: Option<f64>,
-    /// Edges folded sharper than `verdict::WEDGE_FLOOR_DEG`.
+    /// Edges folded sharper than `params::WEDGE_FLOOR_DEG`.
     pub sharp_wedges: usize,
     pub kappa_min: f64,
     pub bound: ThicknessBound,

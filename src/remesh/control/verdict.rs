@@ -10,7 +10,7 @@
 //!
 //! Meshes are ranked (`Verdict::rank`) so that the loop keeps the best it
 //! made: first the topology, then the faces that cross, then a knife edge,
-//! then κ below `KAPPA_FLOOR`, then how far the input is missed.
+//! then κ below `RANK_KAPPA_FLOOR`, then how far the input is missed.
 //!
 //! Input: the input triangulation (its signature taken once), the size
 //! field the mesh was made with, the mesh. Output: a `Verdict`.
@@ -18,15 +18,10 @@
 use crate::mesh::topology::{component_topology, EdgeTopology};
 use crate::mesh::vec3::{cross, sub, Point};
 use crate::remesh::kernel::edit_mesh::normal_cos;
+use crate::remesh::params::{RANK_KAPPA_FLOOR, WEDGE_FLOOR_DEG};
 use crate::remesh::size::fidelity::{far_input, FarInput};
 use crate::remesh::size::SizeField;
 use crate::remesh::surface::Remeshed;
-
-/// Wedges between two faces sharper than this (degrees) fail a mesh.
-pub(crate) const WEDGE_FLOOR_DEG: f64 = 10.0;
-
-/// A mesh whose worst triangle is under this κ ranks below one that is not.
-const KAPPA_FLOOR: f64 = 0.65;
 
 /// (components, genus, boundary loops) of a triangulation: two meshes of
 /// the same surface have the same.
@@ -130,14 +125,14 @@ impl Verdict {
     }
 
     /// A key that orders meshes best first: topology, crossings, a knife
-    /// edge, κ under `KAPPA_FLOOR`, then the miss (within the target all
+    /// edge, κ under `RANK_KAPPA_FLOOR`, then the miss (within the target all
     /// tie).
     pub(crate) fn rank(&self) -> (bool, usize, bool, bool, f64) {
         (
             !self.topology_kept,
             self.crossing_at.len(),
             !self.sharp_wedges.is_empty(),
-            self.kappa_min < KAPPA_FLOOR,
+            self.kappa_min < RANK_KAPPA_FLOOR,
             self.worst_miss.unwrap_or(0.0).max(1.0),
         )
     }

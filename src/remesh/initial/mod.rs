@@ -25,7 +25,7 @@ use crate::mesh::planar::{has_topology, triangulate, ChartPoints, PlanarError};
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, dot, sub};
 use crate::remesh::charts::atlas::{build_atlas_in_patches, Atlas, AtlasOptions};
-use crate::remesh::charts::features::{feature_patches, MAX_FEATURE_COVER};
+use crate::remesh::charts::features::feature_patches;
 use crate::remesh::charts::harmonic::uv_area;
 use crate::remesh::initial::lines::{
     discretise_at_least, discretise_exact, model_edges_ending_at, Discretisation, ModelEdge,
@@ -33,6 +33,7 @@ use crate::remesh::initial::lines::{
 use crate::remesh::initial::sampling::{poisson_disk, Sample};
 use crate::remesh::kernel::project::SurfaceProjector;
 use crate::remesh::multi::shared_lines::BoundaryPoints;
+use crate::remesh::params::{MAX_FEATURE_COVER, MAX_UNFOLD_ROUNDS};
 use crate::remesh::size::SizeField;
 use crate::remesh::stage_io::{RemeshOptions, RemeshReport};
 
@@ -651,9 +652,6 @@ impl SizeField for Scaled<'_> {
         self.0.size(p) * self.1
     }
 }
-
-/// Rounds of [`unfold_samples`] before the mesh is taken as it is.
-const MAX_UNFOLD_ROUNDS: usize = 4;
 
 /// For every output triangle whose 3-D normal opposes the input normals at
 /// its corners, a sample at its (u,v) centroid lifted onto the input.

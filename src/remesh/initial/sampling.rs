@@ -16,6 +16,7 @@ use crate::mesh::quality::triangle_area;
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{dist, dot};
 use crate::remesh::kernel::project::SurfaceProjector;
+use crate::remesh::params::SAMPLE_CANDIDATE_DENSITY;
 use crate::remesh::size::SizeField;
 
 /// An accepted interior point: its position, the input triangle it lies in and
@@ -26,9 +27,6 @@ pub struct Sample {
     pub triangle: u32,
     pub bary: [f64; 3],
 }
-
-/// Candidates per δ² of area: enough for a nearly maximal sampling.
-const CANDIDATE_DENSITY: f64 = 12.0;
 
 /// Sample the surface. `fixed` points (the discretised lines) block
 /// candidates whatever their side.
@@ -58,7 +56,8 @@ pub fn poisson_disk(
         let [a, b, c] = tri.map(|i| nodes[i as usize]);
         let centroid = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
         let delta = size.size(centroid);
-        let n_cand = (triangle_area(a, b, c) * CANDIDATE_DENSITY / (delta * delta)).ceil() as usize;
+        let n_cand =
+            (triangle_area(a, b, c) * SAMPLE_CANDIDATE_DENSITY / (delta * delta)).ceil() as usize;
         let normal = projector.normal(t as u32);
         // a per-triangle phase so neighbouring triangles do not repeat a pattern
         let phase = (t as f64 * 0.618_033_988_749_895) % 1.0;

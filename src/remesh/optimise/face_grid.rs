@@ -15,10 +15,7 @@
 use rustc_hash::FxHashMap;
 
 use crate::mesh::vec3::Point;
-
-/// A face whose box covers more cells than this goes to a list every
-/// query returns, rather than into every cell.
-const MAX_CELLS_PER_FACE: i64 = 64;
+use crate::remesh::params::FACE_GRID_MAX_CELLS;
 
 pub(crate) struct FaceGrid {
     cell: f64,
@@ -53,7 +50,7 @@ impl FaceGrid {
     pub(crate) fn insert(&mut self, f: u32, lo: Point, hi: Point) {
         let (a, b) = (self.key(lo), self.key(hi));
         let count = (0..3).try_fold(1i64, |n, k| n.checked_mul(b[k] - a[k] + 1));
-        if count.is_none_or(|n| n > MAX_CELLS_PER_FACE) {
+        if count.is_none_or(|n| n > FACE_GRID_MAX_CELLS) {
             if !self.large.contains(&f) {
                 self.large.push(f);
             }

@@ -42,8 +42,8 @@
 
 use rayon::prelude::*;
 
-use super::params::*;
 use super::Optimiser;
+use crate::remesh::params::*;
 use rustc_hash::FxHashMap;
 
 use crate::mesh::grid::{cell_key, cell_size};
@@ -52,11 +52,7 @@ use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dist, sub};
 use crate::remesh::kernel::edit_mesh::min_kappa;
 use crate::remesh::kernel::project::SurfaceProjector;
-use crate::remesh::size::fidelity::{lattice, surely_close, TOLERANCE};
-
-/// A far point is taken to lie on the input triangle found for it when it is
-/// within this fraction of the target of it.
-const ON_INPUT: f64 = 1e-6;
+use crate::remesh::size::fidelity::{lattice, surely_close};
 
 /// Where a new node goes in: a face split in three, or an edge in two.
 #[derive(Clone, Copy)]
@@ -116,7 +112,7 @@ struct Miss {
 
 impl Optimiser<'_> {
     /// Insert the input points (nodes of `input`, and a lattice over
-    /// `input_tris`) that stand off the mesh by more than `TOLERANCE` ×
+    /// `input_tris`) that stand off the mesh by more than `FIDELITY_TOLERANCE` ×
     /// `target(p)` as nodes, round after round until none is left or none
     /// can be inserted. Returns the nodes added.
     pub fn insert_far_input(
@@ -214,7 +210,7 @@ impl Optimiser<'_> {
         grid
     }
 
-    /// The input points farther than `TOLERANCE` × the target from the
+    /// The input points farther than `FIDELITY_TOLERANCE` × the target from the
     /// mesh, farthest first (on each input triangle only its farthest).
     fn misses(
         &self,
@@ -233,17 +229,17 @@ impl Optimiser<'_> {
         let proj = SurfaceProjector::new(points, &tris, cell_size(points, &tris, 0.0));
         let miss = |p: Point| {
             let t = target(p);
-            if proj.within(p, TOLERANCE * t) {
+            if proj.within(p, FIDELITY_TOLERANCE * t) {
                 return None;
             }
             let foot = proj.project(p, None);
-            (foot.distance > TOLERANCE * t).then(|| Miss {
+            (foot.distance > FIDELITY_TOLERANCE * t).then(|| Miss {
                 ratio: foot.distance / t,
                 point: p,
                 face: faces[foot.triangle as usize],
             })
         };
-        let tolerance = |p: Point| TOLERANCE * target(p);
+        let tolerance = |p: Point| FIDELITY_TOLERANCE * target(p);
         let close = surely_close(input, input_tris, &proj, &tolerance);
         let at_nodes =
             input
@@ -284,11 +280,11 @@ impl Optimiser<'_> {
         // the point must lie on input that faces the way the mesh face does
         // (not on the far face of a wall thinner than the miss)
         let foot = self.projector.project(p, Some(self.mesh.face_normal(f)));
-        if foot.distance > ON_INPUT * target(p) {
+        if foot.distance > FAR_ON_INPUT * target(p) {
             return None;
         }
         let n_in = self.projector.normal(foot.triangle);
-        let reach = TOLERANCE * target(p);
+        let reach = FIDELITY_TOLERANCE * target(p);
         let m = self.mesh.points.len() as u32;
         let mut best: Option<(f64, Split)> = None;
         let mut consider = |q: Option<f64>, how: Split| {
@@ -625,7 +621,10 @@ mod tests {
                 .any(|p| dist(*p, [2.75, 2.25, 0.6]) < 1e-12),
             "no node on the tip"
         );
-        assert!(worst <= TOLERANCE * 0.5, "the input stands {worst} off");
+        assert!(
+            worst <= FIDELITY_TOLERANCE * 0.5,
+            "the input stands {worst} off"
+        );
         let kappa = kappa_min(&mesh);
         assert!(kappa >= INSERT_MIN_KAPPA, "kappa min {kappa}");
     }
@@ -643,7 +642,10 @@ mod tests {
                 .any(|p| dist(*p, [at[0], at[1], 0.45]) < 1e-12),
             "no node on the tip"
         );
-        assert!(worst <= TOLERANCE * 0.5, "the input stands {worst} off");
+        assert!(
+            worst <= FIDELITY_TOLERANCE * 0.5,
+            "the input stands {worst} off"
+        );
         let kappa = kappa_min(&mesh);
         assert!(kappa >= INSERT_MIN_KAPPA, "kappa min {kappa}");
     }
@@ -652,7 +654,10 @@ mod tests {
     fn a_pit_narrower_than_delta_becomes_a_node() {
         let (_, added, worst) = insert_under_spike(-0.6);
         assert!(added >= 1, "nothing inserted");
-        assert!(worst <= TOLERANCE * 0.5, "the input stands {worst} off");
+        assert!(
+            worst <= FIDELITY_TOLERANCE * 0.5,
+            "the input stands {worst} off"
+        );
     }
 
     #[test]

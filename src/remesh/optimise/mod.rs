@@ -21,13 +21,12 @@ use rayon::prelude::*;
 mod face_grid;
 mod far_insert;
 mod flips;
-mod params;
 mod snap;
 mod untangle;
 mod worst_repair;
 
-pub(crate) use params::REPAIR_BELOW;
-use params::*;
+pub(crate) use crate::remesh::params::REPAIR_BELOW;
+use crate::remesh::params::*;
 
 /// What the optimiser did, for the report.
 #[derive(Debug, Clone, Default)]

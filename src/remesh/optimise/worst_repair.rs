@@ -42,8 +42,8 @@
 //! after each edit, so a repair costs what its neighbourhood holds.
 
 use super::face_grid::FaceGrid;
-use super::params::*;
 use super::Optimiser;
+use crate::remesh::params::*;
 
 use crate::mesh::intersect::faces_cross;
 use crate::mesh::nearest::closest_on_triangle;

@@ -22,6 +22,7 @@ use crate::mesh::grid::{cell_key, PointBins};
 use crate::mesh::topology::EdgeTopology;
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{area_weighted_normals, dist, norm, sub};
+use crate::remesh::params::{SHRINK_AT_LEAST, SIZE_GRADATION};
 use crate::remesh::size::thickness::local_thickness;
 use crate::remesh::size::SizeField;
 
@@ -49,13 +50,6 @@ pub struct AdaptedSize<'a> {
     /// 0.3 × its diagonal, and the minimum keeps the chordal bound.
     grid: FxHashMap<[i32; 3], f64>,
 }
-
-/// Largest growth of the size per unit distance.
-const GRADATION: f64 = 0.3;
-
-/// `shrink_at` changes a node only when the size drops below this × the
-/// current one (a smaller step would remesh for nothing).
-const SHRINK_AT_LEAST: f64 = 0.95;
 
 impl<'a> AdaptedSize<'a> {
     /// `chordal`: the allowed deviation as a fraction of δ (0: no curvature
@@ -134,7 +128,7 @@ impl<'a> AdaptedSize<'a> {
             let mut changed = false;
             for v in 0..nodes.len() {
                 for &w in &self.nbrs[v] {
-                    let bound = h[w as usize] + GRADATION * dist(nodes[v], nodes[w as usize]);
+                    let bound = h[w as usize] + SIZE_GRADATION * dist(nodes[v], nodes[w as usize]);
                     if bound < h[v] {
                         h[v] = bound;
                         changed = true;

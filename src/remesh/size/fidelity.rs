@@ -5,7 +5,7 @@
 //!
 //! Where δ is at most 1 % of the diagonal the target is δ/2; where δ is
 //! larger, the mesh keeps to the input as it would at 1 % (half of it), but
-//! never aims closer than δ/5 (`CLOSEST_TARGET`).
+//! never aims closer than δ/5 (`FIDELITY_CLOSEST`).
 //!
 //! Why measure the finished mesh: the size field is set before meshing,
 //! from curvature and wall thickness measured at the scale of δ. A crevice
@@ -13,7 +13,7 @@
 //! mesh nodes, or the corner of a voxel staircase is invisible at that
 //! scale: the mesh bridges it, and the input stands off the mesh by most of
 //! δ. Only the finished mesh shows where that happens. A point at distance
-//! d > t = `TOLERANCE` × the target asks for the size h·t/d at the nodes of
+//! d > t = `FIDELITY_TOLERANCE` × the target asks for the size h·t/d at the nodes of
 //! its input element (linear, not the chordal √: a crevice closes only once
 //! the triangles are about as small as its width).
 //!
@@ -27,11 +27,11 @@ use rayon::prelude::*;
 use crate::mesh::grid::cell_size;
 use crate::mesh::vec3::{dist, Point};
 use crate::remesh::kernel::project::SurfaceProjector;
+use crate::remesh::params::{
+    FIDELITY_CLOSEST, FIDELITY_DIAGONAL_FRACTION, FIDELITY_MAX_LATTICE, FIDELITY_TOLERANCE,
+    SURELY_CLOSE_MARGIN,
+};
 use crate::remesh::size::SizeField;
-
-/// The mesh keeps to the input as it would at δ = this × the input's
-/// bounding-box diagonal where δ is larger (`optimise::Optimiser::fidelity_size`).
-const FIDELITY_DIAGONAL_FRACTION: f64 = 0.01;
 
 /// The size whose fidelity the mesh keeps where δ is larger: 1 % of the
 /// input's bounding-box diagonal (the Hausdorff target is half of it).
@@ -39,31 +39,11 @@ pub(crate) fn fidelity_size(nodes: &[Point]) -> f64 {
     FIDELITY_DIAGONAL_FRACTION * crate::mesh::weld::bbox_diagonal(nodes.iter())
 }
 
-/// The passes never aim closer than this × δ: at a size far above 1 % of
-/// the diagonal (Gmsh's default, 10 %), half a percent of the diagonal
-/// would be δ/20, and every curve would be meshed at δ/4 (the seed
-/// script's sphere: 1,368 triangles instead of 240).
-const CLOSEST_TARGET: f64 = 0.2;
-
 /// The distance the input may stand off the mesh where δ is `delta`: the
-/// Hausdorff target min(δ/2, half the fidelity size), not below `CLOSEST_TARGET` δ.
+/// Hausdorff target min(δ/2, half the fidelity size), not below `FIDELITY_CLOSEST` δ.
 pub(crate) fn hausdorff_target(delta: f64, fidelity_size: f64) -> f64 {
-    (0.5 * delta.min(fidelity_size)).max(CLOSEST_TARGET * delta)
+    (0.5 * delta.min(fidelity_size)).max(FIDELITY_CLOSEST * delta)
 }
-
-/// Where the input stands off by more than this fraction of the Hausdorff
-/// target, the size is lowered to bring it there, so that the judge's
-/// samples between the measured points stay within the target.
-pub(crate) const TOLERANCE: f64 = 0.8;
-
-/// At most this many lattice steps along an input triangle's edge (a huge
-/// triangle on a flat face need not be sampled finely).
-const MAX_LATTICE: usize = 16;
-
-/// `surely_close` vouches for a triangle only within this fraction of the
-/// tolerance at its corner, so that a tolerance falling by up to a tenth
-/// across one input triangle (a graded size field) is still kept.
-const SURELY_CLOSE_MARGIN: f64 = 0.9;
 
 /// For each input node, whether every point of every input triangle around
 /// it lies within `tolerance` of the mesh `proj`, known from the node
@@ -131,7 +111,7 @@ pub fn far_input(
     // (d over the target, the size asked for) at p, or None when p is close
     let miss = |p: Point| {
         let target = hausdorff_target(requested.size(p), fidelity_size);
-        let t = TOLERANCE * target;
+        let t = FIDELITY_TOLERANCE * target;
         // most points are close: a cheap yes/no first
         if proj.within(p, t) {
             return None;
@@ -139,7 +119,8 @@ pub fn far_input(
         let d = proj.project(p, None).distance;
         (d > t).then(|| (d / target, used.size(p) * t / d))
     };
-    let tolerance = |p: Point| TOLERANCE * hausdorff_target(requested.size(p), fidelity_size);
+    let tolerance =
+        |p: Point| FIDELITY_TOLERANCE * hausdorff_target(requested.size(p), fidelity_size);
     let close = surely_close(input, input_tris, &proj, &tolerance);
     let at_nodes = input.par_iter().enumerate().filter_map(|(v, &p)| {
         if close[v] {
@@ -171,12 +152,12 @@ pub fn far_input(
 }
 
 /// Visit points of the input triangle (a, b, c) about `spacing` apart: its
-/// centroid and a lattice of k steps per edge (2 ≤ k ≤ `MAX_LATTICE`, so at
+/// centroid and a lattice of k steps per edge (2 ≤ k ≤ `FIDELITY_MAX_LATTICE`, so at
 /// least the edge midpoints), not its corners (those are the input's nodes,
 /// measured apart). A large input triangle has room for a crest.
 pub(crate) fn lattice(a: Point, b: Point, c: Point, spacing: f64, mut visit: impl FnMut(Point)) {
     let longest = dist(a, b).max(dist(b, c)).max(dist(c, a));
-    let k = ((longest / spacing).ceil() as usize).clamp(2, MAX_LATTICE);
+    let k = ((longest / spacing).ceil() as usize).clamp(2, FIDELITY_MAX_LATTICE);
     visit([0, 1, 2].map(|i| (a[i] + b[i] + c[i]) / 3.0));
     for i in 0..=k {
         for j in 0..=k - i {

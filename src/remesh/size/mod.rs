@@ -13,6 +13,7 @@ use crate::diag::{Error, Result};
 use crate::fields::Context;
 use crate::mesh::weld::bbox_diagonal;
 use crate::model::{Model, Point, Tag};
+use crate::remesh::params::BARE_FILE_TRIANGLES;
 
 pub trait SizeField: Sync {
     /// δ at a point of the surface (positive, finite).
@@ -117,9 +118,6 @@ pub fn for_context(model: &Model, context: &Context) -> Result<Box<dyn SizeField
 }
 
 pub use crate::log::short;
-
-/// Triangles a bare mesh file is remeshed to when no size is given.
-pub const BARE_FILE_TRIANGLES: f64 = 50_000.0;
 
 /// The default size of a bare mesh file: the size of about
 /// `BARE_FILE_TRIANGLES` equilateral triangles over the surfaces' area, but

@@ -25,10 +25,7 @@ use rustc_hash::FxHashMap;
 use crate::mesh::grid::{bin_triangles, cell_key};
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{area_weighted_normals, cross, dot, norm, sub};
-
-/// Hits on triangles whose normal makes cos > this with the node's normal
-/// are not the far face of a wall.
-const FACING_BACK_COS: f64 = -0.5;
+use crate::remesh::params::WALL_FACING_BACK_COS;
 
 /// Per node, the distance inward along its normal to the nearest sheet
 /// facing back at it, searched up to `range[v]`; `f64::INFINITY` if none.
@@ -63,7 +60,7 @@ pub fn local_thickness(nodes: &[Point], tris: &[[u32; 3]], range: &[f64]) -> Vec
             let p = nodes[v];
             let facing_back = |t: u32| {
                 !tris[t as usize].contains(&(v as u32))
-                    && dot(face_normal[t as usize], nv) < FACING_BACK_COS
+                    && dot(face_normal[t as usize], nv) < WALL_FACING_BACK_COS
             };
             grid.first_hit(p, nv.map(|x| -x), range[v].min(widest), &facing_back)
         })
