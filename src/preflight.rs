@@ -138,14 +138,7 @@ fn check_extent(model: &Model) -> Result<()> {
 /// Refuse points outside the range harmesh computes with (also on Merge,
 /// before any repair measures areas with them).
 pub fn check_coordinates<'a>(points: impl Iterator<Item = &'a Point>) -> Result<()> {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (lo, hi) = crate::mesh::vec3::bounds(points.copied());
     if lo[0] > hi[0] {
         return Ok(());
     }

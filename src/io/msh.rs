@@ -89,17 +89,12 @@ pub fn write_msh41(w: &mut dyn Write, mesh: &FeMesh) -> io::Result<()> {
         v
     };
     let bbox_of = |dim: u8, tag: Tag| {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for b in blocks.iter().filter(|b| b.dim == dim && b.tag == tag) {
-            for &n in &b.conn {
-                let p = mesh.nodes[n as usize];
-                for k in 0..3 {
-                    lo[k] = lo[k].min(p[k]);
-                    hi[k] = hi[k].max(p[k]);
-                }
-            }
-        }
+        let (lo, hi) = crate::mesh::vec3::bounds(
+            blocks
+                .iter()
+                .filter(|b| b.dim == dim && b.tag == tag)
+                .flat_map(|b| b.conn.iter().map(|&n| mesh.nodes[n as usize])),
+        );
         if lo[0] > hi[0] {
             ([0.0; 3], [0.0; 3])
         } else {

@@ -550,14 +550,7 @@ fn split_into_blocks(
         let [a, b, c] = tris[f as usize].map(|v| points[v as usize]);
         [0, 1, 2].map(|k| a[k] + b[k] + c[k])
     };
-    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    for &f in &faces {
-        let c = centroid(f);
-        for k in 0..3 {
-            lo[k] = lo[k].min(c[k]);
-            hi[k] = hi[k].max(c[k]);
-        }
-    }
+    let (lo, hi) = super::vec3::bounds(faces.iter().map(|&f| centroid(f)));
     let axis = (0..3)
         .max_by(|&i, &j| (hi[i] - lo[i]).total_cmp(&(hi[j] - lo[j])))
         .unwrap_or(0);

@@ -53,6 +53,20 @@ pub fn dist(a: Point, b: Point) -> f64 {
     norm(sub(a, b))
 }
 
+/// The corners (lowest, highest) of the axis-aligned box around some
+/// points; for none, a box whose low corner lies above its high one.
+pub fn bounds(points: impl IntoIterator<Item = Point>) -> (Point, Point) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
+}
+
 /// Per node, the sum of the (twice-area-scaled) normals of its triangles:
 /// the area-weighted vertex normal, not yet unit.
 pub fn area_weighted_normals(nodes: &[Point], tris: &[[u32; 3]]) -> Vec<Point> {

@@ -19,19 +19,11 @@ pub struct Welded {
 
 /// Bounding-box diagonal of a point set (0 for fewer than two distinct points).
 pub fn bbox_diagonal<'a>(points: impl Iterator<Item = &'a Point>) -> f64 {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    let mut any = false;
-    for p in points {
-        any = true;
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    if !any {
+    let mut points = points.peekable();
+    if points.peek().is_none() {
         return 0.0;
     }
+    let (lo, hi) = super::vec3::bounds(points.copied());
     ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2)).sqrt()
 }
 

@@ -18,6 +18,7 @@ use harmesh::mesh::intersect::crossing_pairs;
 use harmesh::mesh::quality::kappa;
 use harmesh::mesh::shapes::Shape;
 use harmesh::mesh::topology::{component_topology, inconsistent_edges, EdgeTopology};
+use harmesh::mesh::vec3::{dist, unit};
 use harmesh::model::Point;
 
 /// One kind of defect, at the triangle `at` (taken modulo the count).
@@ -157,15 +158,6 @@ pub fn inject(s: &Shape, defects: &[Defect]) -> Injected {
 /// The next f32 above `x` (its bits plus one, away from zero).
 fn next_f32(x: f32) -> f32 {
     f32::from_bits(x.to_bits() + 1)
-}
-
-fn dist(a: Point, b: Point) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-}
-
-fn unit(p: Point) -> Point {
-    let l = dist(p, [0.0; 3]).max(f64::MIN_POSITIVE);
-    p.map(|x| x / l)
 }
 
 /// Write `inj` as a binary STL.

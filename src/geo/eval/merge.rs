@@ -72,11 +72,7 @@ impl Evaluator {
             created.extend(self.add_merged_surface(path, tag, solid.name, tris));
         }
         if created.is_empty() {
-            return Err(Error::input(
-                path,
-                None,
-                "no triangle is left once degenerate ones (a repeated corner, zero area) are removed: nothing to mesh",
-            ));
+            return Err(nothing_left(path));
         }
         log::info(&format!(
             "Merged '{}': {} triangles, {} corners welded into {} nodes, surface(s) {}",
@@ -135,11 +131,7 @@ impl Evaluator {
             created.extend(self.add_merged_surface(path, tag, format!("entity {entity}"), tris));
         }
         if created.is_empty() {
-            return Err(Error::input(
-                path,
-                None,
-                "no triangle is left once degenerate ones (a repeated corner, zero area) are removed: nothing to mesh",
-            ));
+            return Err(nothing_left(path));
         }
         log::info(&format!(
             "Merged '{}': {} triangles on {} nodes, surface(s) {}",
@@ -388,4 +380,13 @@ impl Evaluator {
             log::info(&format!("Volume {t} bounded by Surface {t}"));
         }
     }
+}
+
+/// The error of a merged file whose every triangle is degenerate.
+fn nothing_left(path: &Path) -> Error {
+    Error::input(
+        path,
+        None,
+        "no triangle is left once degenerate ones (a repeated corner, zero area) are removed: nothing to mesh",
+    )
 }

@@ -48,7 +48,7 @@ use crate::remesh::params::*;
 use crate::mesh::intersect::faces_cross;
 use crate::mesh::nearest::closest_on_triangle;
 use crate::mesh::vec3::Point;
-use crate::mesh::vec3::{cross, dist, dot, sub};
+use crate::mesh::vec3::{bounds, cross, dist, dot, sub};
 use crate::remesh::kernel::edit_mesh::{min_kappa, normal_cos};
 use crate::remesh::kernel::project::SurfaceProjector;
 use crate::remesh::size::fidelity::lattice;
@@ -730,19 +730,6 @@ fn any_within(p: Point, tris: &[[Point; 3]], spheres: &[(Point, f64)], r: f64) -
 /// Whether two boxes overlap.
 fn boxes_meet((a, b): (Point, Point), (lo, hi): (Point, Point)) -> bool {
     (0..3).all(|k| a[k] <= hi[k] && b[k] >= lo[k])
-}
-
-/// The bounding box of some points.
-fn bounds(points: impl IntoIterator<Item = Point>) -> (Point, Point) {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    (lo, hi)
 }
 
 #[cfg(test)]
