@@ -7,6 +7,7 @@
 //! volumes that share a surface are conforming.
 
 pub(crate) mod flips;
+mod insert;
 pub(crate) mod optimize;
 pub(crate) mod split;
 mod tet;

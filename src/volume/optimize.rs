@@ -10,6 +10,7 @@ use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{cross, dot, norm, sub};
 
 use super::flips::{improve_topology_near, node_balls, quality};
+use super::insert::insert_at_slivers;
 use super::split::split_slivers;
 use super::tet::ideal_apex;
 
@@ -26,14 +27,16 @@ const SMOOTH_SWEEPS: usize = 1;
 /// most tetrahedra touch the fixed surface (the implant's mean γ sits at
 /// the 0.70 target without it).
 const LAST_FLIP_BELOW: f64 = 0.6;
-/// Tetrahedra still below this γ after the rounds get an edge split.
+/// Tetrahedra still below this γ after the rounds get an edge split, or
+/// where none helps, a new node.
 const SPLIT_BELOW: f64 = 0.3;
 
 /// The whole pass on positively oriented tetrahedra whose nodes `..first_free`
 /// are fixed (the surface): rounds of edge removals / 2-3 flips, smoothing and
-/// sliver repair by node moves, then edge splits for the slivers that lie on
-/// the surface, and a last round reaching further. Returns the new tetrahedra; `nodes` are
-/// moved in place, and the split nodes appended.
+/// sliver repair by node moves, then edge splits and node insertions for the
+/// slivers that lie on the surface, and a last round reaching further.
+/// Returns the new tetrahedra; `nodes` are moved in place, and the new
+/// nodes appended.
 pub fn optimise(nodes: &mut Vec<Point>, tets: Vec<[u32; 4]>, first_free: usize) -> Vec<[u32; 4]> {
     let mut tets = tets;
     let mut stats = Counts::default();
@@ -54,7 +57,8 @@ pub fn optimise(nodes: &mut Vec<Point>, tets: Vec<[u32; 4]>, first_free: usize) 
     }
     let clock = std::time::Instant::now();
     let (split, splits) = split_slivers(nodes, tets, SPLIT_BELOW);
-    tets = split;
+    let (grown, inserted) = insert_at_slivers(nodes, split, SPLIT_BELOW);
+    tets = grown;
     stats.t_split = clock.elapsed().as_secs_f64();
     // a last round over everything, with the flips reaching further up
     let mut active = vec![true; nodes.len()];
@@ -68,7 +72,7 @@ pub fn optimise(nodes: &mut Vec<Point>, tets: Vec<[u32; 4]>, first_free: usize) 
         &mut stats,
     );
     log::info(&format!(
-        "tet optimisation: {} edge removals and {} 2-3 flips ({:.2} s), {} smoothing moves ({:.2} s), {} sliver moves ({:.2} s), {splits} edge splits ({:.2} s)",
+        "tet optimisation: {} edge removals and {} 2-3 flips ({:.2} s), {} smoothing moves ({:.2} s), {} sliver moves ({:.2} s), {splits} edge splits and {inserted} node insertions ({:.2} s)",
         stats.removals, stats.flips, stats.t_flip, stats.smoothed, stats.t_smooth, stats.moved, stats.t_repair, stats.t_split
     ));
     tets
