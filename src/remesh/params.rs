@@ -15,6 +15,9 @@ pub(crate) const KAPPA_TEMPORARY: f64 = 0.3;
 
 // -- charts: features and the coarse copy (`charts/`) ---------------------
 
+/// The cell of the closest-point grid over the input, × δ: small enough
+/// that a query near a node looks at a few input triangles.
+pub(crate) const PROJECTOR_CELL: f64 = 0.125;
 /// Sharp edges whose length × δ covers more than this share of the area are
 /// not creases but noise at a finer scale than δ (the staircase of marching
 /// cubes has a 90° edge on every voxel step).
@@ -43,6 +46,10 @@ pub(crate) const COARSE_MAX_KEPT: f64 = 0.5;
 
 // -- the first mesh (`initial/`) ------------------------------------------
 
+/// Poisson-disk samples stand at least this × δ apart: a maximal sampling
+/// then has its neighbours about δ apart, the first mesh's edges near the
+/// target.
+pub(crate) const SAMPLE_SPACING: f64 = 0.8;
 /// Candidates per δ² of area: enough for a nearly maximal sampling.
 pub(crate) const SAMPLE_CANDIDATE_DENSITY: f64 = 12.0;
 /// Rounds of `initial::unfold_samples` before the mesh is taken as it is.
@@ -50,6 +57,17 @@ pub(crate) const MAX_UNFOLD_ROUNDS: usize = 4;
 
 // -- the size field (`size/`) ---------------------------------------------
 
+/// Gmsh's size where no option or field gives one: this × the diagonal
+/// of the model's bounding box.
+pub(crate) const GMSH_DEFAULT_SIZE: f64 = 0.1;
+/// Curvature and wall thickness never ask for less than this × δ before a
+/// corrective pass (a noisy input's curvature would otherwise refine
+/// without end).
+pub(crate) const CURVATURE_FLOOR: f64 = 0.25;
+/// A corrective pass (thin walls, missed input) may go down to this × δ:
+/// a pit of the input one voxel wide and most of δ deep is followed deep
+/// enough only by triangles smaller than δ/4.
+pub(crate) const REFINE_FLOOR: f64 = 0.125;
 /// Triangles a bare mesh file is remeshed to when no size is given.
 pub(crate) const BARE_FILE_TRIANGLES: f64 = 50_000.0;
 /// Largest growth of the size per unit distance.
@@ -216,3 +234,27 @@ pub(crate) const FAR_ON_INPUT: f64 = 1e-6;
 /// A face whose box covers more cells than this goes to a list every
 /// query returns, rather than into every cell.
 pub(crate) const FACE_GRID_MAX_CELLS: i64 = 64;
+
+// -- the optimiser's moves -------------------------------------------------
+
+/// Edges longer than this × δ are split, shorter than the next one
+/// collapsed: the pair keeps a split edge from being collapsed back
+/// (4/3 and 4/5, the usual isotropic-remeshing band).
+pub(crate) const SPLIT_LONGER_THAN: f64 = 4.0 / 3.0;
+/// See `SPLIT_LONGER_THAN`.
+pub(crate) const COLLAPSE_SHORTER_THAN: f64 = 0.8;
+/// A flip (or a collapse of a worst face) must raise the worst κ of the
+/// faces it touches by this: less is rounding, and two flips could undo
+/// each other for ever.
+pub(crate) const FLIP_GAIN: f64 = 1e-3;
+/// A flip keeps the angle between its two new faces' normals within that
+/// of the old pair, or within this cosine (about 25°) where the old pair
+/// was flatter.
+pub(crate) const FLIP_NORMAL_COS: f64 = 0.9;
+/// Quality smoothing leaves nodes whose star's worst κ is at least this.
+pub(crate) const SMOOTH_GOOD_ENOUGH: f64 = 0.9;
+/// A quality move must raise its star's worst κ by this.
+pub(crate) const SMOOTH_GAIN: f64 = 1e-4;
+/// A tethered node moves within this × its reach from its anchor: room for
+/// the projection onto the input that follows.
+pub(crate) const TETHER_ROOM: f64 = 0.9;

@@ -14,6 +14,7 @@ use crate::remesh::initial::initial_mesh;
 use crate::remesh::kernel::edit_mesh::EditMesh;
 use crate::remesh::kernel::project::SurfaceProjector;
 use crate::remesh::optimise::{Optimiser, REPAIR_BELOW};
+use crate::remesh::params::PROJECTOR_CELL;
 use crate::remesh::params::{SNAP_INPUT_BEYOND, UNTANGLE_ROUNDS};
 use crate::remesh::size::SizeField;
 pub use crate::remesh::stage_io::{RemeshOptions, RemeshReport};
@@ -43,7 +44,7 @@ pub fn remesh_surface(
     let mut report = RemeshReport::default();
     let delta0 = size.size(nodes.first().copied().unwrap_or([0.0; 3]));
     let projector = crate::timing::time("remesh: closest-point index", || {
-        SurfaceProjector::new(nodes, tris, cell_size(nodes, tris, delta0 / 8.0))
+        SurfaceProjector::new(nodes, tris, cell_size(nodes, tris, delta0 * PROJECTOR_CELL))
     });
     progress("atlas, lines, points, (u,v) triangulations");
     let coarse = crate::timing::time("remesh: coarse copy", || {
@@ -67,7 +68,7 @@ pub fn remesh_surface(
             let on_copy = SurfaceProjector::new(
                 &copy.points,
                 &copy.tris,
-                cell_size(&copy.points, &copy.tris, delta0 / 8.0),
+                cell_size(&copy.points, &copy.tris, delta0 * PROJECTOR_CELL),
             );
             initial_mesh(&copy.points, &copy.tris, size, opts, &on_copy, &mut report).or_else(
                 |e| {
@@ -189,7 +190,8 @@ pub fn repair_worst(
     }
     let clock = Instant::now();
     let delta0 = requested.size(nodes[0]);
-    let projector = SurfaceProjector::new(nodes, tris, cell_size(nodes, tris, delta0 / 8.0));
+    let projector =
+        SurfaceProjector::new(nodes, tris, cell_size(nodes, tris, delta0 * PROJECTOR_CELL));
     let mut locked = m.locked.clone();
     locked.resize(m.points.len(), false);
     let mut mesh = EditMesh::new(m.points.clone(), m.tris.clone(), locked);

@@ -33,6 +33,7 @@ use crate::remesh::initial::lines::{
 use crate::remesh::initial::sampling::{poisson_disk, Sample};
 use crate::remesh::kernel::project::SurfaceProjector;
 use crate::remesh::multi::shared_lines::BoundaryPoints;
+use crate::remesh::params::SAMPLE_SPACING;
 use crate::remesh::params::{MAX_FEATURE_COVER, MAX_UNFOLD_ROUNDS};
 use crate::remesh::size::SizeField;
 use crate::remesh::stage_io::{RemeshOptions, RemeshReport};
@@ -153,7 +154,7 @@ fn initial_mesh_with(
     report.seconds_lines = clock.elapsed().as_secs_f64();
 
     let clock = Instant::now();
-    let mut samples = poisson_disk(nodes, tris, projector, size, &first.points, 0.8);
+    let mut samples = poisson_disk(nodes, tris, projector, size, &first.points, SAMPLE_SPACING);
     report.samples = samples.len();
     report.seconds_sampling = clock.elapsed().as_secs_f64();
 

@@ -67,7 +67,8 @@ impl Optimiser<'_> {
         {
             return false;
         }
-        normal_cos(m1, m2) >= normal_cos(n1, n2).min(0.9) && self.flip_keeps_to_input(t1, t2)
+        normal_cos(m1, m2) >= normal_cos(n1, n2).min(FLIP_NORMAL_COS)
+            && self.flip_keeps_to_input(t1, t2)
     }
 
     /// The flip of `flip_result`'s pair (t1 = [a, d, c], t2 = [b, c, d])
@@ -117,6 +118,6 @@ impl Optimiser<'_> {
         }
         let q_old = self.mesh.face_kappa(f1).min(self.mesh.face_kappa(f2));
         let q_new = min_kappa(&[t1, t2], |v| self.mesh.pos(v));
-        q_new > q_old + 1e-3 && self.flip_is_geometric(t1, t2, f1, f2) && self.mesh.flip(a, b)
+        q_new > q_old + FLIP_GAIN && self.flip_is_geometric(t1, t2, f1, f2) && self.mesh.flip(a, b)
     }
 }

@@ -125,17 +125,17 @@ impl<'a> Optimiser<'a> {
         }
     }
 
-    /// `p`, or for a tethered node the point nearest to it within 0.9 × its
-    /// reach (room for the projection onto the input that follows).
+    /// `p`, or for a tethered node the point nearest to it within
+    /// `TETHER_ROOM` × its reach.
     fn within_tether(&self, v: u32, p: Point) -> Point {
         let Some((anchor, reach)) = self.anchors[v as usize] else {
             return p;
         };
         let d = dist(anchor, p);
-        if d <= 0.9 * reach {
+        if d <= TETHER_ROOM * reach {
             return p;
         }
-        let s = 0.9 * reach / d;
+        let s = TETHER_ROOM * reach / d;
         [0, 1, 2].map(|k| anchor[k] + s * (p[k] - anchor[k]))
     }
 
@@ -225,7 +225,7 @@ impl<'a> Optimiser<'a> {
         let mut n = 0;
         for [a, b] in self.mesh.edges() {
             let (pa, pb) = (self.mesh.pos(a), self.mesh.pos(b));
-            if dist(pa, pb) > 4.0 / 3.0 * self.delta(a, b) && self.try_split(a, b) {
+            if dist(pa, pb) > SPLIT_LONGER_THAN * self.delta(a, b) && self.try_split(a, b) {
                 n += 1;
             }
         }
@@ -366,7 +366,9 @@ impl<'a> Optimiser<'a> {
             }
             if check_length {
                 for &w in t {
-                    if w != b && dist(pos(w), p) > 4.0 / 3.0 * self.size.size(mid(pos(w), p)) {
+                    if w != b
+                        && dist(pos(w), p) > SPLIT_LONGER_THAN * self.size.size(mid(pos(w), p))
+                    {
                         return false;
                     }
                 }
@@ -425,7 +427,8 @@ impl<'a> Optimiser<'a> {
             if self.mesh.edge_faces(a, b).is_empty() {
                 continue; // gone already
             }
-            if dist(self.mesh.pos(a), self.mesh.pos(b)) >= 0.8 * self.delta(a, b) {
+            if dist(self.mesh.pos(a), self.mesh.pos(b)) >= COLLAPSE_SHORTER_THAN * self.delta(a, b)
+            {
                 continue;
             }
             if let Some((from, to, p)) = self.collapse_target(a, b) {
@@ -489,7 +492,7 @@ impl<'a> Optimiser<'a> {
         let q_old = self
             .star_quality(v, p, self.input_normals[v as usize])
             .unwrap_or(0.0);
-        if quality_only && q_old >= 0.9 {
+        if quality_only && q_old >= SMOOTH_GOOD_ENOUGH {
             return false;
         }
         let normal = self.mesh.vertex_normal(v);
@@ -536,7 +539,7 @@ impl<'a> Optimiser<'a> {
             }
         }
         if let Some((q, triangle, quality)) = best {
-            if !quality_only || quality > q_old + 1e-4 {
+            if !quality_only || quality > q_old + SMOOTH_GAIN {
                 self.place(v, q, triangle);
                 return true;
             }
@@ -678,7 +681,7 @@ impl<'a> Optimiser<'a> {
             let [a, b] = self.edges_by_length(self.mesh.tris[f as usize])[0];
             let q = self.mesh.face_kappa(f);
             if let Some((from, to, p)) = self.collapse_target(a, b) {
-                if self.try_collapse(from, to, p, q + 1e-3, false) {
+                if self.try_collapse(from, to, p, q + FLIP_GAIN, false) {
                     n += 1;
                 }
             }

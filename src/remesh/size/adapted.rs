@@ -22,6 +22,7 @@ use crate::mesh::grid::{cell_key, PointBins};
 use crate::mesh::topology::EdgeTopology;
 use crate::mesh::vec3::Point;
 use crate::mesh::vec3::{area_weighted_normals, dist, norm, sub};
+use crate::remesh::params::{CURVATURE_FLOOR, REFINE_FLOOR};
 use crate::remesh::params::{SHRINK_AT_LEAST, SIZE_GRADATION};
 use crate::remesh::size::thickness::local_thickness;
 use crate::remesh::size::SizeField;
@@ -32,11 +33,10 @@ pub struct AdaptedSize<'a> {
     nodes: &'a [Point],
     nbrs: Vec<Vec<u32>>,
     /// Per input node: the size (the curvature and thickness bounds stop
-    /// at δ/4, not below `Mesh.MeshSizeMin`).
+    /// at `CURVATURE_FLOOR` × δ, not below `Mesh.MeshSizeMin`).
     h: Vec<f64>,
-    /// The least `shrink_at` may make it (δ/8, not below
-    /// `Mesh.MeshSizeMin`): a pit of the input one voxel wide and most of δ
-    /// deep is followed deep enough only by triangles smaller than δ/4.
+    /// The least `shrink_at` may make it (`REFINE_FLOOR` × δ, not below
+    /// `Mesh.MeshSizeMin`).
     refine_floor: Vec<f64>,
     /// Nodes whose size the thickness bound lowered (below
     /// `SHRINK_AT_LEAST` × the size without it).
@@ -83,7 +83,7 @@ impl<'a> AdaptedSize<'a> {
                 .map(|&d| (d * part).max(min_size.min(d)))
                 .collect()
         };
-        let (floor, refine_floor) = (floor_at(0.25), floor_at(0.125));
+        let (floor, refine_floor) = (floor_at(CURVATURE_FLOOR), floor_at(REFINE_FLOOR));
         let mut h = if chordal > 0.0 {
             curvature_sizes(nodes, tris, &nbrs, &delta, &floor, mean_edge, chordal)
         } else {

@@ -14,6 +14,7 @@ use crate::fields::Context;
 use crate::mesh::weld::bbox_diagonal;
 use crate::model::{Model, Point, Tag};
 use crate::remesh::params::BARE_FILE_TRIANGLES;
+use crate::remesh::params::GMSH_DEFAULT_SIZE;
 
 pub trait SizeField: Sync {
     /// δ at a point of the surface (positive, finite).
@@ -100,7 +101,7 @@ pub fn for_surfaces(model: &Model, tags: &[Tag]) -> Result<Box<dyn SizeField>> {
 pub fn for_context(model: &Model, context: &Context) -> Result<Box<dyn SizeField>> {
     let limits = SizeLimits::from_model(model);
     let diag = bbox_diagonal(model.nodes.iter());
-    let raw = model.default_size.unwrap_or(0.1 * diag);
+    let raw = model.default_size.unwrap_or(GMSH_DEFAULT_SIZE * diag);
     let default = limits.apply(raw);
     if !(default.is_finite() && default > 0.0) {
         return Err(Error::other(format!(
