@@ -21,7 +21,8 @@
 //! (still positive, filling the same volume), with the new nodes appended
 //! to `nodes`.
 
-use super::flips::{node_balls, quality, volume};
+use super::flips::{quality, volume};
+use super::star::{place_new_node, worst_quality, StarMesh};
 use super::tet::ideal_apex;
 use crate::mesh::vec3::{cross, dot, sub, Point};
 
@@ -33,8 +34,6 @@ const MAX_CAVITY: usize = 64;
 /// fractions of the height of the regular tetrahedron on it: lower where
 /// the solid is thinner than that.
 const HEIGHTS: [f64; 5] = [1.0, 0.75, 0.5, 0.35, 0.25];
-/// Moves tried for the new node once the star is kept.
-const MOVES: usize = 20;
 
 /// The face of a tetrahedron opposite its vertex `i`.
 fn face_opposite(t: [u32; 4], i: usize) -> [u32; 3] {
@@ -166,54 +165,13 @@ fn star_at(
         if (before - after).abs() > 1e-9 * before.abs() {
             return None;
         }
-        let worst = new
-            .iter()
-            .map(|&x| quality(nodes, x))
-            .fold(f64::INFINITY, f64::min);
+        let worst = worst_quality(nodes, &new);
         return Some(Star {
             old: cavity,
             new,
             worst,
         });
     }
-}
-
-/// Move the last node of `nodes` towards the positions that make each of
-/// the `new` tetrahedra regular, while their worst γ rises. Returns it.
-fn polish(nodes: &mut [Point], new: &[[u32; 4]], mut worst: f64) -> f64 {
-    let m = (nodes.len() - 1) as u32;
-    let score = |nodes: &[Point]| {
-        new.iter()
-            .map(|&x| quality(nodes, x))
-            .fold(f64::INFINITY, f64::min)
-    };
-    for _ in 0..MOVES {
-        let targets: Vec<Point> = new
-            .iter()
-            .filter_map(|&x| ideal_apex(nodes, x, m))
-            .collect();
-        if targets.is_empty() {
-            break;
-        }
-        let k = targets.len() as f64;
-        let target = [0, 1, 2].map(|i| targets.iter().map(|t| t[i]).sum::<f64>() / k);
-        let old = nodes[m as usize];
-        let mut improved = false;
-        for step in [1.0, 0.5, 0.25] {
-            nodes[m as usize] = [0, 1, 2].map(|i| old[i] + step * (target[i] - old[i]));
-            let w = score(nodes);
-            if w > worst + 1e-9 {
-                worst = w;
-                improved = true;
-                break;
-            }
-            nodes[m as usize] = old;
-        }
-        if !improved {
-            break;
-        }
-    }
-    worst
 }
 
 /// Insert a node at every tetrahedron below `threshold` where that raises
@@ -224,22 +182,20 @@ pub(crate) fn insert_at_slivers(
     tets: Vec<[u32; 4]>,
     threshold: f64,
 ) -> (Vec<[u32; 4]>, usize) {
-    let mut tets = tets;
-    let mut alive = vec![true; tets.len()];
-    let mut ball = node_balls(&tets, nodes.len());
-    let mut bad: Vec<(f64, u32)> = (0..tets.len())
-        .map(|t| (quality(nodes, tets[t]), t as u32))
+    let mut mesh = StarMesh::new(tets, nodes.len());
+    let mut bad: Vec<(f64, u32)> = (0..mesh.tets.len())
+        .map(|t| (quality(nodes, mesh.tets[t]), t as u32))
         .filter(|&(q, _)| q < threshold)
         .collect();
     bad.sort_by(|x, y| x.0.total_cmp(&y.0));
     let mut inserted = 0;
     for (_, t) in bad {
-        if !alive[t as usize] {
+        if !mesh.alive[t as usize] {
             continue;
         }
-        let tet = tets[t as usize];
+        let tet = mesh.tets[t as usize];
         let mut candidates: Vec<Point> = Vec::new();
-        for i in (0..4).filter(|&i| neighbour(&tets, &ball, t, i).is_none()) {
+        for i in (0..4).filter(|&i| neighbour(&mesh.tets, &mesh.ball, t, i).is_none()) {
             let Some(apex) = ideal_apex(nodes, tet, tet[i]) else {
                 continue;
             };
@@ -253,13 +209,14 @@ pub(crate) fn insert_at_slivers(
         let mut best: Option<(Star, Point)> = None;
         for (p, delaunay) in candidates.into_iter().flat_map(|p| [(p, true), (p, false)]) {
             nodes.push(p);
-            if let Some(star) = star_at(nodes, &tets, &alive, &ball, t, p, delaunay) {
+            if let Some(star) = star_at(nodes, &mesh.tets, &mesh.alive, &mesh.ball, t, p, delaunay)
+            {
                 let worst_old = star
                     .old
                     .iter()
-                    .map(|&u| quality(nodes, tets[u as usize]))
+                    .map(|&u| quality(nodes, mesh.tets[u as usize]))
                     .fold(f64::INFINITY, f64::min);
-                let worst = polish(nodes, &star.new, star.worst);
+                let worst = place_new_node(nodes, &star.new, star.worst);
                 let at = nodes[nodes.len() - 1];
                 if worst > worst_old + MIN_GAIN && best.as_ref().is_none_or(|b| worst > b.0.worst) {
                     best = Some((Star { worst, ..star }, at));
@@ -270,31 +227,10 @@ pub(crate) fn insert_at_slivers(
         let Some((star, position)) = best else {
             continue;
         };
-        nodes.push(position);
-        ball.push(Vec::new());
-        for u in star.old {
-            alive[u as usize] = false;
-            for v in tets[u as usize] {
-                ball[v as usize].retain(|&x| x != u);
-            }
-        }
-        for x in star.new {
-            let id = tets.len() as u32;
-            tets.push(x);
-            alive.push(true);
-            for v in x {
-                ball[v as usize].push(id);
-            }
-        }
+        mesh.replace(nodes, position, star.old, star.new);
         inserted += 1;
     }
-    let tets = tets
-        .into_iter()
-        .zip(alive)
-        .filter(|(_, a)| *a)
-        .map(|(t, _)| t)
-        .collect();
-    (tets, inserted)
+    (mesh.into_tets(), inserted)
 }
 
 #[cfg(test)]

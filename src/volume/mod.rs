@@ -10,6 +10,7 @@ pub(crate) mod flips;
 mod insert;
 pub(crate) mod optimize;
 pub(crate) mod split;
+mod star;
 mod tet;
 pub(crate) mod tetgen;
 

@@ -11,13 +11,11 @@
 //! Input: nodes, positively oriented tetrahedra. Output: the new tetrahedra
 //! (still positive), with the new nodes appended to `nodes`.
 
-use super::flips::{edge_ring, node_balls, quality, TET_EDGES};
-use super::tet::ideal_apex;
+use super::flips::{edge_ring, quality, TET_EDGES};
+use super::star::{place_new_node, worst_quality, StarMesh};
 use crate::mesh::vec3::Point;
 
 const MIN_GAIN: f64 = 1e-6;
-/// Node moves tried for the new node.
-const MOVES: usize = 20;
 
 /// A candidate split: the worst γ it leaves, where the new node goes, the
 /// tetrahedra it replaces and those it makes.
@@ -35,40 +33,38 @@ pub fn split_slivers(
     tets: Vec<[u32; 4]>,
     threshold: f64,
 ) -> (Vec<[u32; 4]>, usize) {
-    let mut tets = tets;
-    let mut alive = vec![true; tets.len()];
-    let mut ball = node_balls(&tets, nodes.len());
-    let mut bad: Vec<(f64, u32)> = (0..tets.len())
-        .map(|t| (quality(nodes, tets[t]), t as u32))
+    let mut mesh = StarMesh::new(tets, nodes.len());
+    let mut bad: Vec<(f64, u32)> = (0..mesh.tets.len())
+        .map(|t| (quality(nodes, mesh.tets[t]), t as u32))
         .filter(|&(q, _)| q < threshold)
         .collect();
     bad.sort_by(|x, y| x.0.total_cmp(&y.0));
     let mut splits = 0;
     for (_, t) in bad {
-        if !alive[t as usize] {
+        if !mesh.alive[t as usize] {
             continue;
         }
-        let tet = tets[t as usize];
+        let tet = mesh.tets[t as usize];
         let mut best: Option<Split> = None;
         for (i, j) in TET_EDGES {
             let (a, b) = (tet[i], tet[j]);
-            let around: Vec<u32> = ball[a as usize]
+            let around: Vec<u32> = mesh.ball[a as usize]
                 .iter()
                 .copied()
-                .filter(|&u| tets[u as usize].contains(&b))
+                .filter(|&u| mesh.tets[u as usize].contains(&b))
                 .collect();
-            if edge_ring(nodes, &tets, a, b, &around).is_none() {
+            if edge_ring(nodes, &mesh.tets, a, b, &around).is_none() {
                 continue; // a boundary edge: the surface must not change
             }
             let worst_old = around
                 .iter()
-                .map(|&u| quality(nodes, tets[u as usize]))
+                .map(|&u| quality(nodes, mesh.tets[u as usize]))
                 .fold(f64::INFINITY, f64::min);
             let m = nodes.len() as u32;
             let new: Vec<[u32; 4]> = around
                 .iter()
                 .flat_map(|&u| {
-                    let old = tets[u as usize];
+                    let old = mesh.tets[u as usize];
                     [
                         old.map(|v| if v == b { m } else { v }),
                         old.map(|v| if v == a { m } else { v }),
@@ -77,41 +73,8 @@ pub fn split_slivers(
                 .collect();
             let (pa, pb) = (nodes[a as usize], nodes[b as usize]);
             nodes.push([0, 1, 2].map(|k| (pa[k] + pb[k]) / 2.0));
-            let worst = |nodes: &[Point]| {
-                new.iter()
-                    .map(|&x| quality(nodes, x))
-                    .fold(f64::INFINITY, f64::min)
-            };
-            let mut w = worst(nodes);
-            for _ in 0..MOVES {
-                let mut c = [0.0; 3];
-                let mut k = 0.0;
-                for &x in &new {
-                    if let Some(p) = ideal_apex(nodes, x, m) {
-                        c = [c[0] + p[0], c[1] + p[1], c[2] + p[2]];
-                        k += 1.0;
-                    }
-                }
-                if k == 0.0 {
-                    break;
-                }
-                let old = nodes[m as usize];
-                let target = c.map(|x| x / k);
-                let mut improved = false;
-                for step in [1.0, 0.5, 0.25] {
-                    nodes[m as usize] = [0, 1, 2].map(|i| old[i] + step * (target[i] - old[i]));
-                    let w_new = worst(nodes);
-                    if w_new > w + 1e-9 {
-                        w = w_new;
-                        improved = true;
-                        break;
-                    }
-                    nodes[m as usize] = old;
-                }
-                if !improved {
-                    break;
-                }
-            }
+            let at_midpoint = worst_quality(nodes, &new);
+            let w = place_new_node(nodes, &new, at_midpoint);
             let position = nodes.pop().expect("the new node was pushed");
             if w > worst_old + MIN_GAIN && best.as_ref().is_none_or(|b| w > b.worst) {
                 best = Some(Split {
@@ -128,31 +91,10 @@ pub fn split_slivers(
         else {
             continue;
         };
-        nodes.push(position);
-        ball.push(Vec::new());
-        for u in old {
-            alive[u as usize] = false;
-            for v in tets[u as usize] {
-                ball[v as usize].retain(|&x| x != u);
-            }
-        }
-        for x in new {
-            let id = tets.len() as u32;
-            tets.push(x);
-            alive.push(true);
-            for v in x {
-                ball[v as usize].push(id);
-            }
-        }
+        mesh.replace(nodes, position, old, new);
         splits += 1;
     }
-    let tets = tets
-        .into_iter()
-        .zip(alive)
-        .filter(|(_, a)| *a)
-        .map(|(t, _)| t)
-        .collect();
-    (tets, splits)
+    (mesh.into_tets(), splits)
 }
 
 #[cfg(test)]
