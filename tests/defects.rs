@@ -1,15 +1,18 @@
 //! Defects injected into clean generated surfaces (`common::defects`),
-//! alone and together, at random places and sizes: every output must be
-//! closed, manifold, outward, of the input's genus, with κ min ≥ 0.65, no
+//! alone and together, at random places and sizes, and inputs that are
+//! defects by their arrangement (touching components, a thin wall): every
+//! output must be closed, manifold, outward, of the input's genus, with κ min ≥ 0.65, no
 //! face crossing another and every node within the Hausdorff target of
 //! the clean surface. The quick property test draws kinds, places and
 //! sizes at random on a sphere; the sweep (`scripts/sweep-defects`,
-//! ignored here) runs every kind and pair on a sphere and a torus and
-//! prints a table.
+//! ignored here) runs every kind and pair on a sphere and a torus, and
+//! every arrangement at three sizes, and prints a table.
 
 mod common;
 
-use common::defects::{inject, judge, write_stl, Defect, Expected};
+use common::defects::{
+    inject, judge, thin_plate, touching_spheres, write_stl, Defect, Distance, Expected, KINDS,
+};
 use common::run_in;
 use harmesh::geo::EvalSettings;
 use harmesh::mesh::shapes::{self, Shape};
@@ -52,7 +55,7 @@ proptest! {
     /// Hausdorff target of its rim, `mesh::holes`), at three sizes.
     #[test]
     fn defects_alone_and_together_give_a_valid_surface(
-        kinds in prop::collection::vec(0usize..6, 1..=3),
+        kinds in prop::collection::vec(0usize..KINDS, 1..=3),
         at in 0usize..20480,
         size in 0usize..3,
     ) {
@@ -71,6 +74,42 @@ proptest! {
         };
         let misses = remesh_judged(&clean, &defects, delta, &want);
         prop_assert!(misses.is_empty(), "{defects:?} at δ {delta}: {misses:?}");
+    }
+}
+
+/// Inputs that are defects by their arrangement (name, the input with
+/// the distance to it, its closed components): two spheres touching at a
+/// point, two a gap of 0.04 apart (below every size tried), a plate 0.06
+/// thick.
+fn arrangements() -> Vec<(&'static str, (Shape, Distance), usize)> {
+    vec![
+        ("spheres touching", touching_spheres(0.0), 2),
+        ("spheres 0.04 apart", touching_spheres(0.04), 2),
+        ("plate 0.06 thick", thin_plate(0.03), 1),
+    ]
+}
+
+/// The diagonal of a shape's bounding box.
+fn diagonal_of(s: &Shape) -> f64 {
+    let (lo, hi) = harmesh::mesh::vec3::bounds(s.nodes.iter().copied());
+    harmesh::mesh::vec3::dist(lo, hi)
+}
+
+/// Two components touching or closer than the mesh size, and a wall
+/// thinner than it, at the smallest and largest size the sweep tries.
+#[test]
+fn touching_components_and_a_thin_wall_give_valid_surfaces() {
+    for (name, (shape, distance), components) in arrangements() {
+        for delta in [0.1, 0.2] {
+            let want = Expected {
+                components,
+                genus: 0.0,
+                target: target(delta, diagonal_of(&shape)),
+                distance: &distance,
+            };
+            let misses = remesh_judged(&shape, &[], delta, &want);
+            assert!(misses.is_empty(), "{name} at δ {delta}: {misses:?}");
+        }
     }
 }
 
@@ -102,6 +141,43 @@ fn the_judge_passes_the_clean_sphere_and_fails_the_defects_themselves() {
     );
 }
 
+/// The folded flap crosses its neighbours in the input itself, at every
+/// place the sweep puts it.
+#[test]
+fn a_folded_flap_crosses_the_input() {
+    let clean = shapes::icosphere(1.0, 5);
+    let want = Expected {
+        components: 1,
+        genus: 0.0,
+        target: 1.0,
+        distance: &sphere_distance,
+    };
+    for i in 0..6 {
+        let inj = inject(&clean, &[Defect::Fold(131 + 853 * i)]);
+        let (nodes, tris) = indexed(&inj.corners);
+        let misses = judge(&nodes, &tris, &want).join("; ");
+        assert!(misses.contains("crossing"), "{misses}");
+    }
+}
+
+/// Corners to an indexed mesh, equal coordinates made one node.
+fn indexed(corners: &[[Point; 3]]) -> (Vec<Point>, Vec<[u32; 3]>) {
+    let mut index = std::collections::HashMap::new();
+    let mut nodes = Vec::new();
+    let tris = corners
+        .iter()
+        .map(|t| {
+            t.map(|p| {
+                *index.entry(p.map(f64::to_bits)).or_insert_with(|| {
+                    nodes.push(p);
+                    (nodes.len() - 1) as u32
+                })
+            })
+        })
+        .collect();
+    (nodes, tris)
+}
+
 /// Every kind alone at 6 places and 3 sizes, on a sphere and a torus, and
 /// every pair on the sphere: a table of how many pass, with the first
 /// miss of each kind (`scripts/sweep-defects`).
@@ -127,7 +203,7 @@ fn sweep_every_kind_of_defect() {
     println!("|---|---|---|---|---|");
     let mut failed = 0;
     for (name, clean, genus, distance, diagonal) in cases {
-        for kind in 0..6 {
+        for kind in 0..KINDS {
             for delta in [0.1, 0.15, 0.2] {
                 let want = Expected {
                     components: 1,
@@ -156,7 +232,7 @@ fn sweep_every_kind_of_defect() {
             }
         }
     }
-    for (i, j) in (0..6).flat_map(|i| (i + 1..6).map(move |j| (i, j))) {
+    for (i, j) in (0..KINDS).flat_map(|i| (i + 1..KINDS).map(move |j| (i, j))) {
         let want = Expected {
             components: 1,
             genus: 0.0,
@@ -173,6 +249,23 @@ fn sweep_every_kind_of_defect() {
             usize::from(misses.is_empty()),
             misses.join("; ")
         );
+    }
+    for (name, (shape, distance), components) in arrangements() {
+        for delta in [0.1, 0.15, 0.2] {
+            let want = Expected {
+                components,
+                genus: 0.0,
+                target: target(delta, diagonal_of(&shape)),
+                distance: &distance,
+            };
+            let misses = remesh_judged(&shape, &[], delta, &want);
+            failed += usize::from(!misses.is_empty());
+            println!(
+                "| {name} | (the arrangement) | {delta} | {}/1 | {} |",
+                usize::from(misses.is_empty()),
+                misses.join("; ")
+            );
+        }
     }
     println!("\n{failed} case(s) missed a target");
     assert_eq!(failed, 0, "{failed} case(s) missed a target");

@@ -5,7 +5,11 @@
 //! Each defect is one a segmentation or CAD export makes: a fin (an edge
 //! of three triangles), repeated faces, a patch turned inside out, a
 //! missing triangle, a zero-area cap (a vertex on an edge), a crack (the
-//! two sides of a seam one f32 step apart). The judge checks what the issue asks of every output:
+//! two sides of a seam one f32 step apart), a flap folded over its
+//! neighbours and crossing them. Whole inputs that are defects by their
+//! arrangement (two components touching or a gap narrower than the mesh
+//! size apart, a wall thinner than it) are built by [`touching_spheres`]
+//! and [`thin_plate`]. The judge checks what the issue asks of every output:
 //! closed, manifold, oriented outward, the input's genus per component,
 //! κ min ≥ 0.65, no face crossing another, within the Hausdorff target of
 //! the clean surface.
@@ -16,10 +20,13 @@ use std::path::Path;
 
 use harmesh::mesh::intersect::crossing_pairs;
 use harmesh::mesh::quality::kappa;
-use harmesh::mesh::shapes::Shape;
+use harmesh::mesh::shapes::{self, Shape};
 use harmesh::mesh::topology::{component_topology, inconsistent_edges, EdgeTopology};
 use harmesh::mesh::vec3::{dist, unit};
 use harmesh::model::Point;
+
+/// How many kinds [`Defect::all`] gives.
+pub const KINDS: usize = 7;
 
 /// One kind of defect, at the triangle `at` (taken modulo the count).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,11 +45,15 @@ pub enum Defect {
     /// The triangles around one vertex written with that vertex one f32
     /// step away: a crack the weld tolerance does not close.
     Crack(usize),
+    /// A corner of a triangle moved to its mirror image across the
+    /// opposite edge: the triangles around it fold over their neighbours
+    /// and cross them (a folded, self-crossing flap).
+    Fold(usize),
 }
 
 impl Defect {
     /// Every kind, at `at`.
-    pub fn all(at: usize) -> [Defect; 6] {
+    pub fn all(at: usize) -> [Defect; KINDS] {
         [
             Defect::Fin(at),
             Defect::Repeated(at),
@@ -50,6 +61,7 @@ impl Defect {
             Defect::MissingTriangle(at),
             Defect::ZeroAreaCap(at),
             Defect::Crack(at),
+            Defect::Fold(at),
         ]
     }
 
@@ -62,6 +74,7 @@ impl Defect {
             Defect::MissingTriangle(_) => "missing triangle (small hole)",
             Defect::ZeroAreaCap(_) => "zero-area cap",
             Defect::Crack(_) => "crack (one f32 step)",
+            Defect::Fold(_) => "folded, self-crossing flap",
         }
     }
 }
@@ -125,6 +138,10 @@ pub fn inject(s: &Shape, defects: &[Defect]) -> Injected {
                 extra.push([m, b, c]);
                 extra.push([a, b, m]);
             }
+            Defect::Fold(at) => {
+                let [a, b, c] = tris[at % n].map(|v| v as usize);
+                nodes[c] = [0, 1, 2].map(|k| nodes[a][k] + nodes[b][k] - nodes[c][k]);
+            }
             Defect::Crack(at) => {
                 let v = s.triangles[at % n][0];
                 let p = nodes[v as usize].map(|x| next_f32(x as f32) as f64);
@@ -153,6 +170,42 @@ pub fn inject(s: &Shape, defects: &[Defect]) -> Injected {
         *c = c.map(|p| p.map(|x| x as f32 as f64));
     }
     Injected { corners }
+}
+
+/// The distance of a point to a surface.
+pub type Distance = Box<dyn Fn(Point) -> f64>;
+
+/// Two unit spheres on the x axis, `gap` apart (0: touching at the
+/// origin), as one input; and the distance of a point to the nearer.
+pub fn touching_spheres(gap: f64) -> (Shape, Distance) {
+    let c = 1.0 + 0.5 * gap;
+    let at = |x: f64| {
+        let mut s = shapes::icosphere(1.0, 4);
+        for p in &mut s.nodes {
+            p[0] += x;
+        }
+        s
+    };
+    let distance = move |p: Point| {
+        let d = |x: f64| (dist(p, [x, 0.0, 0.0]) - 1.0).abs();
+        d(c).min(d(-c))
+    };
+    (shapes::union(&at(c), &at(-c)), Box::new(distance))
+}
+
+/// A square plate 2 × 2 and `2 h` thick, each face split into 20 × 20
+/// squares (so its sides are slivers), and the exact distance of a point
+/// to it.
+pub fn thin_plate(h: f64) -> (Shape, Distance) {
+    let half = [1.0, 1.0, h];
+    let (s, _) = shapes::box_surface(half.map(|x| -x), half, 20);
+    let distance = move |p: Point| {
+        let q: Point = [0, 1, 2].map(|k| p[k].abs() - half[k]);
+        let outside = q.map(|x| x.max(0.0));
+        let inside = q[0].max(q[1]).max(q[2]).min(0.0);
+        (dist(outside, [0.0; 3]) + inside).abs()
+    };
+    (s, Box::new(distance))
 }
 
 /// The next f32 above `x` (its bits plus one, away from zero).
