@@ -113,6 +113,125 @@ fn touching_components_and_a_thin_wall_give_valid_surfaces() {
     }
 }
 
+/// Two boxes as one STL with the face between them given once, as a
+/// segmentation of two touching organs exports them: side by side (the
+/// wall a whole face) and a small box on a face of a large one (a valve on
+/// a wall). Each solid stays closed: the output is three sheets (the two
+/// outer ones and the wall) meeting node to node at the wall's rim, and
+/// the wall with either outer sheet is a closed surface; κ min ≥ 0.65, no
+/// face crossing another and every node within the Hausdorff target.
+#[test]
+fn two_solids_sharing_a_wall_stay_closed_and_meet_at_its_rim() {
+    let side_by_side = [
+        ([0.0; 3], [1.0; 3], 8),
+        ([1.0, 0.0, 0.0], [2.0, 1.0, 1.0], 8),
+    ];
+    let valve = [
+        ([0.0; 3], [1.0; 3], 8),
+        ([1.0, 0.25, 0.25], [1.5, 0.75, 0.75], 4),
+    ];
+    for boxes in [side_by_side, valve] {
+        let shape = boxes
+            .iter()
+            .map(|&(lo, hi, n)| shapes::box_surface(lo, hi, n).0)
+            .reduce(|a, b| shapes::union(&a, &b))
+            .expect("two boxes");
+        let distance = |p: Point| {
+            boxes
+                .iter()
+                .map(|&(lo, hi, _)| {
+                    let q: Point = [0, 1, 2]
+                        .map(|k| (p[k] - 0.5 * (lo[k] + hi[k])).abs() - 0.5 * (hi[k] - lo[k]));
+                    let outside = q.map(|x| x.max(0.0));
+                    (harmesh::mesh::vec3::norm(outside) + q[0].max(q[1]).max(q[2]).min(0.0)).abs()
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        for delta in [0.1, 0.2] {
+            let dir = tempfile::tempdir().unwrap();
+            write_stl(&dir.path().join("in.stl"), &inject(&shape, &[]));
+            let script = format!(
+                "Merge \"in.stl\"; Mesh.MeshSizeMax = {delta}; Compound Surface(100) = {{1}}; Mesh 2;"
+            );
+            let ev = run_in(dir.path(), &script, &EvalSettings::default()).expect("meshed");
+            let (_, fe) = ev.mesh.as_ref().expect("Mesh 2 made a mesh");
+            let tris: Vec<[u32; 3]> = fe.triangles().collect();
+            let misses = judge_walled(
+                &fe.nodes,
+                &tris,
+                target(delta, diagonal_of(&shape)),
+                &distance,
+            );
+            assert!(misses.is_empty(), "{boxes:?} at δ {delta}: {misses:?}");
+        }
+    }
+}
+
+/// What [`two_solids_sharing_a_wall_stay_closed_and_meet_at_its_rim`] asks
+/// of an output, the misses in words.
+fn judge_walled(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    target: f64,
+    distance: &dyn Fn(Point) -> f64,
+) -> Vec<String> {
+    use harmesh::mesh::topology::{inconsistent_edges, sheets, EdgeTopology};
+    let mut misses = Vec::new();
+    let topo = EdgeTopology::build(tris);
+    let (sheet, count) = sheets(tris.len(), &topo);
+    if count != 3 {
+        misses.push(format!("{count} sheets, not 3"));
+        return misses;
+    }
+    if (0..topo.edges.len()).any(|e| !(2..=3).contains(&topo.valence(e))) {
+        misses.push("an edge of one or of four or more triangles".into());
+    }
+    // the pairs of sheets that close: each edge of their triangles has two
+    let closed = |a: u32, b: u32| {
+        let pair: Vec<[u32; 3]> = tris
+            .iter()
+            .zip(&sheet)
+            .filter(|&(_, &s)| s == a || s == b)
+            .map(|(t, _)| *t)
+            .collect();
+        let t = EdgeTopology::build(&pair);
+        (0..t.edges.len()).all(|e| t.valence(e) == 2) && inconsistent_edges(&pair, &t) == 0
+    };
+    let pairs: Vec<(u32, u32)> = [(0, 1), (0, 2), (1, 2)]
+        .into_iter()
+        .filter(|&(a, b)| closed(a, b))
+        .collect();
+    if pairs.len() != 2 {
+        misses.push(format!(
+            "{} closed, oriented solids, not 2: {pairs:?}",
+            pairs.len()
+        ));
+    }
+    let kmin = tris
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| nodes[v as usize]);
+            harmesh::mesh::quality::kappa(a, b, c)
+        })
+        .fold(f64::INFINITY, f64::min);
+    if kmin < 0.65 {
+        misses.push(format!("κ min {kmin:.3}"));
+    }
+    let crossing = harmesh::mesh::intersect::crossing_pairs(nodes, tris, |_| false).len();
+    if crossing > 0 {
+        misses.push(format!("{crossing} crossing pair(s)"));
+    }
+    let far = tris
+        .iter()
+        .flatten()
+        .map(|&v| distance(nodes[v as usize]))
+        .fold(0.0, f64::max);
+    if far > target {
+        misses.push(format!("a node {far:.4} off the surface (target {target})"));
+    }
+    misses
+}
+
 /// The judge is not blind: the clean sphere passes, the same sphere with a
 /// missing triangle and a fin, left as they are, fails on the boundary, the
 /// fin and the node standing off.

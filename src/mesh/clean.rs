@@ -3,7 +3,8 @@
 //! away, never leaving a hole), inconsistent orientation (made consistent per
 //! component, outward for closed ones), non-manifold vertices (split), and
 //! non-manifold edges (reported; repaired only when asked: surfaces touching
-//! along them parted, other extra triangles dropped), small components.
+//! along them parted, the rims of walls that closed solids share kept,
+//! other extra triangles dropped), small components.
 //!
 //! Input: a node pool and the triangles of one surface (indices into the pool).
 //! Output: the cleaned triangles (new nodes appended to the pool for split
@@ -37,6 +38,9 @@ pub struct CleanReport {
     pub non_manifold_vertices_split: usize,
     /// Edges shared by more than two triangles that are left (midpoint of each).
     pub non_manifold_edges: Vec<Point>,
+    /// Rims where closed solids share a wall (`walls.rs`), kept as they are
+    /// (midpoint of each): the solids are remeshed in parts that meet there.
+    pub wall_rims: Vec<Point>,
     /// Non-manifold edges repaired (`Mesh.RepairNonManifold`).
     pub non_manifold_edges_repaired: usize,
     /// The midpoint of the first of them.
@@ -97,6 +101,15 @@ impl CleanReport {
                 "{} vertices of cracks zipped (boundary vertices closer than {} of the median edge; the first at ({:.6}, {:.6}, {:.6}))",
                 self.cracks_zipped,
                 super::zip::CRACK_WIDTH,
+                p[0],
+                p[1],
+                p[2]
+            ));
+        }
+        if let Some(p) = self.wall_rims.first() {
+            parts.push(format!(
+                "{} edges where solids share a wall kept (the first at ({:.6}, {:.6}, {:.6}))",
+                self.wall_rims.len(),
                 p[0],
                 p[1],
                 p[2]
@@ -325,7 +338,11 @@ fn remove_zero_area(nodes: &[Point], tris: &mut Vec<[u32; 3]>, report: &mut Clea
 /// Edges of three or more triangles: reported, and with
 /// `opts.repair_non_manifold` parted (two surfaces touching) or reduced to
 /// the two triangles that best continue the surface, the holes this leaves
-/// closed. `topo` is the topology of `tris`; returns whether `tris` changed.
+/// closed; the rims of walls that closed solids share (`walls.rs`) are
+/// kept. A repair can open or join the sheets at a rim, so the rims are
+/// found again on the repaired surface, and a rim that is no longer one is
+/// repaired in turn. `topo` is the topology of `tris`; returns whether
+/// `tris` changed.
 fn handle_non_manifold_edges(
     nodes: &mut Vec<Point>,
     tris: &mut Vec<[u32; 3]>,
@@ -333,24 +350,71 @@ fn handle_non_manifold_edges(
     opts: CleanOptions,
     report: &mut CleanReport,
 ) -> bool {
+    let midpoint = |nodes: &[Point], topo: &EdgeTopology, e: usize| -> Point {
+        let [a, b] = topo.edges[e].map(|i| nodes[i as usize]);
+        [0, 1, 2].map(|k| (a[k] + b[k]) / 2.0)
+    };
     let bad: Vec<usize> = topo.non_manifold_edges().collect();
-    report.non_manifold_edges = bad
-        .iter()
-        .map(|&e| {
-            let [a, b] = topo.edges[e].map(|i| nodes[i as usize]);
-            [0, 1, 2].map(|k| (a[k] + b[k]) / 2.0)
-        })
-        .collect();
+    report.non_manifold_edges = bad.iter().map(|&e| midpoint(nodes, topo, e)).collect();
     if bad.is_empty() || !opts.repair_non_manifold {
         return false;
     }
+    report.first_repaired_at = None;
+    let mut changed = false;
+    let mut rebuilt: Option<EdgeTopology> = None;
+    for round in 0..3 {
+        let topo = rebuilt.as_ref().unwrap_or(topo);
+        // the last round keeps no rim: what is left is repaired
+        let rims = if round < 2 {
+            walls::wall_rims(tris, topo)
+        } else {
+            vec![false; topo.edges.len()]
+        };
+        let bad: Vec<usize> = topo.non_manifold_edges().filter(|&e| !rims[e]).collect();
+        report.wall_rims = topo
+            .non_manifold_edges()
+            .filter(|&e| rims[e])
+            .map(|e| midpoint(nodes, topo, e))
+            .collect();
+        if bad.is_empty() {
+            break;
+        }
+        if report.first_repaired_at.is_none() {
+            report.first_repaired_at = Some(midpoint(nodes, topo, bad[0]));
+        }
+        report.non_manifold_edges_repaired += bad.len();
+        repair_edges(nodes, tris, topo, &bad, rims, report);
+        changed = true;
+        if report.wall_rims.is_empty() {
+            break;
+        }
+        rebuilt = Some(EdgeTopology::build(tris));
+    }
+    report.non_manifold_edges.clear();
+    changed
+}
+
+/// The repair of the non-manifold edges `bad` of `tris` (whose topology is
+/// `topo`): each is parted where two surfaces touch along it, or reduced to
+/// the two triangles that best continue the surface, and the holes the
+/// dropped triangles leave are closed. `keep` marks the edges left as they
+/// are (the rims of walls), which bound the fans and holes walked here as
+/// any non-manifold edge does.
+fn repair_edges(
+    nodes: &mut Vec<Point>,
+    tris: &mut Vec<[u32; 3]>,
+    topo: &EdgeTopology,
+    bad: &[usize],
+    keep: Vec<bool>,
+    report: &mut CleanReport,
+) {
     let mut drop = vec![false; tris.len()];
     let mut split = 0;
-    let mut is_bad = vec![false; topo.edges.len()];
-    for &e in &bad {
+    let mut is_bad = keep;
+    for &e in bad {
         is_bad[e] = true;
     }
-    for &e in &bad {
+    for &e in bad {
         let [a, b] = topo.edges[e];
         // two surfaces touching along the edge: part them, dropping nothing
         if split_pinch(nodes, tris, topo, &is_bad, e) {
@@ -389,12 +453,9 @@ fn handle_non_manifold_edges(
             }
         }
     }
-    report.non_manifold_edges_repaired = report.non_manifold_edges.len();
-    report.first_repaired_at = report.non_manifold_edges.first().copied();
-    report.non_manifold_edges_split = split;
-    report.non_manifold_edges.clear();
+    report.non_manifold_edges_split += split;
     let fill = fill_holes_left_by(nodes, tris, topo, &is_bad, &drop);
-    report.non_manifold_holes_filled = fill.1;
+    report.non_manifold_holes_filled += fill.1;
     let mut i = 0;
     tris.retain(|_| {
         let keep = !drop[i];
@@ -402,7 +463,6 @@ fn handle_non_manifold_edges(
         keep
     });
     tris.extend(fill.0);
-    true
 }
 
 /// Triangles that close the holes left where dropped triangles had kept
@@ -711,6 +771,7 @@ fn orient(nodes: &[Point], tris: &mut [[u32; 3]], topo: &EdgeTopology, report: &
 }
 
 mod fans;
+mod walls;
 
 #[cfg(test)]
 mod tests;

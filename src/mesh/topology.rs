@@ -170,8 +170,25 @@ pub fn find_root(parent: &mut [u32], mut x: u32) -> u32 {
 
 /// Edge-connected components: a component id per triangle (ids in order of first triangle).
 pub fn components(n_tris: usize, topo: &EdgeTopology) -> (Vec<u32>, usize) {
+    connected(n_tris, topo, |_| true)
+}
+
+/// Sheets: the components joined across edges of exactly two triangles
+/// only (an edge of three or more bounds every sheet there); a sheet id
+/// per triangle, in order of first triangle, and the count.
+pub fn sheets(n_tris: usize, topo: &EdgeTopology) -> (Vec<u32>, usize) {
+    connected(n_tris, topo, |e| topo.valence(e) == 2)
+}
+
+/// Triangles joined across the edges `joins` accepts: an id per triangle
+/// (in order of first triangle) and the count.
+fn connected(
+    n_tris: usize,
+    topo: &EdgeTopology,
+    joins: impl Fn(usize) -> bool,
+) -> (Vec<u32>, usize) {
     let mut parent: Vec<u32> = (0..n_tris as u32).collect();
-    for e in 0..topo.edges.len() {
+    for e in (0..topo.edges.len()).filter(|&e| joins(e)) {
         let ts = topo.tris_of(e);
         for w in ts.windows(2) {
             let (a, b) = (find_root(&mut parent, w[0]), find_root(&mut parent, w[1]));

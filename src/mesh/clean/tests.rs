@@ -221,6 +221,102 @@ fn the_hole_a_dropped_flap_leaves_is_closed_without_its_edge() {
     assert_eq!((fill.len(), holes), (0, 0));
 }
 
+/// Boxes as one surface, equal corners made one node.
+fn boxes_welded(boxes: &[(Point, Point, usize)]) -> (Vec<Point>, Vec<[u32; 3]>) {
+    let mut nodes: Vec<Point> = Vec::new();
+    let mut index: HashMap<[u64; 3], u32> = HashMap::new();
+    let mut tris = Vec::new();
+    for &(lo, hi, n) in boxes {
+        let (s, _) = shapes::box_surface(lo, hi, n);
+        for t in &s.triangles {
+            tris.push(t.map(|v| {
+                let p = s.nodes[v as usize];
+                *index.entry(p.map(f64::to_bits)).or_insert_with(|| {
+                    nodes.push(p);
+                    nodes.len() as u32 - 1
+                })
+            }));
+        }
+    }
+    (nodes, tris)
+}
+
+#[test]
+fn the_wall_two_boxes_share_is_kept_once_with_its_rim() {
+    let repair = CleanOptions {
+        repair_non_manifold: true,
+        min_component_triangles: 0,
+    };
+    // side by side, the face x = 1 in both (4 × 4 squares): one copy of it
+    // stays, and its rim (16 edges) has three triangles each
+    let (mut nodes, tris) = boxes_welded(&[
+        ([0.0; 3], [1.0; 3], 4),
+        ([1.0, 0.0, 0.0], [2.0, 1.0, 1.0], 4),
+    ]);
+    let (out, r) = clean(&mut nodes, tris, repair);
+    assert_eq!(r.duplicates_removed, 32);
+    assert_eq!(r.wall_rims.len(), 16);
+    assert!(r.wall_rims.iter().all(|p| (p[0] - 1.0).abs() < 1e-12));
+    assert_eq!(
+        r.non_manifold_triangles_dropped + r.non_manifold_edges_split,
+        0
+    );
+    assert!(r.non_manifold_edges.is_empty() && r.first_repaired_at.is_none());
+    let topo = EdgeTopology::build(&out);
+    assert_eq!(topo.non_manifold_edges().count(), 16);
+    assert_eq!(crate::mesh::topology::sheets(out.len(), &topo).1, 3);
+    assert_eq!(topo.boundary_edges().count(), 0);
+    // a box on a face of a larger one, as a valve on a wall: the wall is
+    // the smaller face, inside the larger
+    let (mut nodes, tris) = boxes_welded(&[
+        ([0.0; 3], [1.0; 3], 8),
+        ([1.0, 0.25, 0.25], [1.5, 0.75, 0.75], 4),
+    ]);
+    let (_, r) = clean(&mut nodes, tris, repair);
+    assert_eq!(r.wall_rims.len(), 16);
+    assert_eq!(r.non_manifold_triangles_dropped, 0);
+    // without the repair, nothing is kept apart: every edge is refused
+    let (mut nodes, tris) = boxes_welded(&[
+        ([0.0; 3], [1.0; 3], 4),
+        ([1.0, 0.0, 0.0], [2.0, 1.0, 1.0], 4),
+    ]);
+    let (_, r) = clean(&mut nodes, tris, OPTS);
+    assert_eq!((r.wall_rims.len(), r.non_manifold_edges.len()), (0, 16));
+}
+
+#[test]
+fn a_fin_beside_a_wall_is_dropped_and_the_rim_kept() {
+    let (mut nodes, mut tris) = boxes_welded(&[
+        ([0.0; 3], [1.0; 3], 4),
+        ([1.0, 0.0, 0.0], [2.0, 1.0, 1.0], 4),
+    ]);
+    // a fin inside the outer face x = 0: its sheet has free edges
+    let [a, b] = [[0.0, 0.25, 0.25], [0.0, 0.5, 0.25]]
+        .map(|p: Point| nodes.iter().position(|q| *q == p).expect("grid node") as u32);
+    nodes.push([-0.2, 0.375, 0.3]);
+    tris.push([a, b, (nodes.len() - 1) as u32]);
+    let repair = CleanOptions {
+        repair_non_manifold: true,
+        min_component_triangles: 0,
+    };
+    let (out, r) = clean(&mut nodes, tris, repair);
+    assert_eq!(r.wall_rims.len(), 16);
+    assert_eq!(
+        (
+            r.non_manifold_edges_repaired,
+            r.non_manifold_triangles_dropped
+        ),
+        (1, 1)
+    );
+    let topo = EdgeTopology::build(&out);
+    assert_eq!(topo.non_manifold_edges().count(), 16);
+    let open: Vec<_> = topo
+        .boundary_edges()
+        .map(|e| topo.edges[e].map(|v| nodes[v as usize]))
+        .collect();
+    assert_eq!(topo.boundary_edges().count(), 0, "{open:?} {r:?}");
+}
+
 #[test]
 fn two_boxes_touching_along_an_edge_are_parted_without_dropping() {
     // unit cubes at the origin and at (1, 1, 0): they share the line

@@ -8,7 +8,11 @@
 //! there and every closed shell among them stays watertight. A member made
 //! of the same triangles as an earlier one (one wall given twice) is meshed
 //! once; in an in-place compound it then takes that member's triangles,
-//! oriented as its own were.
+//! oriented as its own were. A member that meets itself so (one STL
+//! holding both solids and the wall between them given once: the rims
+//! `mesh::clean` keeps) is first cut into its sheets, the triangles joined
+//! across two-triangle edges, each a surface of the copy; its output is
+//! their meshes together.
 //!
 //! Input: the model. Output (`split`): a copy of it in which each such
 //! compound is replaced by its parts (fresh tags, `part_of` the compound)
@@ -21,7 +25,8 @@
 use std::collections::HashMap;
 
 use crate::log;
-use crate::model::{Compound, CompoundStyle, Model, Tag};
+use crate::mesh::topology::{sheets, EdgeTopology};
+use crate::model::{Compound, CompoundStyle, DiscreteSurface, Model, Tag};
 
 /// The model to mesh when some compound meets itself at junctions.
 pub struct Junctions {
@@ -33,6 +38,10 @@ pub struct Junctions {
     /// Members left out because they repeat another: (the member it
     /// repeats, whether its triangles face the other way).
     pub repeats: HashMap<Tag, (Tag, bool)>,
+    /// Members whose own triangles meet at the rims of walls that solids
+    /// share (one surface holding both solids and the wall): the surfaces,
+    /// one per sheet, that replace them in `model`.
+    pub sheets: HashMap<Tag, Vec<Tag>>,
 }
 
 impl Junctions {
@@ -44,7 +53,7 @@ impl Junctions {
         whole: &Compound,
         meshed: &HashMap<Tag, Vec<[u32; 3]>>,
     ) -> Vec<(Tag, Vec<[u32; 3]>)> {
-        let of = |m: Tag| -> Vec<[u32; 3]> {
+        let own = |m: Tag| -> Vec<[u32; 3]> {
             match self.repeats.get(&m) {
                 None => meshed.get(&m).cloned().unwrap_or_default(),
                 Some(&(original, reversed)) => {
@@ -55,6 +64,12 @@ impl Junctions {
                         tris
                     }
                 }
+            }
+        };
+        let of = |m: Tag| -> Vec<[u32; 3]> {
+            match self.sheets.get(&m) {
+                Some(sheets) => sheets.iter().flat_map(|&s| own(s)).collect(),
+                None => own(m),
             }
         };
         match whole.style {
@@ -83,6 +98,11 @@ pub fn split(model: &Model) -> Option<Junctions> {
         .max()
         .unwrap_or(0)
         + 1;
+    let walls = split_walls(model, &mut next_tag);
+    let (model, sheets) = match &walls {
+        Some((copy, sheets)) => (copy, sheets.clone()),
+        None => (model, HashMap::new()),
+    };
     let mut parts: HashMap<Tag, Vec<Tag>> = HashMap::new();
     let mut repeats: HashMap<Tag, (Tag, bool)> = HashMap::new();
     let mut compounds = indexmap::IndexMap::new();
@@ -109,7 +129,7 @@ pub fn split(model: &Model) -> Option<Junctions> {
             }
         }
     }
-    if parts.is_empty() {
+    if parts.is_empty() && sheets.is_empty() {
         return None;
     }
     let mut split = model.clone();
@@ -119,7 +139,72 @@ pub fn split(model: &Model) -> Option<Junctions> {
         model: split,
         parts,
         repeats,
+        sheets,
     })
+}
+
+/// A copy of the model in which every compound member whose own triangles
+/// meet at the rims of walls (`CleanReport::wall_rims`) is replaced, in the
+/// surfaces and in every compound, by its sheets (the triangles joined
+/// across two-triangle edges), each a surface with a fresh tag; with the
+/// sheets' tags of each such member. None when no member has a rim.
+fn split_walls(model: &Model, next_tag: &mut Tag) -> Option<(Model, HashMap<Tag, Vec<Tag>>)> {
+    let mut walled: Vec<Tag> = model
+        .compounds
+        .values()
+        .flat_map(|c| c.members.iter().copied())
+        .filter(|m| !model.surfaces[m].clean_report.wall_rims.is_empty())
+        .collect();
+    walled.sort_unstable();
+    walled.dedup();
+    if walled.is_empty() {
+        return None;
+    }
+    let mut copy = model.clone();
+    let mut sheets_of: HashMap<Tag, Vec<Tag>> = HashMap::new();
+    for m in walled {
+        let surface = &model.surfaces[&m];
+        let topo = EdgeTopology::build(&surface.triangles);
+        let (sheet, count) = sheets(surface.triangles.len(), &topo);
+        let mut tris = vec![Vec::new(); count];
+        for (t, &k) in surface.triangles.iter().zip(&sheet) {
+            tris[k as usize].push(*t);
+        }
+        let mut tags = Vec::with_capacity(count);
+        for triangles in tris {
+            let tag = *next_tag;
+            *next_tag += 1;
+            copy.surfaces.insert(
+                tag,
+                DiscreteSurface {
+                    tag,
+                    triangles,
+                    source: surface.source.clone(),
+                    solid_name: surface.solid_name.clone(),
+                    clean_report: Default::default(),
+                },
+            );
+            tags.push(tag);
+        }
+        copy.surfaces.shift_remove(&m);
+        let p = surface.clean_report.wall_rims[0];
+        log::info(&format!(
+            "Surface {m}: {} edge(s) are rims of walls that solids share, the first at ({:.6}, {:.6}, {:.6}): its {count} sheets are remeshed as parts that meet there",
+            surface.clean_report.wall_rims.len(),
+            p[0],
+            p[1],
+            p[2]
+        ));
+        sheets_of.insert(m, tags);
+    }
+    for c in copy.compounds.values_mut() {
+        c.members = c
+            .members
+            .iter()
+            .flat_map(|m| sheets_of.get(m).cloned().unwrap_or_else(|| vec![*m]))
+            .collect();
+    }
+    Some((copy, sheets_of))
 }
 
 /// A compound's parts (members, in the compound's order) and its repeated
