@@ -116,9 +116,9 @@ fn touching_components_and_a_thin_wall_give_valid_surfaces() {
 /// Two boxes as one STL with the face between them given once, as a
 /// segmentation of two touching organs exports them: side by side (the
 /// wall a whole face) and a small box on a face of a large one (a valve on
-/// a wall). Each solid stays closed: the output is three sheets (the two
-/// outer ones and the wall) meeting node to node at the wall's rim, and
-/// the wall with either outer sheet is a closed surface; κ min ≥ 0.65, no
+/// a wall). Each solid stays closed: the output is three oriented sheets
+/// (the two outer ones and the wall) meeting node to node at the wall's
+/// rim, and the wall with either outer sheet is a closed surface; κ min ≥ 0.65, no
 /// face crossing another and every node within the Hausdorff target.
 #[test]
 fn two_solids_sharing_a_wall_stay_closed_and_meet_at_its_rim() {
@@ -186,26 +186,28 @@ fn judge_walled(
     if (0..topo.edges.len()).any(|e| !(2..=3).contains(&topo.valence(e))) {
         misses.push("an edge of one or of four or more triangles".into());
     }
-    // the pairs of sheets that close: each edge of their triangles has two
-    let closed = |a: u32, b: u32| {
-        let pair: Vec<[u32; 3]> = tris
-            .iter()
+    // each sheet is oriented, and any two of them close (every edge of
+    // their triangles has two): the two solids, each the wall with its
+    // outer sheet, and the union's outside
+    let of = |keep: &dyn Fn(u32) -> bool| -> Vec<[u32; 3]> {
+        tris.iter()
             .zip(&sheet)
-            .filter(|&(_, &s)| s == a || s == b)
+            .filter(|&(_, &s)| keep(s))
             .map(|(t, _)| *t)
-            .collect();
-        let t = EdgeTopology::build(&pair);
-        (0..t.edges.len()).all(|e| t.valence(e) == 2) && inconsistent_edges(&pair, &t) == 0
+            .collect()
     };
-    let pairs: Vec<(u32, u32)> = [(0, 1), (0, 2), (1, 2)]
-        .into_iter()
-        .filter(|&(a, b)| closed(a, b))
-        .collect();
-    if pairs.len() != 2 {
-        misses.push(format!(
-            "{} closed, oriented solids, not 2: {pairs:?}",
-            pairs.len()
-        ));
+    for s in 0..3 {
+        let one = of(&|k| k == s);
+        if inconsistent_edges(&one, &EdgeTopology::build(&one)) > 0 {
+            misses.push(format!("sheet {s} is not oriented"));
+        }
+    }
+    for (a, b) in [(0, 1), (0, 2), (1, 2)] {
+        let pair = of(&|k| k == a || k == b);
+        let t = EdgeTopology::build(&pair);
+        if (0..t.edges.len()).any(|e| t.valence(e) != 2) {
+            misses.push(format!("sheets {a} and {b} do not close"));
+        }
     }
     let kmin = tris
         .iter()

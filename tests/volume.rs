@@ -302,10 +302,11 @@ fn seed_script_with_3_writes_a_valid_tet_mesh() {
     }
 }
 
-/// One loop over solids that share a face is not the boundary of one
-/// solid: refused with the place and the hint to give each solid its loop.
+/// One loop over solids that share a face bounds both: each is filled on
+/// its own (`mesh::cells`), the two meet face to face at the wall, and
+/// the info line says so.
 #[test]
-fn one_loop_over_two_solids_sharing_a_face_is_refused_with_a_hint() {
+fn one_loop_over_two_solids_sharing_a_face_fills_both() {
     let dir = tempfile::tempdir().unwrap();
     write_two_boxes(dir.path());
     std::fs::write(
@@ -313,16 +314,93 @@ fn one_loop_over_two_solids_sharing_a_face_is_refused_with_a_hint() {
         "Merge \"two.stl\"; Surface Loop(1) = {1, 2, 3}; Volume(1) = {1};",
     )
     .unwrap();
-    let o = run_cli(&["v.geo", "-3", "-o", "out.msh"], dir.path());
-    assert_eq!(o.status.code(), Some(1));
+    let o = run_cli(&["v.geo", "-3", "-o", "out.msh", "-v", "4"], dir.path());
     let err = stderr(&o);
-    // the shared face's rim: 4 sides of 3 segments
+    assert!(o.status.success(), "{err}");
     assert!(
-        err.contains("Surface Loop 1 has 12 edge(s) shared by more than two triangles"),
+        err.contains("Surface Loop 1 bounds 2 solids that share walls"),
         "{err}"
     );
-    assert!(err.contains("give each its own loop"), "{err}");
-    assert!(!dir.path().join("out.msh").exists());
+    let m = mesh3(
+        dir.path(),
+        "Merge \"two.stl\"; Surface Loop(1) = {1, 2, 3}; Volume(1) = {1};",
+    );
+    let tets = tets_of(&m, 1);
+    assert!((volume_of(&m, &tets) - 2.0).abs() < 1e-12);
+    assert_meet_at_the_wall(&tets, &sorted_tris(&m, &[1, 3]), &sorted_tris(&m, &[2]));
+}
+
+/// Every face of `tets` is inside (two tetrahedra), on the outer surface
+/// `outer` (one) or on the wall `wall` (two: one on each side), as sorted
+/// node triples: the solids meet node to node at the wall.
+fn assert_meet_at_the_wall(tets: &[[u32; 4]], outer: &[[u32; 3]], wall: &[[u32; 3]]) {
+    assert_eq!(boundary_faces(tets), outer);
+    let mut count: HashMap<[u32; 3], usize> = HashMap::new();
+    for t in tets {
+        for skip in 0..4 {
+            let mut f: Vec<u32> = (0..4).filter(|&k| k != skip).map(|k| t[k]).collect();
+            f.sort_unstable();
+            *count.entry([f[0], f[1], f[2]]).or_default() += 1;
+        }
+    }
+    assert!(!wall.is_empty());
+    for f in wall {
+        assert_eq!(count.get(f), Some(&2), "wall face {f:?}");
+    }
+}
+
+/// Two boxes in one binary STL, the face between them given once (as a
+/// segmentation of two touching organs exports them), through the seed
+/// script: Merge keeps the wall, the compound is remeshed in parts that
+/// meet at its rim, and the one loop fills both solids: the tetrahedra
+/// fill the volume the outer surface encloses and meet node to node at the
+/// wall.
+#[test]
+fn two_solids_in_one_stl_sharing_a_wall_are_filled_through_the_seed_script() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, _) = shapes::box_surface([0.0; 3], [1.0; 3], 6);
+    let (b, _) = shapes::box_surface([0.0, 0.0, 1.0], [1.0, 1.0, 2.0], 6);
+    write_shape(&dir.path().join("organs.stl"), &shapes::union(&a, &b));
+    let m = mesh3(
+        dir.path(),
+        "Merge \"organs.stl\"; Mesh.MeshSizeMax = 0.2; Compound Surface(100) = {1};\
+         Surface Loop(2) = {100}; Volume(3) = {2};",
+    );
+    let faces: Vec<[u32; 3]> = m
+        .blocks
+        .iter()
+        .filter(|b| b.etype == ElementType::Triangle3 && b.tag == 100)
+        .flat_map(|b| b.elements().map(|e| [e[0], e[1], e[2]]))
+        .collect();
+    let on_wall = |f: &[u32; 3]| {
+        f.iter()
+            .all(|&v| (m.nodes[v as usize][2] - 1.0).abs() < 1e-9)
+    };
+    let (wall, outer): (Vec<[u32; 3]>, Vec<[u32; 3]>) = faces.iter().partition(|f| on_wall(f));
+    assert!(wall.len() > 20, "{}", wall.len());
+    let enclosed: f64 = outer
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| m.nodes[v as usize]);
+            tet_volume([0.0; 3], a, b, c)
+        })
+        .sum();
+    let tets = tets_of(&m, 3);
+    assert_positive(&m, &tets);
+    assert!((volume_of(&m, &tets) - enclosed).abs() < 1e-9 * enclosed);
+    let sorted = |tris: &[[u32; 3]]| {
+        let mut v: Vec<[u32; 3]> = tris
+            .iter()
+            .map(|t| {
+                let mut t = *t;
+                t.sort_unstable();
+                t
+            })
+            .collect();
+        v.sort_unstable();
+        v
+    };
+    assert_meet_at_the_wall(&tets, &sorted(&outer), &sorted(&wall));
 }
 
 #[test]

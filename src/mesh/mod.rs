@@ -2,6 +2,7 @@
 //! a triangle grid, self-intersections.
 
 pub(crate) mod cap;
+pub(crate) mod cells;
 pub(crate) mod centerline;
 pub(crate) mod clean;
 pub(crate) mod decimate;

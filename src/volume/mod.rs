@@ -1,10 +1,11 @@
 //! Tetrahedral meshing of `Volume`s: each volume's surface loops (the outer
 //! shell first, then cavities) are taken from the surface mesh, checked for
 //! closedness, filled by TetGen (`tetgen`), and the tetrahedra of the regions
-//! inside the shell and outside the cavities are kept.
+//! inside the shell and outside the cavities are kept. A single loop
+//! around solids that share walls (`mesh::cells`) is filled solid by solid.
 //!
 //! The surface of the result is exactly the surface mesh (TetGen's `-Y`), so
-//! volumes that share a surface are conforming.
+//! volumes (and solids) that share a surface are conforming.
 
 pub(crate) mod flips;
 mod insert;
@@ -56,106 +57,18 @@ pub fn mesh_volumes(model: &Model, mesh: &mut FeMesh) -> Result<()> {
                 }));
                 boundary.push(s);
             }
-            check_closed(vtag, l.abs(), &tris, &mesh.nodes)?;
             shells.push(tris);
         }
         if shells.is_empty() {
             return Err(Error::other(format!("Volume {vtag} has no surface loop")));
         }
-
-        // local numbering: the volume's surface nodes, in first-seen order
-        let mut local: HashMap<u32, u32> = HashMap::new();
-        let mut global: Vec<u32> = Vec::new();
-        let mut local_tris = Vec::new();
-        for t in shells.iter().flatten() {
-            local_tris.push(t.map(|n| {
-                *local.entry(n).or_insert_with(|| {
-                    global.push(n);
-                    (global.len() - 1) as u32
-                })
-            }));
-        }
-        let local_nodes: Vec<Point> = global.iter().map(|&n| mesh.nodes[n as usize]).collect();
-        let max_volume = max_tet_volume(model, &local_nodes, &local_tris);
-        let clock = std::time::Instant::now();
-        let out = tetgen::run_tetgen(
-            &program,
-            &tetgen::TetgenInput {
-                nodes: &local_nodes,
-                triangles: &local_tris,
-                max_volume: Some(max_volume),
-            },
-        )
-        .map_err(|e| match e {
-            Error::Other { message, hint } => Error::Other {
-                message: format!("Volume {vtag}: {message}"),
-                hint,
-            },
-            e => e,
-        })?;
-
-        crate::timing::record("tetgen", clock.elapsed().as_secs_f64());
-
-        // keep the regions inside the outer shell and outside every cavity
-        let mut keep_region: HashMap<i64, bool> = HashMap::new();
-        let inside = |p: Point, shell: &[[u32; 3]]| winding_number(p, shell, &mesh.nodes) > 0.5;
-        let mut tets = Vec::new();
-        for (t, &r) in out.tets.iter().zip(&out.region) {
-            let keep = *keep_region.entry(r).or_insert_with(|| {
-                let c = centroid(t.map(|i| out.nodes[i as usize]));
-                inside(c, &shells[0]) && shells[1..].iter().all(|s| !inside(c, s))
-            });
-            if keep {
-                tets.push(*t);
-            }
-        }
-        if tets.is_empty() {
-            return Err(Error::other(format!(
-                "Volume {vtag}: no tetrahedron lies inside the outer Surface Loop {} (are the loops given outer shell first?)",
-                loops[0].abs()
-            )));
-        }
-
-        // our optimisation pass: interior nodes only, the surface stays exact
-        let mut vol_nodes = out.nodes.clone();
-        for t in &mut tets {
-            let p = t.map(|i| vol_nodes[i as usize]);
-            if quality::tet_volume(p[0], p[1], p[2], p[3]) < 0.0 {
-                t.swap(1, 2);
-            }
-        }
-        if model.options.num("Mesh.Optimize") != 0.0 {
-            tets = crate::timing::time("tet optimisation", || {
-                optimize::optimise(&mut vol_nodes, tets, local_nodes.len())
-            });
-        }
-
-        // append the new interior nodes and the tetrahedra, positively oriented
-        let base = mesh.nodes.len() as u32;
-        let n_surface = local_nodes.len() as u32;
-        mesh.nodes
-            .extend_from_slice(&vol_nodes[local_nodes.len()..]);
-        let map = |i: u32| {
-            if i < n_surface {
-                global[i as usize]
-            } else {
-                base + i - n_surface
-            }
-        };
-        let mut conn = Vec::with_capacity(tets.len() * 4);
-        let mut gammas = Vec::with_capacity(tets.len());
-        for t in &tets {
-            // positively oriented since before the optimisation, which keeps that
-            let g = t.map(map);
-            let p = g.map(|i| mesh.nodes[i as usize]);
-            gammas.push(quality::gamma(p[0], p[1], p[2], p[3]));
-            conn.extend_from_slice(&g);
-        }
-        let inverted = gammas.iter().filter(|g| **g <= 0.0).count();
-        if inverted > 0 {
-            return Err(Error::other(format!(
-                "Volume {vtag}: {inverted} degenerate tetrahedra in TetGen's output"
-            )));
+        let groups = shell_groups(vtag, loops, shells, &mesh.nodes)?;
+        let mut conn = Vec::new();
+        let mut gammas = Vec::new();
+        for shells in &groups {
+            let (c, g) = fill(model, &program, vtag, loops[0].abs(), shells, mesh)?;
+            conn.extend(c);
+            gammas.extend(g);
         }
         mesh.entities.push(EntityInfo {
             dim: 3,
@@ -171,7 +84,7 @@ pub fn mesh_volumes(model: &Model, mesh: &mut FeMesh) -> Result<()> {
         if let Some(q) = QualityStats::of(&gammas) {
             log::info(&format!(
                 "Volume {vtag}: {} tetrahedra, gamma min {:.3} mean {:.3} ({:.2} s)",
-                tets.len(),
+                gammas.len(),
                 q.min,
                 q.mean,
                 started.elapsed().as_secs_f64()
@@ -179,6 +92,151 @@ pub fn mesh_volumes(model: &Model, mesh: &mut FeMesh) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The shells TetGen fills at once, in groups: one group of every loop (the
+/// outer shell first, then cavities), each checked closed; or, for a single
+/// loop around solids that share walls (`mesh::cells`), one group per
+/// solid, each meshed on its own and meeting the others at the walls, whose
+/// faces both keep.
+fn shell_groups(
+    vtag: Tag,
+    loops: &[Tag],
+    shells: Vec<Vec<[u32; 3]>>,
+    nodes: &[Point],
+) -> Result<Vec<Vec<Vec<[u32; 3]>>>> {
+    let mut closed = Ok(());
+    for (shell, &l) in shells.iter().zip(loops) {
+        closed = closed.and(check_closed(vtag, l.abs(), shell, nodes));
+    }
+    let Err(refusal) = closed else {
+        return Ok(vec![shells]);
+    };
+    let walled = match &shells[..] {
+        [one] => crate::mesh::cells::solid_shells(nodes, one).filter(|solids| {
+            solids.len() > 1
+                && solids
+                    .iter()
+                    .all(|s| check_closed(vtag, loops[0].abs(), s, nodes).is_ok())
+        }),
+        _ => None,
+    };
+    let Some(solids) = walled else {
+        return Err(refusal);
+    };
+    log::info(&format!(
+        "Volume {vtag}: Surface Loop {} bounds {} solids that share walls: each is meshed on its own, and they meet node to node at the walls (a loop and a volume for each tells them apart)",
+        loops[0].abs(),
+        solids.len()
+    ));
+    Ok(solids.into_iter().map(|s| vec![s]).collect())
+}
+
+/// Fill `shells` (the outer one first, then cavities) with tetrahedra by
+/// TetGen and optimise them, the new nodes appended to `mesh`: the
+/// tetrahedra (four global nodes each) and their γ.
+fn fill(
+    model: &Model,
+    program: &std::path::Path,
+    vtag: Tag,
+    outer_loop: Tag,
+    shells: &[Vec<[u32; 3]>],
+    mesh: &mut FeMesh,
+) -> Result<(Vec<u32>, Vec<f64>)> {
+    // local numbering: the shells' nodes, in first-seen order
+    let mut local: HashMap<u32, u32> = HashMap::new();
+    let mut global: Vec<u32> = Vec::new();
+    let mut local_tris = Vec::new();
+    for t in shells.iter().flatten() {
+        local_tris.push(t.map(|n| {
+            *local.entry(n).or_insert_with(|| {
+                global.push(n);
+                (global.len() - 1) as u32
+            })
+        }));
+    }
+    let local_nodes: Vec<Point> = global.iter().map(|&n| mesh.nodes[n as usize]).collect();
+    let max_volume = max_tet_volume(model, &local_nodes, &local_tris);
+    let clock = std::time::Instant::now();
+    let out = tetgen::run_tetgen(
+        program,
+        &tetgen::TetgenInput {
+            nodes: &local_nodes,
+            triangles: &local_tris,
+            max_volume: Some(max_volume),
+        },
+    )
+    .map_err(|e| match e {
+        Error::Other { message, hint } => Error::Other {
+            message: format!("Volume {vtag}: {message}"),
+            hint,
+        },
+        e => e,
+    })?;
+
+    crate::timing::record("tetgen", clock.elapsed().as_secs_f64());
+
+    // keep the regions inside the outer shell and outside every cavity
+    let mut keep_region: HashMap<i64, bool> = HashMap::new();
+    let inside = |p: Point, shell: &[[u32; 3]]| winding_number(p, shell, &mesh.nodes) > 0.5;
+    let mut tets = Vec::new();
+    for (t, &r) in out.tets.iter().zip(&out.region) {
+        let keep = *keep_region.entry(r).or_insert_with(|| {
+            let c = centroid(t.map(|i| out.nodes[i as usize]));
+            inside(c, &shells[0]) && shells[1..].iter().all(|s| !inside(c, s))
+        });
+        if keep {
+            tets.push(*t);
+        }
+    }
+    if tets.is_empty() {
+        return Err(Error::other(format!(
+            "Volume {vtag}: no tetrahedron lies inside the outer Surface Loop {outer_loop} (are the loops given outer shell first?)"
+        )));
+    }
+
+    // our optimisation pass: interior nodes only, the surface stays exact
+    let mut vol_nodes = out.nodes.clone();
+    for t in &mut tets {
+        let p = t.map(|i| vol_nodes[i as usize]);
+        if quality::tet_volume(p[0], p[1], p[2], p[3]) < 0.0 {
+            t.swap(1, 2);
+        }
+    }
+    if model.options.num("Mesh.Optimize") != 0.0 {
+        tets = crate::timing::time("tet optimisation", || {
+            optimize::optimise(&mut vol_nodes, tets, local_nodes.len())
+        });
+    }
+
+    // append the new interior nodes and the tetrahedra, positively oriented
+    let base = mesh.nodes.len() as u32;
+    let n_surface = local_nodes.len() as u32;
+    mesh.nodes
+        .extend_from_slice(&vol_nodes[local_nodes.len()..]);
+    let map = |i: u32| {
+        if i < n_surface {
+            global[i as usize]
+        } else {
+            base + i - n_surface
+        }
+    };
+    let mut conn = Vec::with_capacity(tets.len() * 4);
+    let mut gammas = Vec::with_capacity(tets.len());
+    for t in &tets {
+        // positively oriented since before the optimisation, which keeps that
+        let g = t.map(map);
+        let p = g.map(|i| mesh.nodes[i as usize]);
+        gammas.push(quality::gamma(p[0], p[1], p[2], p[3]));
+        conn.extend_from_slice(&g);
+    }
+    let inverted = gammas.iter().filter(|g| **g <= 0.0).count();
+    if inverted > 0 {
+        return Err(Error::other(format!(
+            "Volume {vtag}: {inverted} degenerate tetrahedra in TetGen's output"
+        )));
+    }
+    Ok((conn, gammas))
 }
 
 /// How much larger than the surface's mean edge the interior may grow.
