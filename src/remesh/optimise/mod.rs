@@ -489,9 +489,13 @@ impl<'a> Optimiser<'a> {
             return false;
         }
         let p = self.mesh.pos(v);
-        let q_old = self
-            .star_quality(v, p, self.input_normals[v as usize])
-            .unwrap_or(0.0);
+        // (a sizing move is made whatever the star's quality was)
+        let q_old = if quality_only {
+            self.star_quality(v, p, self.input_normals[v as usize])
+                .unwrap_or(0.0)
+        } else {
+            0.0
+        };
         if quality_only && q_old >= SMOOTH_GOOD_ENOUGH {
             return false;
         }
