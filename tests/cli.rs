@@ -1512,3 +1512,35 @@ fn small_holes_are_filled_by_default_on_a_closed_surface_and_reported() {
         assert_eq!(loops_and_genus(&m).0, loops, "{fill}");
     }
 }
+
+/// Two spheres that overlap, as one STL: the input crosses itself along
+/// the circle where they meet, the remeshed surface follows it, and the
+/// warning says that the input is the cause and where, instead of asking
+/// for a smaller size.
+#[test]
+fn a_mesh_that_crosses_where_its_input_does_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    // two tessellations, so that no edge of one runs exactly through an
+    // edge of the other
+    let shifted = |mut s: harmesh::mesh::shapes::Shape, x: f64| {
+        for p in &mut s.nodes {
+            p[0] += x;
+        }
+        s
+    };
+    let a = shifted(harmesh::mesh::shapes::icosphere(1.0, 4), 0.9);
+    let b = shifted(harmesh::mesh::shapes::uv_sphere(1.0, 40, 80), -0.85);
+    write_shape(
+        &dir.path().join("overlap.stl"),
+        &harmesh::mesh::shapes::union(&a, &b),
+    );
+    let o = run_cli(
+        &["overlap.stl", "-2", "-o", "out.stl", "--clmax", "0.1"],
+        dir.path(),
+    );
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("the remeshed surface crosses itself"), "{err}");
+    assert!(err.contains("the input itself crosses there"), "{err}");
+    assert!(!err.contains("thinner than the mesh size"), "{err}");
+}

@@ -204,7 +204,12 @@ pub fn remesh_compound(
             name
         )));
     }
-    log_result(&name, all.len(), &out, outcome.attempts.len());
+    log_result(
+        &name,
+        (&local.points, &local.tris),
+        &out,
+        outcome.attempts.len(),
+    );
     let kappas = crate::mesh::quality::triangle_kappas(&out.points, &out.tris);
     let report = CompoundReport {
         tag: compound.part_of.unwrap_or(compound.tag),
@@ -359,12 +364,22 @@ fn size_fields<'a>(
 }
 
 /// The warnings a kept mesh calls for (faces that cross, chart corners with
-/// no shared point), and the one line that sums it up.
-fn log_result(name: &str, input_triangles: usize, out: &Remeshed, meshes: usize) {
+/// no shared point), and the one line that sums it up. Where the mesh
+/// crosses itself, the input (`points`, `tris`) is checked there: if its
+/// own faces cross, the mesh follows it and the warning says so.
+fn log_result(name: &str, input: (&[Point], &[[u32; 3]]), out: &Remeshed, meshes: usize) {
     let r = &out.report;
+    let input_triangles = input.1.len();
     if let Some(p) = r.crossing_at.first() {
+        let radius = 2.0 * mean_edge(&out.points, &out.tris);
+        let crossed = input_crossings_near(input.0, input.1, &r.crossing_at, radius);
+        let why = if crossed > 0 {
+            format!("the input itself crosses there ({crossed} pair(s) of its faces pass through each other: parts that overlap, or a fold), and the mesh follows it; join or part what overlaps in the input")
+        } else {
+            "a part of the input thinner than the mesh size; a smaller size there (Mesh.MeshSizeMin / a size field) resolves it".to_string()
+        };
         log::warn(&format!(
-            "{}: the remeshed surface crosses itself at {} face(s), the first near ({:.6}, {:.6}, {:.6}): a part of the input thinner than the mesh size; a smaller size there (Mesh.MeshSizeMin / a size field) resolves it, and a volume mesh of it will fail",
+            "{}: the remeshed surface crosses itself at {} face(s), the first near ({:.6}, {:.6}, {:.6}): {why}, and a volume mesh of it will fail",
             name,
             r.crossing_faces(),
             p[0],
@@ -475,4 +490,30 @@ fn same_triangles(model: &Model, members: &[Tag]) -> Option<(Tag, Tag, usize)> {
         }
     }
     None
+}
+
+/// The mean edge length of a mesh.
+fn mean_edge(points: &[Point], tris: &[[u32; 3]]) -> f64 {
+    let total: f64 = tris
+        .iter()
+        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+        .map(|(a, b)| crate::mesh::vec3::dist(points[a as usize], points[b as usize]))
+        .sum();
+    total / (3 * tris.len()).max(1) as f64
+}
+
+/// How many pairs of the faces of `tris` cross each other within `radius`
+/// of one of the first 64 points `at` (a face is near when its bounding box
+/// is): whether a mesh crosses itself there because its input does.
+fn input_crossings_near(points: &[Point], tris: &[[u32; 3]], at: &[Point], radius: f64) -> usize {
+    let at = &at[..at.len().min(64)];
+    let box_distance = |lo: Point, hi: Point, q: Point| {
+        let d: Point = [0, 1, 2].map(|k| (lo[k] - q[k]).max(q[k] - hi[k]).max(0.0));
+        crate::mesh::vec3::norm(d)
+    };
+    let near = |i: usize| {
+        let (lo, hi) = crate::mesh::vec3::bounds(tris[i].map(|v| points[v as usize]));
+        at.iter().any(|&q| box_distance(lo, hi, q) <= radius)
+    };
+    crate::mesh::intersect::crossing_pairs(points, tris, |i| !near(i)).len()
 }
