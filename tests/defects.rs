@@ -11,7 +11,8 @@
 mod common;
 
 use common::defects::{
-    inject, judge, thin_plate, touching_spheres, write_stl, Defect, Distance, Expected, KINDS,
+    inject, judge, judge_faces, thin_plate, touching_spheres, write_stl, Defect, Distance,
+    Expected, KINDS,
 };
 use common::run_in;
 use harmesh::geo::EvalSettings;
@@ -209,34 +210,13 @@ fn judge_walled(
             misses.push(format!("sheets {a} and {b} do not close"));
         }
     }
-    let kmin = tris
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|v| nodes[v as usize]);
-            harmesh::mesh::quality::kappa(a, b, c)
-        })
-        .fold(f64::INFINITY, f64::min);
-    if kmin < 0.65 {
-        misses.push(format!("κ min {kmin:.3}"));
-    }
-    let crossing = harmesh::mesh::intersect::crossing_pairs(nodes, tris, |_| false).len();
-    if crossing > 0 {
-        misses.push(format!("{crossing} crossing pair(s)"));
-    }
-    let far = tris
-        .iter()
-        .flatten()
-        .map(|&v| distance(nodes[v as usize]))
-        .fold(0.0, f64::max);
-    if far > target {
-        misses.push(format!("a node {far:.4} off the surface (target {target})"));
-    }
+    misses.extend(judge_faces(nodes, tris, target, distance));
     misses
 }
 
 /// The judge is not blind: the clean sphere passes, the same sphere with a
 /// missing triangle and a fin, left as they are, fails on the boundary, the
-/// fin and the node standing off.
+/// fin and the node standing off, and with a folded flap on its crossing.
 #[test]
 fn the_judge_passes_the_clean_sphere_and_fails_the_defects_themselves() {
     let clean = shapes::icosphere(1.0, 3);
@@ -260,19 +240,8 @@ fn the_judge_passes_the_clean_sphere_and_fails_the_defects_themselves() {
             && misses.contains("off the surface"),
         "{misses}"
     );
-}
-
-/// The folded flap crosses its neighbours in the input itself, at every
-/// place the sweep puts it.
-#[test]
-fn a_folded_flap_crosses_the_input() {
-    let clean = shapes::icosphere(1.0, 5);
-    let want = Expected {
-        components: 1,
-        genus: 0.0,
-        target: 1.0,
-        distance: &sphere_distance,
-    };
+    // the folded flap crosses its neighbours in the input itself, at each
+    // place the sweep puts it
     for i in 0..6 {
         let inj = inject(&clean, &[Defect::Fold(131 + 853 * i)]);
         let (nodes, tris) = indexed(&inj.corners);

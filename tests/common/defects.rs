@@ -282,6 +282,20 @@ pub fn judge(nodes: &[Point], tris: &[[u32; 3]], want: &Expected) -> Vec<String>
     if volume <= 0.0 {
         misses.push(format!("inward (volume {volume:.3})"));
     }
+    misses.extend(judge_faces(nodes, tris, want.target, want.distance));
+    misses
+}
+
+/// What every output must be face by face, the misses in words: κ min ≥
+/// 0.65, no face crossing another, every node within `target` of the clean
+/// surface (`distance`).
+pub fn judge_faces(
+    nodes: &[Point],
+    tris: &[[u32; 3]],
+    target: f64,
+    distance: &dyn Fn(Point) -> f64,
+) -> Vec<String> {
+    let mut misses = Vec::new();
     let kmin = tris
         .iter()
         .map(|t| {
@@ -299,12 +313,12 @@ pub fn judge(nodes: &[Point], tris: &[[u32; 3]], want: &Expected) -> Vec<String>
     let far = tris
         .iter()
         .flat_map(|t| t.iter())
-        .map(|&v| (want.distance)(nodes[v as usize]))
+        .map(|&v| distance(nodes[v as usize]))
         .fold(0.0, f64::max);
-    if far > want.target {
+    if far > target {
         misses.push(format!(
             "a node {far:.4} off the surface (target {})",
-            want.target
+            target
         ));
     }
     misses
