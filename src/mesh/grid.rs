@@ -79,14 +79,7 @@ impl PointBins {
 /// A grid cell size over `tris`: twice the mean edge length (a few
 /// triangles per cell), but not below `floor`.
 pub fn cell_size(nodes: &[Point], tris: &[[u32; 3]], floor: f64) -> f64 {
-    let mut sum = 0.0;
-    for t in tris {
-        for k in 0..3 {
-            sum += norm(sub(nodes[t[k] as usize], nodes[t[(k + 1) % 3] as usize]));
-        }
-    }
-    let mean = sum / (3 * tris.len()).max(1) as f64;
-    (2.0 * mean).max(floor)
+    (2.0 * super::stats::mean_edge(nodes, tris)).max(floor)
 }
 
 #[cfg(test)]

@@ -19,6 +19,18 @@ pub fn edge_lengths(nodes: &[Point], tris: &[[u32; 3]]) -> Vec<f64> {
         .collect()
 }
 
+/// The mean edge length of `tris`, every triangle's three edges counted
+/// (an edge of two triangles twice; 0 when there are none).
+pub fn mean_edge(nodes: &[Point], tris: &[[u32; 3]]) -> f64 {
+    let mut sum = 0.0;
+    for t in tris {
+        for k in 0..3 {
+            sum += dist(nodes[t[k] as usize], nodes[t[(k + 1) % 3] as usize]);
+        }
+    }
+    sum / (3 * tris.len()).max(1) as f64
+}
+
 /// The median edge length of at most 4,096 triangles spread evenly over
 /// `tris` (0 when there are none): a scale for grids and pictures that
 /// costs the same whatever the mesh size.

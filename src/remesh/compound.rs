@@ -371,7 +371,7 @@ fn log_result(name: &str, input: (&[Point], &[[u32; 3]]), out: &Remeshed, meshes
     let r = &out.report;
     let input_triangles = input.1.len();
     if let Some(p) = r.crossing_at.first() {
-        let radius = 2.0 * mean_edge(&out.points, &out.tris);
+        let radius = 2.0 * crate::mesh::stats::mean_edge(&out.points, &out.tris);
         let crossed = input_crossings_near(input.0, input.1, &r.crossing_at, radius);
         let why = if crossed > 0 {
             format!("the input itself crosses there ({crossed} pair(s) of its faces pass through each other: parts that overlap, or a fold), and the mesh follows it; join or part what overlaps in the input")
@@ -490,16 +490,6 @@ fn same_triangles(model: &Model, members: &[Tag]) -> Option<(Tag, Tag, usize)> {
         }
     }
     None
-}
-
-/// The mean edge length of a mesh.
-fn mean_edge(points: &[Point], tris: &[[u32; 3]]) -> f64 {
-    let total: f64 = tris
-        .iter()
-        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
-        .map(|(a, b)| crate::mesh::vec3::dist(points[a as usize], points[b as usize]))
-        .sum();
-    total / (3 * tris.len()).max(1) as f64
 }
 
 /// How many pairs of the faces of `tris` cross each other within `radius`

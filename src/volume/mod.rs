@@ -254,16 +254,7 @@ const VOLUME_BOUND_IN_REGULAR_TETS: f64 = 3.0;
 /// the surface size inward up to that, so thick organs (a liver) do not get
 /// surface-sized tetrahedra all through.
 fn max_tet_volume(model: &Model, nodes: &[Point], tris: &[[u32; 3]]) -> f64 {
-    let mut sum = 0.0;
-    let mut n = 0usize;
-    for t in tris {
-        for k in 0..3 {
-            let (a, b) = (nodes[t[k] as usize], nodes[t[(k + 1) % 3] as usize]);
-            sum += ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
-            n += 1;
-        }
-    }
-    let mean_edge = sum / n.max(1) as f64;
+    let mean_edge = crate::mesh::stats::mean_edge(nodes, tris);
     let size = (GROWTH * mean_edge).min(model.options.num("Mesh.MeshSizeMax"));
     VOLUME_BOUND_IN_REGULAR_TETS * size.powi(3) / (6.0 * 2f64.sqrt())
 }
