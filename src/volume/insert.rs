@@ -183,13 +183,8 @@ pub(crate) fn insert_at_slivers(
     threshold: f64,
 ) -> (Vec<[u32; 4]>, usize) {
     let mut mesh = StarMesh::new(tets, nodes.len());
-    let mut bad: Vec<(f64, u32)> = (0..mesh.tets.len())
-        .map(|t| (quality(nodes, mesh.tets[t]), t as u32))
-        .filter(|&(q, _)| q < threshold)
-        .collect();
-    bad.sort_by(|x, y| x.0.total_cmp(&y.0));
     let mut inserted = 0;
-    for (_, t) in bad {
+    for t in mesh.worst_first(nodes, threshold) {
         if !mesh.alive[t as usize] {
             continue;
         }
@@ -211,11 +206,7 @@ pub(crate) fn insert_at_slivers(
             nodes.push(p);
             if let Some(star) = star_at(nodes, &mesh.tets, &mesh.alive, &mesh.ball, t, p, delaunay)
             {
-                let worst_old = star
-                    .old
-                    .iter()
-                    .map(|&u| quality(nodes, mesh.tets[u as usize]))
-                    .fold(f64::INFINITY, f64::min);
+                let worst_old = mesh.worst_of(nodes, &star.old);
                 let worst = place_new_node(nodes, &star.new, star.worst);
                 let at = nodes[nodes.len() - 1];
                 if worst > worst_old + MIN_GAIN && best.as_ref().is_none_or(|b| worst > b.0.worst) {

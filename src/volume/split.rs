@@ -11,7 +11,7 @@
 //! Input: nodes, positively oriented tetrahedra. Output: the new tetrahedra
 //! (still positive), with the new nodes appended to `nodes`.
 
-use super::flips::{edge_ring, quality, TET_EDGES};
+use super::flips::{edge_ring, TET_EDGES};
 use super::star::{place_new_node, worst_quality, StarMesh};
 use crate::mesh::vec3::Point;
 
@@ -34,13 +34,8 @@ pub fn split_slivers(
     threshold: f64,
 ) -> (Vec<[u32; 4]>, usize) {
     let mut mesh = StarMesh::new(tets, nodes.len());
-    let mut bad: Vec<(f64, u32)> = (0..mesh.tets.len())
-        .map(|t| (quality(nodes, mesh.tets[t]), t as u32))
-        .filter(|&(q, _)| q < threshold)
-        .collect();
-    bad.sort_by(|x, y| x.0.total_cmp(&y.0));
     let mut splits = 0;
-    for (_, t) in bad {
+    for t in mesh.worst_first(nodes, threshold) {
         if !mesh.alive[t as usize] {
             continue;
         }
@@ -56,10 +51,7 @@ pub fn split_slivers(
             if edge_ring(nodes, &mesh.tets, a, b, &around).is_none() {
                 continue; // a boundary edge: the surface must not change
             }
-            let worst_old = around
-                .iter()
-                .map(|&u| quality(nodes, mesh.tets[u as usize]))
-                .fold(f64::INFINITY, f64::min);
+            let worst_old = mesh.worst_of(nodes, &around);
             let m = nodes.len() as u32;
             let new: Vec<[u32; 4]> = around
                 .iter()
@@ -99,7 +91,7 @@ pub fn split_slivers(
 
 #[cfg(test)]
 mod tests {
-    use super::super::flips::volume;
+    use super::super::flips::{quality, volume};
     use super::*;
 
     /// A flat "cap" tetrahedron on two surface faces (nodes 0-3, all on the

@@ -59,6 +59,25 @@ impl StarMesh {
         }
     }
 
+    /// The tetrahedra of γ below `threshold`, worst first: the order both
+    /// repairs take them in.
+    pub(super) fn worst_first(&self, nodes: &[Point], threshold: f64) -> Vec<u32> {
+        let mut bad: Vec<(f64, u32)> = (0..self.tets.len())
+            .map(|t| (quality(nodes, self.tets[t]), t as u32))
+            .filter(|&(q, _)| q < threshold)
+            .collect();
+        bad.sort_by(|x, y| x.0.total_cmp(&y.0));
+        bad.into_iter().map(|(_, t)| t).collect()
+    }
+
+    /// The worst γ of the tetrahedra numbered `which`.
+    pub(super) fn worst_of(&self, nodes: &[Point], which: &[u32]) -> f64 {
+        which
+            .iter()
+            .map(|&u| quality(nodes, self.tets[u as usize]))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// The live tetrahedra.
     pub(super) fn into_tets(self) -> Vec<[u32; 4]> {
         self.tets
