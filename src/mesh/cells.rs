@@ -18,8 +18,9 @@
 //! open or a sheet has the same cell on both sides (a wall inside one
 //! solid, bounding nothing).
 
+use super::around::around_edge;
 use super::topology::{find_root, inconsistent_edges, sheets, EdgeTopology};
-use super::vec3::{cross, dot, norm, sub, Point};
+use super::vec3::{cross, dot, sub, Point};
 
 /// The outward shells of the solids the surface `tris` encloses (module
 /// doc), in the order of their first sheet.
@@ -33,28 +34,9 @@ pub(crate) fn solid_shells(nodes: &[Point], tris: &[[u32; 3]]) -> Option<Vec<Vec
     let mut parent: Vec<u32> = (0..2 * count as u32).collect();
     for e in topo.non_manifold_edges() {
         let [a, b] = topo.edges[e];
-        let axis = sub(nodes[b as usize], nodes[a as usize]);
-        if norm(axis) == 0.0 {
-            return None;
-        }
-        // (angle around the axis, triangle, whether it runs a → b)
-        let mut around: Vec<(f64, u32, bool)> = Vec::new();
-        let mut frame: Option<(Point, Point)> = None;
-        for &t in topo.tris_of(e) {
-            let tri = tris[t as usize];
-            let c = tri.into_iter().find(|&v| v != a && v != b)?;
-            let off = sub(nodes[c as usize], nodes[a as usize]);
-            let w = sub(off, axis.map(|x| x * dot(off, axis) / dot(axis, axis)));
-            let (e1, e2) = *frame.get_or_insert_with(|| {
-                let e1 = w.map(|x| x / norm(w).max(f64::MIN_POSITIVE));
-                (e1, cross(axis, e1))
-            });
-            let runs_ab = (0..3).any(|k| tri[k] == a && tri[(k + 1) % 3] == b);
-            around.push((dot(w, e2).atan2(dot(w, e1)), t, runs_ab));
-        }
-        around.sort_by(|x, y| x.0.total_cmp(&y.0));
-        // a triangle running a → b has its normal along axis × w, towards
-        // growing angle: the wedge after it is on its normal's side
+        let around = around_edge(nodes, tris, topo.tris_of(e), a, b)?;
+        // a triangle running a → b faces growing angle: the wedge after it
+        // is on its normal's side
         for i in 0..around.len() {
             let (_, t, ab) = around[i];
             let (_, u, next_ab) = around[(i + 1) % around.len()];

@@ -14,6 +14,7 @@ use crate::mesh::vec3::{cross, dot, norm, sub};
 use rayon::prelude::*;
 use std::collections::HashMap;
 
+use super::around::{around_edge, leaving};
 use super::topology::{components, EdgeTopology};
 use crate::mesh::vec3::Point;
 use fans::split_non_manifold_vertices;
@@ -556,17 +557,6 @@ fn fill_holes_left_by(
     (out, holes)
 }
 
-/// Where triangle `tri` (on edge a–b) leaves the edge: the offset of its
-/// third corner from a, less its part along the edge (not normalised).
-fn leaving(nodes: &[Point], tri: [u32; 3], a: u32, b: u32) -> Point {
-    let pa = nodes[a as usize];
-    let axis = sub(nodes[b as usize], pa);
-    let c = tri.into_iter().find(|v| *v != a && *v != b).unwrap_or(a);
-    let v = sub(nodes[c as usize], pa);
-    let along = dot(v, axis) / dot(axis, axis).max(f64::MIN_POSITIVE);
-    sub(v, axis.map(|x| x * along))
-}
-
 /// An edge with 2k triangles whose orientations alternate around it is k
 /// sheets touching along it (a scanned squirrel's paw against its body).
 /// Around the edge, the wedge between a triangle running b→a and the next
@@ -589,27 +579,13 @@ fn split_pinch(
     if ts.len() < 4 || ts.len() % 2 == 1 {
         return false;
     }
-    let axis = sub(nodes[b as usize], nodes[a as usize]);
-    if dot(axis, axis) == 0.0 {
+    let Some(around) = around_edge(nodes, tris, topo.tris_of(e), a, b) else {
         return false;
-    }
-    // +1 when the triangle runs a→b
-    let runs_ab = |t: usize| {
-        let tri = tris[t];
-        (0..3).any(|k| tri[k] == a && tri[(k + 1) % 3] == b)
     };
-    let mut around: Vec<(f64, usize, bool)> = Vec::with_capacity(ts.len());
-    let mut frame: Option<(Point, Point)> = None;
-    for &t in &ts {
-        let w = leaving(nodes, tris[t], a, b);
-        let (e1, e2) = *frame.get_or_insert_with(|| {
-            let l = norm(w).max(f64::MIN_POSITIVE);
-            let e1 = w.map(|x| x / l);
-            (e1, cross(axis, e1))
-        });
-        around.push((dot(w, e2).atan2(dot(w, e1)), t, runs_ab(t)));
-    }
-    around.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let around: Vec<(f64, usize, bool)> = around
+        .into_iter()
+        .map(|(angle, t, runs_ab)| (angle, t as usize, runs_ab))
+        .collect();
     // pair each triangle running b→a with the next one around, running a→b
     let n = around.len();
     let start = match (0..n).find(|&i| !around[i].2 && around[(i + 1) % n].2) {

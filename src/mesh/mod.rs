@@ -1,6 +1,7 @@
 //! The triangle-mesh core: welding, adjacency and topology, quality measures,
 //! a triangle grid, self-intersections.
 
+pub(crate) mod around;
 pub(crate) mod cap;
 pub(crate) mod cells;
 pub(crate) mod centerline;
