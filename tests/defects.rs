@@ -11,8 +11,8 @@
 mod common;
 
 use common::defects::{
-    inject, judge, judge_faces, thin_plate, touching_spheres, write_stl, Defect, Distance,
-    Expected, KINDS,
+    box_distance, inject, judge, judge_faces, thin_plate, touching_spheres, write_stl, Defect,
+    Distance, Expected, KINDS,
 };
 use common::run_in;
 use harmesh::geo::EvalSettings;
@@ -29,6 +29,17 @@ fn target(delta: f64, diagonal: f64) -> f64 {
 /// Remesh `defects` injected into `clean` at size `delta`; the misses of
 /// the output, or the error.
 fn remesh_judged(clean: &Shape, defects: &[Defect], delta: f64, want: &Expected) -> Vec<String> {
+    remesh_judged_by(clean, defects, delta, &|nodes, tris| {
+        judge(nodes, tris, want)
+    })
+}
+
+/// A judge of an output (nodes, triangles): the targets it misses, in words.
+type Judge<'a> = dyn Fn(&[Point], &[[u32; 3]]) -> Vec<String> + 'a;
+
+/// [`remesh_judged`] with the judge given: the misses it finds in the
+/// output (nodes, triangles), or the error.
+fn remesh_judged_by(clean: &Shape, defects: &[Defect], delta: f64, judge: &Judge) -> Vec<String> {
     let dir = tempfile::tempdir().unwrap();
     write_stl(&dir.path().join("in.stl"), &inject(clean, defects));
     let script = format!(
@@ -39,9 +50,25 @@ fn remesh_judged(clean: &Shape, defects: &[Defect], delta: f64, want: &Expected)
         Ok(ev) => {
             let (_, fe) = ev.mesh.as_ref().expect("Mesh 2 made a mesh");
             let tris: Vec<[u32; 3]> = fe.triangles().collect();
-            judge(&fe.nodes, &tris, want)
+            judge(&fe.nodes, &tris)
         }
     }
+}
+
+/// The misses of an arrangement (`arrangements`) remeshed at `delta`.
+fn arrangement_misses(
+    shape: &Shape,
+    distance: &Distance,
+    components: usize,
+    delta: f64,
+) -> Vec<String> {
+    let want = Expected {
+        components,
+        genus: 0.0,
+        target: target(delta, diagonal_of(shape)),
+        distance,
+    };
+    remesh_judged(shape, &[], delta, &want)
 }
 
 fn sphere_distance(p: Point) -> f64 {
@@ -102,13 +129,7 @@ fn diagonal_of(s: &Shape) -> f64 {
 fn touching_components_and_a_thin_wall_give_valid_surfaces() {
     for (name, (shape, distance), components) in arrangements() {
         for delta in [0.1, 0.2] {
-            let want = Expected {
-                components,
-                genus: 0.0,
-                target: target(delta, diagonal_of(&shape)),
-                distance: &distance,
-            };
-            let misses = remesh_judged(&shape, &[], delta, &want);
+            let misses = arrangement_misses(&shape, &distance, components, delta);
             assert!(misses.is_empty(), "{name} at δ {delta}: {misses:?}");
         }
     }
@@ -140,29 +161,14 @@ fn two_solids_sharing_a_wall_stay_closed_and_meet_at_its_rim() {
         let distance = |p: Point| {
             boxes
                 .iter()
-                .map(|&(lo, hi, _)| {
-                    let q: Point = [0, 1, 2]
-                        .map(|k| (p[k] - 0.5 * (lo[k] + hi[k])).abs() - 0.5 * (hi[k] - lo[k]));
-                    let outside = q.map(|x| x.max(0.0));
-                    (harmesh::mesh::vec3::norm(outside) + q[0].max(q[1]).max(q[2]).min(0.0)).abs()
-                })
+                .map(|&(lo, hi, _)| box_distance(lo, hi, p))
                 .fold(f64::INFINITY, f64::min)
         };
         for delta in [0.1, 0.2] {
-            let dir = tempfile::tempdir().unwrap();
-            write_stl(&dir.path().join("in.stl"), &inject(&shape, &[]));
-            let script = format!(
-                "Merge \"in.stl\"; Mesh.MeshSizeMax = {delta}; Compound Surface(100) = {{1}}; Mesh 2;"
-            );
-            let ev = run_in(dir.path(), &script, &EvalSettings::default()).expect("meshed");
-            let (_, fe) = ev.mesh.as_ref().expect("Mesh 2 made a mesh");
-            let tris: Vec<[u32; 3]> = fe.triangles().collect();
-            let misses = judge_walled(
-                &fe.nodes,
-                &tris,
-                target(delta, diagonal_of(&shape)),
-                &distance,
-            );
+            let target = target(delta, diagonal_of(&shape));
+            let misses = remesh_judged_by(&shape, &[], delta, &|nodes, tris| {
+                judge_walled(nodes, tris, target, &distance)
+            });
             assert!(misses.is_empty(), "{boxes:?} at δ {delta}: {misses:?}");
         }
     }
@@ -342,13 +348,7 @@ fn sweep_every_kind_of_defect() {
     }
     for (name, (shape, distance), components) in arrangements() {
         for delta in [0.1, 0.15, 0.2] {
-            let want = Expected {
-                components,
-                genus: 0.0,
-                target: target(delta, diagonal_of(&shape)),
-                distance: &distance,
-            };
-            let misses = remesh_judged(&shape, &[], delta, &want);
+            let misses = arrangement_misses(&shape, &distance, components, delta);
             failed += usize::from(!misses.is_empty());
             println!(
                 "| {name} | (the arrangement) | {delta} | {}/1 | {} |",

@@ -198,14 +198,18 @@ pub fn touching_spheres(gap: f64) -> (Shape, Distance) {
 /// to it.
 pub fn thin_plate(h: f64) -> (Shape, Distance) {
     let half = [1.0, 1.0, h];
-    let (s, _) = shapes::box_surface(half.map(|x| -x), half, 20);
-    let distance = move |p: Point| {
-        let q: Point = [0, 1, 2].map(|k| p[k].abs() - half[k]);
-        let outside = q.map(|x| x.max(0.0));
-        let inside = q[0].max(q[1]).max(q[2]).min(0.0);
-        (dist(outside, [0.0; 3]) + inside).abs()
-    };
-    (s, Box::new(distance))
+    let lo = half.map(|x| -x);
+    let (s, _) = shapes::box_surface(lo, half, 20);
+    (s, Box::new(move |p: Point| box_distance(lo, half, p)))
+}
+
+/// The distance of `p` to the surface of the box [lo, hi] (exact, inside
+/// and out).
+pub fn box_distance(lo: Point, hi: Point, p: Point) -> f64 {
+    let q: Point = [0, 1, 2].map(|k| (p[k] - 0.5 * (lo[k] + hi[k])).abs() - 0.5 * (hi[k] - lo[k]));
+    let outside = q.map(|x| x.max(0.0));
+    let inside = q[0].max(q[1]).max(q[2]).min(0.0);
+    (dist(outside, [0.0; 3]) + inside).abs()
 }
 
 /// The next f32 above `x` (its bits plus one, away from zero).
